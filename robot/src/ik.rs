@@ -1,0 +1,388 @@
+//! Numeric inverse kinematics for the chain between two frames.
+//!
+//! Damped least squares (Wampler 1986; Buss, "Introduction to inverse kinematics with Jacobian
+//! transpose, pseudoinverse and damped least squares methods", 2004):
+//! `dq = J^T (J J^T + lambda^2 I)^-1 e`, joint limits by clamping after each step, random restarts
+//! from a caller-seeded RNG. Everything on the hot path is fixed-size, so one attempt costs a few
+//! microseconds and the planner can call it 10^5 times per target.
+
+use crate::configuration::finite_limits;
+use crate::error::Error;
+use crate::math::{Isometry3, Matrix3, Matrix6, Unit, UnitQuaternion, Vector3, Vector6};
+use crate::model::Model;
+use rand::Rng;
+
+/// Solver settings. Defaults reach 0.1 mm / 1 mrad on the Kuavo arm.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct IkSettings {
+    /// Iterations per attempt. Default 80.
+    pub max_iterations: usize,
+    /// Attempts after the first (each from a random seed within limits). Default 20.
+    pub max_restarts: usize,
+    /// Damping `lambda` of the least-squares step (m-equivalent). Default 1e-2.
+    pub damping: f64,
+    /// Largest joint change in one iteration, rad. Default 0.4.
+    pub max_step_rad: f64,
+    /// Success when the position error is below this, m. Default 1e-4.
+    pub position_tolerance_m: f64,
+    /// Success when the orientation error is below this, rad. Default 1e-3.
+    pub orientation_tolerance_rad: f64,
+    /// Weight of orientation rows against position rows, m/rad. Default 0.3.
+    pub orientation_weight_m: f64,
+}
+
+impl Default for IkSettings {
+    fn default() -> Self {
+        Self {
+            max_iterations: 80,
+            max_restarts: 20,
+            damping: 1e-2,
+            max_step_rad: 0.4,
+            position_tolerance_m: 1e-4,
+            orientation_tolerance_rad: 1e-3,
+            orientation_weight_m: 0.3,
+        }
+    }
+}
+
+/// What the tip's orientation must be.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum OrientationTarget {
+    /// The whole orientation of the tip frame, in root coordinates.
+    Full(UnitQuaternion<f64>),
+    /// Only one axis of the tip (given in tip coordinates) must point along `direction_in_root`; the
+    /// rotation about it is free (a scanner whose roll about its optical axis does not matter).
+    Axis {
+        /// Axis in the tip frame.
+        axis_in_tip: Unit<Vector3<f64>>,
+        /// Direction it must take, root frame.
+        direction_in_root: Unit<Vector3<f64>>,
+    },
+    /// Position only.
+    Free,
+}
+
+/// A pose to reach, in the chain's root frame.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct IkTarget {
+    /// Tip position in root coordinates, m.
+    pub position_in_root: Vector3<f64>,
+    /// Orientation requirement.
+    pub orientation: OrientationTarget,
+}
+
+impl IkTarget {
+    /// Full-pose target from a root-frame pose.
+    pub fn pose(root_from_tip: &Isometry3<f64>) -> Self {
+        Self {
+            position_in_root: root_from_tip.translation.vector,
+            orientation: OrientationTarget::Full(root_from_tip.rotation),
+        }
+    }
+}
+
+/// Outcome of one solve.
+#[derive(Clone, Debug, PartialEq)]
+pub struct IkResult {
+    /// Chain joint angles (chain order, see [`IkChain::joints`]), the best found.
+    pub q: Vec<f64>,
+    /// Whether both tolerances were met.
+    pub success: bool,
+    /// Final position error, m.
+    pub position_error_m: f64,
+    /// Final orientation error, rad.
+    pub orientation_error_rad: f64,
+    /// Iterations used in all attempts.
+    pub iterations: usize,
+    /// Attempts used (1 = the initial guess succeeded or restarts were off).
+    pub attempts: usize,
+}
+
+#[derive(Clone, Copy, Debug)]
+enum Element {
+    Fixed(Isometry3<f64>),
+    /// Rotation by `sign * q[var]` about `axis` at the current frame origin.
+    Joint {
+        var: usize,
+        axis: Unit<Vector3<f64>>,
+        sign: f64,
+    },
+}
+
+/// The kinematic chain between a root frame and a tip frame, ready for fast FK and IK.
+///
+/// The chain may go up the tree and down again (for example from one foot to a hand); its
+/// variables are the joints on that path, in path order.
+#[derive(Clone, Debug)]
+pub struct IkChain {
+    elements: Vec<Element>,
+    /// Model joint index of each chain variable.
+    pub joints: Vec<usize>,
+    /// Lower limit of each chain variable, rad.
+    pub lower_rad: Vec<f64>,
+    /// Upper limit of each chain variable, rad.
+    pub upper_rad: Vec<f64>,
+}
+
+impl IkChain {
+    /// Builds the chain from frame `root` to frame `tip`.
+    pub fn new(model: &Model, root: &str, tip: &str) -> Result<Self, Error> {
+        let fr = &model.frames[model.frame_id(root)?];
+        let ft = &model.frames[model.frame_id(tip)?];
+        let up = &model.support[fr.body];
+        let down = &model.support[ft.body];
+        let mut common = 0;
+        while common + 1 < up.len().min(down.len()) && up[common + 1] == down[common + 1] {
+            common += 1;
+        }
+        let mut elements = vec![Element::Fixed(fr.body_from_frame.inverse())];
+        let mut joints = Vec::new();
+        // Up from the root frame's body to the common ancestor.
+        for &b in up[common + 1..].iter().rev() {
+            let j = model.bodies[b].joint.expect("joint");
+            joints.push(j);
+            elements.push(Element::Joint {
+                var: joints.len() - 1,
+                axis: model.joints[j].axis,
+                sign: -1.0,
+            });
+            elements.push(Element::Fixed(model.bodies[b].parent_from_joint.inverse()));
+        }
+        // Down to the tip frame's body.
+        for &b in &down[common + 1..] {
+            let j = model.bodies[b].joint.expect("joint");
+            joints.push(j);
+            elements.push(Element::Fixed(model.bodies[b].parent_from_joint));
+            elements.push(Element::Joint {
+                var: joints.len() - 1,
+                axis: model.joints[j].axis,
+                sign: 1.0,
+            });
+        }
+        elements.push(Element::Fixed(ft.body_from_frame));
+        // Merge consecutive fixed transforms.
+        let mut merged: Vec<Element> = Vec::new();
+        for e in elements {
+            match (merged.last_mut(), e) {
+                (Some(Element::Fixed(a)), Element::Fixed(b)) => *a *= b,
+                _ => merged.push(e),
+            }
+        }
+        let (lower_rad, upper_rad) = joints
+            .iter()
+            .map(|&j| finite_limits(model.joints[j].lower_rad, model.joints[j].upper_rad))
+            .unzip();
+        Ok(Self {
+            elements: merged,
+            joints,
+            lower_rad,
+            upper_rad,
+        })
+    }
+
+    /// Number of chain variables.
+    pub fn len(&self) -> usize {
+        self.joints.len()
+    }
+
+    /// Whether the chain has no joint (root and tip on the same body).
+    pub fn is_empty(&self) -> bool {
+        self.joints.is_empty()
+    }
+
+    /// Pose of the tip in the root frame for chain angles `q`.
+    pub fn forward(&self, q: &[f64]) -> Isometry3<f64> {
+        let mut t = Isometry3::identity();
+        for e in &self.elements {
+            match *e {
+                Element::Fixed(x) => t *= x,
+                Element::Joint { var, axis, sign } => {
+                    t.rotation *= UnitQuaternion::from_axis_angle(&axis, sign * q[var]);
+                }
+            }
+        }
+        t
+    }
+
+    /// Tip pose and the root-frame Jacobian columns (linear first), one per variable.
+    fn forward_with_jacobian(&self, q: &[f64], cols: &mut [Vector6<f64>]) -> Isometry3<f64> {
+        let mut t = Isometry3::identity();
+        let mut origins: [(Vector3<f64>, Vector3<f64>); 32] = [(Vector3::zeros(), Vector3::zeros()); 32];
+        for e in &self.elements {
+            match *e {
+                Element::Fixed(x) => t *= x,
+                Element::Joint { var, axis, sign } => {
+                    origins[var] = (t.translation.vector, t.rotation * axis.into_inner() * sign);
+                    t.rotation *= UnitQuaternion::from_axis_angle(&axis, sign * q[var]);
+                }
+            }
+        }
+        let p = t.translation.vector;
+        for (k, col) in cols.iter_mut().enumerate() {
+            let (o, z) = origins[k];
+            let l = z.cross(&(p - o));
+            *col = Vector6::new(l.x, l.y, l.z, z.x, z.y, z.z);
+        }
+        t
+    }
+
+    /// Errors `(position_m, orientation_rad)` of tip pose `t` against `target`.
+    pub fn pose_error(t: &Isometry3<f64>, target: &IkTarget) -> (f64, f64) {
+        let (e, _) = error_vector(t, target);
+        (
+            Vector3::new(e[0], e[1], e[2]).norm(),
+            Vector3::new(e[3], e[4], e[5]).norm(),
+        )
+    }
+
+    /// Solves for `target` from `q_init` (chain order). Variables with `locked[k] = true` keep their
+    /// initial value. After a failed attempt, restarts from random angles drawn from `rng`.
+    pub fn solve(
+        &self,
+        target: &IkTarget,
+        q_init: &[f64],
+        locked: Option<&[bool]>,
+        settings: &IkSettings,
+        rng: &mut impl Rng,
+    ) -> Result<IkResult, Error> {
+        let n = self.len();
+        if q_init.len() != n {
+            return Err(Error::DimensionMismatch { what: "q_init", expected: n, got: q_init.len() });
+        }
+        if n > 32 {
+            return Err(Error::DimensionMismatch { what: "chain length (at most 32)", expected: 32, got: n });
+        }
+        if let Some(l) = locked
+            && l.len() != n
+        {
+            return Err(Error::DimensionMismatch { what: "locked", expected: n, got: l.len() });
+        }
+        let is_locked = |k: usize| locked.is_some_and(|l| l[k]);
+        let mut best: Option<IkResult> = None;
+        let mut q = q_init.to_vec();
+        for (k, qk) in q.iter_mut().enumerate() {
+            if !is_locked(k) {
+                *qk = qk.clamp(self.lower_rad[k], self.upper_rad[k]);
+            }
+        }
+        let mut cols = vec![Vector6::zeros(); n];
+        let mut total_iters = 0;
+        for attempt in 0..=settings.max_restarts {
+            if attempt > 0 {
+                for k in 0..n {
+                    if !is_locked(k) {
+                        q[k] = rng.gen_range(self.lower_rad[k]..=self.upper_rad[k]);
+                    }
+                }
+            }
+            let (ok, pe, oe, iters) = self.descend(target, &mut q, &is_locked, settings, &mut cols);
+            total_iters += iters;
+            let better = best.as_ref().is_none_or(|b| {
+                pe + settings.orientation_weight_m * oe
+                    < b.position_error_m + settings.orientation_weight_m * b.orientation_error_rad
+            });
+            if better || ok {
+                best = Some(IkResult {
+                    q: q.clone(),
+                    success: ok,
+                    position_error_m: pe,
+                    orientation_error_rad: oe,
+                    iterations: 0,
+                    attempts: 0,
+                });
+            }
+            if ok {
+                break;
+            }
+        }
+        let mut best = best.expect("at least one attempt");
+        best.iterations = total_iters;
+        best.attempts = 1 + settings.max_restarts.min(total_iters.div_ceil(settings.max_iterations.max(1)).saturating_sub(1));
+        Ok(best)
+    }
+
+    fn descend(
+        &self,
+        target: &IkTarget,
+        q: &mut [f64],
+        is_locked: &dyn Fn(usize) -> bool,
+        s: &IkSettings,
+        cols: &mut [Vector6<f64>],
+    ) -> (bool, f64, f64, usize) {
+        let w = s.orientation_weight_m;
+        for it in 0..s.max_iterations {
+            let t = self.forward_with_jacobian(q, cols);
+            let (e, proj) = error_vector(&t, target);
+            let pe = Vector3::new(e[0], e[1], e[2]).norm();
+            let oe = Vector3::new(e[3], e[4], e[5]).norm();
+            if pe <= s.position_tolerance_m && oe <= s.orientation_tolerance_rad {
+                return (true, pe, oe, it);
+            }
+            // Weighted rows: position in m, orientation scaled by w (m/rad).
+            let ew = Vector6::new(e[0], e[1], e[2], w * e[3], w * e[4], w * e[5]);
+            let mut jjt = Matrix6::zeros();
+            for (k, c) in cols.iter_mut().enumerate() {
+                if is_locked(k) {
+                    *c = Vector6::zeros();
+                    continue;
+                }
+                let a = proj * Vector3::new(c[3], c[4], c[5]) * w;
+                c[3] = a.x;
+                c[4] = a.y;
+                c[5] = a.z;
+                jjt += *c * c.transpose();
+            }
+            let lambda2 = s.damping * s.damping;
+            for d in 0..6 {
+                jjt[(d, d)] += lambda2;
+            }
+            let Some(chol) = jjt.cholesky() else {
+                break;
+            };
+            let y = chol.solve(&ew);
+            let mut max_dq: f64 = 0.0;
+            for c in cols.iter() {
+                max_dq = max_dq.max(c.dot(&y).abs());
+            }
+            let scale = if max_dq > s.max_step_rad { s.max_step_rad / max_dq } else { 1.0 };
+            for (k, c) in cols.iter().enumerate() {
+                if !is_locked(k) {
+                    q[k] = (q[k] + scale * c.dot(&y)).clamp(self.lower_rad[k], self.upper_rad[k]);
+                }
+            }
+        }
+        let t = self.forward(q);
+        let (e, _) = error_vector(&t, target);
+        let pe = Vector3::new(e[0], e[1], e[2]).norm();
+        let oe = Vector3::new(e[3], e[4], e[5]).norm();
+        let ok = pe <= s.position_tolerance_m && oe <= s.orientation_tolerance_rad;
+        (ok, pe, oe, s.max_iterations)
+    }
+}
+
+/// Error `[dp; dtheta]` (root frame) and the projector applied to the angular Jacobian rows.
+fn error_vector(t: &Isometry3<f64>, target: &IkTarget) -> (Vector6<f64>, Matrix3<f64>) {
+    let dp = target.position_in_root - t.translation.vector;
+    let (dw, proj) = match target.orientation {
+        OrientationTarget::Full(r) => ((r * t.rotation.inverse()).scaled_axis(), Matrix3::identity()),
+        OrientationTarget::Axis { axis_in_tip, direction_in_root } => {
+            let a = t.rotation * axis_in_tip.into_inner();
+            let d = direction_in_root.into_inner();
+            let c = a.cross(&d);
+            let s = c.norm();
+            let angle = s.atan2(a.dot(&d));
+            let dw = if s > 1e-12 {
+                c * (angle / s)
+            } else if a.dot(&d) < 0.0 {
+                // Opposite: any perpendicular axis.
+                let p = if a.x.abs() < 0.9 { Vector3::x() } else { Vector3::y() };
+                a.cross(&p).normalize() * std::f64::consts::PI
+            } else {
+                Vector3::zeros()
+            };
+            (dw, Matrix3::identity() - a * a.transpose())
+        }
+        OrientationTarget::Free => (Vector3::zeros(), Matrix3::zeros()),
+    };
+    (Vector6::new(dp.x, dp.y, dp.z, dw.x, dw.y, dw.z), proj)
+}

@@ -1,0 +1,3 @@
+//! The inspection testbed's root library: scenario files, the trial runner that wires the planner,
+//! the controller and the simulator together, and reports.
+#![warn(missing_docs)]

@@ -1,0 +1,43 @@
+//! `inspect`: the command-line front end of the inspection testbed.
+
+use clap::{Parser, Subcommand};
+use std::process::ExitCode;
+
+mod cmd;
+
+/// Humanoid multi-location inspection testbed (Kuavo 4Pro): plan, simulate, report.
+#[derive(Parser)]
+#[command(name = "inspect", version, about)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Inspect and evaluate the robot model.
+    Robot(cmd::robot::Args),
+    /// Check, preview and generate scenario files.
+    Scenario(cmd::scenario::Args),
+    /// Plan standing positions and their order for a scenario.
+    Plan(cmd::plan::Args),
+    /// Run the physics simulation on its own.
+    Sim(cmd::sim::Args),
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let result = match cli.command {
+        Command::Robot(a) => cmd::robot::run(a),
+        Command::Scenario(a) => cmd::scenario::run(a),
+        Command::Plan(a) => cmd::plan::run(a),
+        Command::Sim(a) => cmd::sim::run(a),
+    };
+    match result {
+        Ok(code) => code,
+        Err(e) => {
+            eprintln!("error: {e:#}");
+            ExitCode::from(2)
+        }
+    }
+}
