@@ -13,7 +13,11 @@ use crate::spatial::force_to_parent;
 /// with `h` the angular momentum about the CoM, both in world axes. Column block of each joint is
 /// the momentum of its subtree for a unit joint rate, `X*_{G<-i} I^c_i S_i`.
 /// Fills `data.ag`, `data.com` and `data.composite_inertia`.
-pub fn centroidal_momentum_matrix<'d>(model: &Model, data: &'d mut Data, q: &[f64]) -> Result<&'d Matrix6xX<f64>, Error> {
+pub fn centroidal_momentum_matrix<'d>(
+    model: &Model,
+    data: &'d mut Data,
+    q: &[f64],
+) -> Result<&'d Matrix6xX<f64>, Error> {
     model.check_sizes(q, None, None)?;
     forward_kinematics_unchecked(model, data, q);
     composite_inertias(model, data);
@@ -34,13 +38,20 @@ pub fn centroidal_momentum_matrix<'d>(model: &Model, data: &'d mut Data, q: &[f6
         let s = Vector6::new(0.0, 0.0, 0.0, j.axis.x, j.axis.y, j.axis.z);
         let h = data.composite_inertia[i] * s;
         let xi = g_from(&data.world_from_body[i]);
-        data.ag.column_mut(j.idx_v).copy_from(&force_to_parent(&xi, &h));
+        data.ag
+            .column_mut(j.idx_v)
+            .copy_from(&force_to_parent(&xi, &h));
     }
     Ok(&data.ag)
 }
 
 /// Centroidal momentum `H = A_q(q) v` (linear first, about the CoM, world axes). Fills `data.hg`.
-pub fn centroidal_momentum(model: &Model, data: &mut Data, q: &[f64], v: &[f64]) -> Result<Vector6<f64>, Error> {
+pub fn centroidal_momentum(
+    model: &Model,
+    data: &mut Data,
+    q: &[f64],
+    v: &[f64],
+) -> Result<Vector6<f64>, Error> {
     model.check_sizes(q, Some(v), None)?;
     centroidal_momentum_matrix(model, data, q)?;
     data.hg = &data.ag * nalgebra::DVector::from_column_slice(v);

@@ -28,7 +28,11 @@ pub(crate) fn com_after_fk(model: &Model, data: &Data) -> Vector3<f64> {
 
 /// CoM Jacobian `J_com` (3 x nv), `rdot = J_com v`: the mass-weighted mean of the bodies' CoM point
 /// Jacobians. Runs forward kinematics; fills `data.com` and `data.jcom`.
-pub fn com_jacobian<'d>(model: &Model, data: &'d mut Data, q: &[f64]) -> Result<&'d Matrix3xX<f64>, Error> {
+pub fn com_jacobian<'d>(
+    model: &Model,
+    data: &'d mut Data,
+    q: &[f64],
+) -> Result<&'d Matrix3xX<f64>, Error> {
     model.check_sizes(q, None, None)?;
     forward_kinematics_unchecked(model, data, q);
     let nb = model.bodies.len();

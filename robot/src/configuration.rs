@@ -1,7 +1,9 @@
 //! Operations on configurations: `q` lives on SE(3) x R^n, so velocities are never added to it by hand.
 
 use crate::kinematics::base_pose;
-use crate::math::{DVector, Isometry3, Matrix3, Translation3, UnitQuaternion, Vector3, Vector6, skew};
+use crate::math::{
+    DVector, Isometry3, Matrix3, Translation3, UnitQuaternion, Vector3, Vector6, skew,
+};
 use crate::model::Model;
 use rand::Rng;
 
@@ -26,7 +28,10 @@ pub fn exp_se3(xi: &Vector6<f64>) -> Isometry3<f64> {
     let theta = w.norm();
     let wx = skew(&w);
     let (a, b) = if theta < 1e-6 {
-        (0.5 - theta * theta / 24.0, 1.0 / 6.0 - theta * theta / 120.0)
+        (
+            0.5 - theta * theta / 24.0,
+            1.0 / 6.0 - theta * theta / 120.0,
+        )
     } else {
         (
             (1.0 - theta.cos()) / (theta * theta),
@@ -103,7 +108,15 @@ pub fn random_configuration(model: &Model, rng: &mut impl Rng) -> DVector<f64> {
 
 pub(crate) fn finite_limits(lo: f64, hi: f64) -> (f64, f64) {
     (
-        if lo.is_finite() { lo } else { -std::f64::consts::PI },
-        if hi.is_finite() { hi } else { std::f64::consts::PI },
+        if lo.is_finite() {
+            lo
+        } else {
+            -std::f64::consts::PI
+        },
+        if hi.is_finite() {
+            hi
+        } else {
+            std::f64::consts::PI
+        },
     )
 }

@@ -5,7 +5,7 @@ use crate::error::Error;
 use crate::kinematics::forward_kinematics_unchecked;
 use crate::math::{DMatrix, Vector6};
 use crate::model::Model;
-use crate::spatial::{force_transform_matrix, force_to_parent, inertia_matrix};
+use crate::spatial::{force_to_parent, force_transform_matrix, inertia_matrix};
 
 /// Fills `data.composite_inertia` (body coordinates) after forward kinematics: the spatial inertia
 /// of each body's subtree, `I^c_i = I_i + sum_children X*_{i<-j} I^c_j X*_{i<-j}^T`.
@@ -30,7 +30,8 @@ pub fn crba<'d>(model: &Model, data: &'d mut Data, q: &[f64]) -> Result<&'d DMat
     composite_inertias(model, data);
     let m = &mut data.mass_matrix;
     m.fill(0.0);
-    m.view_mut((0, 0), (6, 6)).copy_from(&data.composite_inertia[0]);
+    m.view_mut((0, 0), (6, 6))
+        .copy_from(&data.composite_inertia[0]);
     for i in 1..model.bodies.len() {
         let ji = &model.joints[model.bodies[i].joint.expect("joint")];
         let s = Vector6::new(0.0, 0.0, 0.0, ji.axis.x, ji.axis.y, ji.axis.z);

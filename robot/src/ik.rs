@@ -207,7 +207,8 @@ impl IkChain {
     /// Tip pose and the root-frame Jacobian columns (linear first), one per variable.
     fn forward_with_jacobian(&self, q: &[f64], cols: &mut [Vector6<f64>]) -> Isometry3<f64> {
         let mut t = Isometry3::identity();
-        let mut origins: [(Vector3<f64>, Vector3<f64>); 32] = [(Vector3::zeros(), Vector3::zeros()); 32];
+        let mut origins: [(Vector3<f64>, Vector3<f64>); 32] =
+            [(Vector3::zeros(), Vector3::zeros()); 32];
         for e in &self.elements {
             match *e {
                 Element::Fixed(x) => t *= x,
@@ -247,15 +248,27 @@ impl IkChain {
     ) -> Result<IkResult, Error> {
         let n = self.len();
         if q_init.len() != n {
-            return Err(Error::DimensionMismatch { what: "q_init", expected: n, got: q_init.len() });
+            return Err(Error::DimensionMismatch {
+                what: "q_init",
+                expected: n,
+                got: q_init.len(),
+            });
         }
         if n > 32 {
-            return Err(Error::DimensionMismatch { what: "chain length (at most 32)", expected: 32, got: n });
+            return Err(Error::DimensionMismatch {
+                what: "chain length (at most 32)",
+                expected: 32,
+                got: n,
+            });
         }
         if let Some(l) = locked
             && l.len() != n
         {
-            return Err(Error::DimensionMismatch { what: "locked", expected: n, got: l.len() });
+            return Err(Error::DimensionMismatch {
+                what: "locked",
+                expected: n,
+                got: l.len(),
+            });
         }
         let is_locked = |k: usize| locked.is_some_and(|l| l[k]);
         let mut best: Option<IkResult> = None;
@@ -297,7 +310,11 @@ impl IkChain {
         }
         let mut best = best.expect("at least one attempt");
         best.iterations = total_iters;
-        best.attempts = 1 + settings.max_restarts.min(total_iters.div_ceil(settings.max_iterations.max(1)).saturating_sub(1));
+        best.attempts = 1 + settings.max_restarts.min(
+            total_iters
+                .div_ceil(settings.max_iterations.max(1))
+                .saturating_sub(1),
+        );
         Ok(best)
     }
 
@@ -344,7 +361,11 @@ impl IkChain {
             for c in cols.iter() {
                 max_dq = max_dq.max(c.dot(&y).abs());
             }
-            let scale = if max_dq > s.max_step_rad { s.max_step_rad / max_dq } else { 1.0 };
+            let scale = if max_dq > s.max_step_rad {
+                s.max_step_rad / max_dq
+            } else {
+                1.0
+            };
             for (k, c) in cols.iter().enumerate() {
                 if !is_locked(k) {
                     q[k] = (q[k] + scale * c.dot(&y)).clamp(self.lower_rad[k], self.upper_rad[k]);
@@ -364,8 +385,14 @@ impl IkChain {
 fn error_vector(t: &Isometry3<f64>, target: &IkTarget) -> (Vector6<f64>, Matrix3<f64>) {
     let dp = target.position_in_root - t.translation.vector;
     let (dw, proj) = match target.orientation {
-        OrientationTarget::Full(r) => ((r * t.rotation.inverse()).scaled_axis(), Matrix3::identity()),
-        OrientationTarget::Axis { axis_in_tip, direction_in_root } => {
+        OrientationTarget::Full(r) => (
+            (r * t.rotation.inverse()).scaled_axis(),
+            Matrix3::identity(),
+        ),
+        OrientationTarget::Axis {
+            axis_in_tip,
+            direction_in_root,
+        } => {
             let a = t.rotation * axis_in_tip.into_inner();
             let d = direction_in_root.into_inner();
             let c = a.cross(&d);
@@ -375,7 +402,11 @@ fn error_vector(t: &Isometry3<f64>, target: &IkTarget) -> (Vector6<f64>, Matrix3
                 c * (angle / s)
             } else if a.dot(&d) < 0.0 {
                 // Opposite: any perpendicular axis.
-                let p = if a.x.abs() < 0.9 { Vector3::x() } else { Vector3::y() };
+                let p = if a.x.abs() < 0.9 {
+                    Vector3::x()
+                } else {
+                    Vector3::y()
+                };
                 a.cross(&p).normalize() * std::f64::consts::PI
             } else {
                 Vector3::zeros()

@@ -45,7 +45,12 @@ pub fn frame_jacobian(
 }
 
 /// World-aligned Jacobian of a point `p` (world coordinates) rigidly attached to `body`.
-pub(crate) fn point_jacobian(model: &Model, data: &Data, body: usize, p: &Vector3<f64>) -> Matrix6xX<f64> {
+pub(crate) fn point_jacobian(
+    model: &Model,
+    data: &Data,
+    body: usize,
+    p: &Vector3<f64>,
+) -> Matrix6xX<f64> {
     let mut jac = Matrix6xX::zeros(model.nv);
     let base = &data.world_from_body[0];
     let r0 = base.rotation.to_rotation_matrix().into_inner();

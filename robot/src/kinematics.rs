@@ -44,7 +44,11 @@ pub(crate) fn forward_kinematics_unchecked(model: &Model, data: &mut Data, q: &[
 
 /// World-frame rotation axis and origin of the joint moving body `i` (after forward kinematics).
 #[inline]
-pub(crate) fn joint_axis_in_world(model: &Model, data: &Data, i: usize) -> (Vector3<f64>, Vector3<f64>) {
+pub(crate) fn joint_axis_in_world(
+    model: &Model,
+    data: &Data,
+    i: usize,
+) -> (Vector3<f64>, Vector3<f64>) {
     let j = &model.joints[model.bodies[i].joint.expect("non-root body has a joint")];
     let pose = &data.world_from_body[i];
     (pose.rotation * j.axis.into_inner(), pose.translation.vector)

@@ -17,8 +17,8 @@
 pub extern crate nalgebra as na;
 
 pub mod centroidal;
-pub mod command;
 pub mod com;
+pub mod command;
 pub mod configuration;
 pub mod crba;
 pub mod data;
@@ -33,8 +33,8 @@ pub mod spatial;
 mod urdf;
 
 pub use centroidal::{centroidal_momentum, centroidal_momentum_matrix};
-pub use command::JointCommand;
 pub use com::{center_of_mass, com_jacobian};
+pub use command::JointCommand;
 pub use configuration::{difference, integrate, neutral, random_configuration};
 pub use crba::crba;
 pub use data::Data;

@@ -35,7 +35,10 @@ pub fn rnea<'d>(
     }
     data.a[0] = a0;
     data.f[0] = inertia_times_motion(&model.bodies[0].inertia, &data.a[0])
-        + motion_cross_force(&data.v[0], &inertia_times_motion(&model.bodies[0].inertia, &data.v[0]));
+        + motion_cross_force(
+            &data.v[0],
+            &inertia_times_motion(&model.bodies[0].inertia, &data.v[0]),
+        );
     for i in 1..model.bodies.len() {
         let b = &model.bodies[i];
         let j = &model.joints[b.joint.expect("joint")];
@@ -54,7 +57,8 @@ pub fn rnea<'d>(
         let b = &model.bodies[i];
         let j = &model.joints[b.joint.expect("joint")];
         let p = b.parent.expect("parent");
-        data.tau[j.idx_v] = j.axis.x * data.f[i][3] + j.axis.y * data.f[i][4] + j.axis.z * data.f[i][5];
+        data.tau[j.idx_v] =
+            j.axis.x * data.f[i][3] + j.axis.y * data.f[i][4] + j.axis.z * data.f[i][5];
         let fp = force_to_parent(&data.parent_from_body[i], &data.f[i]);
         data.f[p] += fp;
     }
@@ -65,13 +69,22 @@ pub fn rnea<'d>(
 }
 
 /// Nonlinear effects `h(q, v) = C(q, v) v + g(q)`: RNEA with zero acceleration.
-pub fn nonlinear_effects<'d>(model: &Model, data: &'d mut Data, q: &[f64], v: &[f64]) -> Result<&'d DVector<f64>, Error> {
+pub fn nonlinear_effects<'d>(
+    model: &Model,
+    data: &'d mut Data,
+    q: &[f64],
+    v: &[f64],
+) -> Result<&'d DVector<f64>, Error> {
     let zeros = vec![0.0; model.nv];
     rnea(model, data, q, v, &zeros)
 }
 
 /// Generalized gravity `g(q)`: RNEA with zero velocity and acceleration.
-pub fn generalized_gravity<'d>(model: &Model, data: &'d mut Data, q: &[f64]) -> Result<&'d DVector<f64>, Error> {
+pub fn generalized_gravity<'d>(
+    model: &Model,
+    data: &'d mut Data,
+    q: &[f64],
+) -> Result<&'d DVector<f64>, Error> {
     let zeros = vec![0.0; model.nv];
     rnea(model, data, q, &zeros, &zeros)
 }

@@ -75,7 +75,8 @@ pub fn inertia_matrix(inertia: &Inertia) -> Matrix6<f64> {
     let m = inertia.mass_kg;
     let cx = skew(&inertia.com_in_body);
     let mut out = Matrix6::zeros();
-    out.fixed_view_mut::<3, 3>(0, 0).copy_from(&(Matrix3::identity() * m));
+    out.fixed_view_mut::<3, 3>(0, 0)
+        .copy_from(&(Matrix3::identity() * m));
     out.fixed_view_mut::<3, 3>(0, 3).copy_from(&(-m * cx));
     out.fixed_view_mut::<3, 3>(3, 0).copy_from(&(m * cx));
     out.fixed_view_mut::<3, 3>(3, 3)

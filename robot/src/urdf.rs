@@ -49,7 +49,12 @@ impl Ctx<'_> {
         Ok(v)
     }
 
-    fn vec3_attr(&self, node: Node, name: &str, default: Vector3<f64>) -> Result<Vector3<f64>, Error> {
+    fn vec3_attr(
+        &self,
+        node: Node,
+        name: &str,
+        default: Vector3<f64>,
+    ) -> Result<Vector3<f64>, Error> {
         let Some(s) = node.attribute(name) else {
             return Ok(default);
         };
@@ -88,7 +93,8 @@ impl Ctx<'_> {
 }
 
 fn child<'a>(node: Node<'a, 'a>, tag: &str) -> Option<Node<'a, 'a>> {
-    node.children().find(|c| c.is_element() && c.has_tag_name(tag))
+    node.children()
+        .find(|c| c.is_element() && c.has_tag_name(tag))
 }
 
 struct LinkData {
@@ -152,17 +158,20 @@ pub(crate) fn parse(text: &str, origin: &str) -> Result<Model, Error> {
         }
         for l in [&j.parent, &j.child] {
             if !links.contains_key(l) {
-                return Err(ctx.err(j.node, format!("joint `{}` names unknown link `{l}`", j.name)));
+                return Err(ctx.err(
+                    j.node,
+                    format!("joint `{}` names unknown link `{l}`", j.name),
+                ));
             }
         }
         if j.parent == j.child {
-            return Err(ctx.err(j.node, format!("joint `{}` connects link `{}` to itself", j.name, j.parent)));
-        }
-        if parent_of.insert(j.child.as_str(), k).is_some() {
             return Err(ctx.err(
                 j.node,
-                format!("link `{}` has two parent joints", j.child),
+                format!("joint `{}` connects link `{}` to itself", j.name, j.parent),
             ));
+        }
+        if parent_of.insert(j.child.as_str(), k).is_some() {
+            return Err(ctx.err(j.node, format!("link `{}` has two parent joints", j.child)));
         }
     }
     let roots: Vec<&String> = link_order
@@ -205,7 +214,8 @@ pub(crate) fn parse(text: &str, origin: &str) -> Result<Model, Error> {
         body: 0,
         body_from_frame: Isometry3::identity(),
     });
-    let mut stack: Vec<(String, usize, Isometry3<f64>)> = vec![(root_link.clone(), 0, Isometry3::identity())];
+    let mut stack: Vec<(String, usize, Isometry3<f64>)> =
+        vec![(root_link.clone(), 0, Isometry3::identity())];
     while let Some((link, body, body_from_link)) = stack.pop() {
         visited += 1;
         let kids = children_of.get(link.as_str()).cloned().unwrap_or_default();
@@ -218,8 +228,11 @@ pub(crate) fn parse(text: &str, origin: &str) -> Result<Model, Error> {
                 "fixed" => {
                     let body_from_child = body_from_link * j.origin;
                     let b = &mut bodies[body];
-                    b.inertia = b.inertia.combined(&data.inertia.transformed(&body_from_child));
-                    b.collisions.extend(collisions_of(&j.child, data, &body_from_child));
+                    b.inertia = b
+                        .inertia
+                        .combined(&data.inertia.transformed(&body_from_child));
+                    b.collisions
+                        .extend(collisions_of(&j.child, data, &body_from_child));
                     frames.push(Frame {
                         name: j.child.clone(),
                         body,
@@ -364,14 +377,22 @@ fn parse_link(ctx: &Ctx, node: Node) -> Result<LinkData, Error> {
     let mut inertia = Inertia::zero();
     if let Some(inn) = child(node, "inertial") {
         let origin = ctx.origin(inn)?;
-        let mass_node = child(inn, "mass").ok_or_else(|| ctx.err(inn, "<inertial> has no <mass>"))?;
+        let mass_node =
+            child(inn, "mass").ok_or_else(|| ctx.err(inn, "<inertial> has no <mass>"))?;
         let mass = ctx.f64_attr(mass_node, "value")?;
         if mass < 0.0 {
             return Err(ctx.err(mass_node, format!("mass {mass} kg is negative")));
         }
         let i = child(inn, "inertia").ok_or_else(|| ctx.err(inn, "<inertial> has no <inertia>"))?;
         let g = |n: &str| ctx.f64_attr(i, n);
-        let (ixx, ixy, ixz, iyy, iyz, izz) = (g("ixx")?, g("ixy")?, g("ixz")?, g("iyy")?, g("iyz")?, g("izz")?);
+        let (ixx, ixy, ixz, iyy, iyz, izz) = (
+            g("ixx")?,
+            g("ixy")?,
+            g("ixz")?,
+            g("iyy")?,
+            g("iyz")?,
+            g("izz")?,
+        );
         let m = Matrix3::new(ixx, ixy, ixz, ixy, iyy, iyz, ixz, iyz, izz);
         let eig = m.symmetric_eigenvalues();
         if eig.iter().any(|&e| e < -1e-12) {
@@ -380,7 +401,10 @@ fn parse_link(ctx: &Ctx, node: Node) -> Result<LinkData, Error> {
         let (a, b, c) = (eig[0].max(0.0), eig[1].max(0.0), eig[2].max(0.0));
         let tol = 1e-9 * (a + b + c).max(1e-12);
         if a + b + tol < c || a + c + tol < b || b + c + tol < a {
-            return Err(ctx.err(i, "inertia violates the triangle inequality of principal moments"));
+            return Err(ctx.err(
+                i,
+                "inertia violates the triangle inequality of principal moments",
+            ));
         }
         // The URDF inertia is given in the inertial frame; express it in the link frame.
         let r = origin.rotation.to_rotation_matrix();
@@ -391,9 +415,13 @@ fn parse_link(ctx: &Ctx, node: Node) -> Result<LinkData, Error> {
         };
     }
     let mut collisions = Vec::new();
-    for col in node.children().filter(|c| c.is_element() && c.has_tag_name("collision")) {
+    for col in node
+        .children()
+        .filter(|c| c.is_element() && c.has_tag_name("collision"))
+    {
         let origin = ctx.origin(col)?;
-        let geom = child(col, "geometry").ok_or_else(|| ctx.err(col, "<collision> has no <geometry>"))?;
+        let geom =
+            child(col, "geometry").ok_or_else(|| ctx.err(col, "<collision> has no <geometry>"))?;
         let shape = geom
             .children()
             .find(|c| c.is_element())
@@ -411,9 +439,13 @@ fn parse_link(ctx: &Ctx, node: Node) -> Result<LinkData, Error> {
                 if shape.attribute("size").is_none() || s.iter().any(|&x| x <= 0.0) {
                     return Err(ctx.err(shape, "<box> needs a positive `size`"));
                 }
-                Geometry::Box { half_extents: s / 2.0 }
+                Geometry::Box {
+                    half_extents: s / 2.0,
+                }
             }
-            "sphere" => Geometry::Sphere { radius: positive(shape, "radius")? },
+            "sphere" => Geometry::Sphere {
+                radius: positive(shape, "radius")?,
+            },
             "cylinder" => Geometry::Cylinder {
                 radius: positive(shape, "radius")?,
                 half_length: positive(shape, "length")? / 2.0,
@@ -431,7 +463,10 @@ fn parse_link(ctx: &Ctx, node: Node) -> Result<LinkData, Error> {
         };
         collisions.push((origin, g));
     }
-    Ok(LinkData { inertia, collisions })
+    Ok(LinkData {
+        inertia,
+        collisions,
+    })
 }
 
 fn parse_joint<'a>(ctx: &Ctx, node: Node<'a, 'a>) -> Result<JointData<'a>, Error> {
@@ -448,7 +483,8 @@ fn parse_joint<'a>(ctx: &Ctx, node: Node<'a, 'a>) -> Result<JointData<'a>, Error
     }
     let origin = ctx.origin(node)?;
     let link_of = |tag: &str| -> Result<String, Error> {
-        let n = child(node, tag).ok_or_else(|| ctx.err(node, format!("joint `{name}` has no <{tag}>")))?;
+        let n = child(node, tag)
+            .ok_or_else(|| ctx.err(node, format!("joint `{name}` has no <{tag}>")))?;
         Ok(ctx.attr(n, "link")?.to_string())
     };
     let parent = link_of("parent")?;
@@ -458,20 +494,44 @@ fn parse_joint<'a>(ctx: &Ctx, node: Node<'a, 'a>) -> Result<JointData<'a>, Error
         Some(a) => ctx.vec3_attr(a, "xyz", Vector3::x())?,
         None => Vector3::x(),
     };
-    let axis = Unit::try_new(axis_v, 1e-9)
-        .ok_or_else(|| ctx.err(axis_node.unwrap_or(node), format!("joint `{name}` has a zero axis")))?;
-    let mut limits = (f64::NEG_INFINITY, f64::INFINITY, f64::INFINITY, f64::INFINITY);
+    let axis = Unit::try_new(axis_v, 1e-9).ok_or_else(|| {
+        ctx.err(
+            axis_node.unwrap_or(node),
+            format!("joint `{name}` has a zero axis"),
+        )
+    })?;
+    let mut limits = (
+        f64::NEG_INFINITY,
+        f64::INFINITY,
+        f64::INFINITY,
+        f64::INFINITY,
+    );
     if kind == "revolute" {
-        let l = child(node, "limit").ok_or_else(|| ctx.err(node, format!("revolute joint `{name}` has no <limit>")))?;
-        let lower = if l.attribute("lower").is_some() { ctx.f64_attr(l, "lower")? } else { 0.0 };
-        let upper = if l.attribute("upper").is_some() { ctx.f64_attr(l, "upper")? } else { 0.0 };
+        let l = child(node, "limit")
+            .ok_or_else(|| ctx.err(node, format!("revolute joint `{name}` has no <limit>")))?;
+        let lower = if l.attribute("lower").is_some() {
+            ctx.f64_attr(l, "lower")?
+        } else {
+            0.0
+        };
+        let upper = if l.attribute("upper").is_some() {
+            ctx.f64_attr(l, "upper")?
+        } else {
+            0.0
+        };
         let effort = ctx.f64_attr(l, "effort")?;
         let velocity = ctx.f64_attr(l, "velocity")?;
         if lower > upper {
-            return Err(ctx.err(l, format!("joint `{name}`: lower limit {lower} exceeds upper limit {upper}")));
+            return Err(ctx.err(
+                l,
+                format!("joint `{name}`: lower limit {lower} exceeds upper limit {upper}"),
+            ));
         }
         if effort <= 0.0 || velocity <= 0.0 {
-            return Err(ctx.err(l, format!("joint `{name}`: effort and velocity limits must be positive")));
+            return Err(ctx.err(
+                l,
+                format!("joint `{name}`: effort and velocity limits must be positive"),
+            ));
         }
         limits = (lower, upper, effort, velocity);
     } else if kind == "continuous"

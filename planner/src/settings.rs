@@ -1,0 +1,120 @@
+//! [`PlannerSettings`]: every planner setting, its unit and its default; the `[planner]` section of
+//! a scenario file deserialises into it, overriding any subset.
+
+use serde::{Deserialize, Serialize};
+
+/// How the travel cost `d_ij` between two stances is measured.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum TravelDistance {
+    /// Shortest walk around the vehicle footprint inflated by the robot's half width plus a margin.
+    #[default]
+    AroundBody,
+    /// Straight line between the stances (the paper's `d_ij`, which may cross the car).
+    StraightLine,
+}
+
+/// Planner settings. Field docs give the unit and the default.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct PlannerSettings {
+    /// Cost of one stop, `alpha` in the paper's objective, s. Default 10.0.
+    pub stop_cost_s: f64,
+    /// Mean walking speed `v` that turns distance into time, m/s. Default 0.3.
+    pub walking_speed_mps: f64,
+    /// Smallest tolerance-circle radius kept as a candidate stance, m. Default 0.05.
+    pub min_tolerance_radius_m: f64,
+    /// Overlap bonus `lambda` as a fraction of `alpha` (paper: 10 %). Default 0.1.
+    pub overlap_bonus_fraction: f64,
+    /// Height of the base (pelvis) frame above the ground while standing, m. Default 0.78.
+    pub base_height_m: f64,
+    /// Cell size of the base-position sampling grid, m. Default 0.02.
+    pub grid_cell_m: f64,
+    /// Clearance required between the arm/torso collision shapes and the vehicle, m. Default 0.02.
+    pub collision_margin_m: f64,
+    /// Half width of the walking robot for footprint inflation, m. Default 0.3.
+    pub robot_half_width_m: f64,
+    /// Extra margin added to the inflated footprint, m. Default 0.1.
+    pub footprint_margin_m: f64,
+    /// How `d_ij` is measured. Default `around_body`.
+    pub travel_distance: TravelDistance,
+    /// Wall-clock limit of the MIP solve, s. Default 30.0.
+    pub mip_time_limit_s: f64,
+    /// Relative optimality gap at which the MIP stops. Default 0.001.
+    pub mip_relative_gap: f64,
+    /// Seed of every random choice in the planner. Default 0.
+    pub seed: u64,
+}
+
+impl Default for PlannerSettings {
+    fn default() -> Self {
+        Self {
+            stop_cost_s: 10.0,
+            walking_speed_mps: 0.3,
+            min_tolerance_radius_m: 0.05,
+            overlap_bonus_fraction: 0.1,
+            base_height_m: 0.78,
+            grid_cell_m: 0.02,
+            collision_margin_m: 0.02,
+            robot_half_width_m: 0.3,
+            footprint_margin_m: 0.1,
+            travel_distance: TravelDistance::AroundBody,
+            mip_time_limit_s: 30.0,
+            mip_relative_gap: 1e-3,
+            seed: 0,
+        }
+    }
+}
+
+impl PlannerSettings {
+    /// Checks every value's range; returns `(field, problem)` for each one out of range.
+    pub fn validate(&self) -> Vec<(&'static str, String)> {
+        let mut out = Vec::new();
+        let mut positive = |name: &'static str, v: f64| {
+            if !(v.is_finite() && v > 0.0) {
+                out.push((name, format!("must be a positive number, got {v}")));
+            }
+        };
+        positive("stop_cost_s", self.stop_cost_s);
+        positive("walking_speed_mps", self.walking_speed_mps);
+        positive("min_tolerance_radius_m", self.min_tolerance_radius_m);
+        positive("base_height_m", self.base_height_m);
+        positive("grid_cell_m", self.grid_cell_m);
+        positive("robot_half_width_m", self.robot_half_width_m);
+        positive("mip_time_limit_s", self.mip_time_limit_s);
+        if !(0.0..1.0).contains(&self.overlap_bonus_fraction) {
+            out.push((
+                "overlap_bonus_fraction",
+                format!("must be in [0, 1), got {}", self.overlap_bonus_fraction),
+            ));
+        }
+        if !(self.collision_margin_m >= 0.0 && self.collision_margin_m.is_finite()) {
+            out.push((
+                "collision_margin_m",
+                format!("must be >= 0, got {}", self.collision_margin_m),
+            ));
+        }
+        if !(self.footprint_margin_m >= 0.0 && self.footprint_margin_m.is_finite()) {
+            out.push((
+                "footprint_margin_m",
+                format!("must be >= 0, got {}", self.footprint_margin_m),
+            ));
+        }
+        if !(0.0..1.0).contains(&self.mip_relative_gap) {
+            out.push((
+                "mip_relative_gap",
+                format!("must be in [0, 1), got {}", self.mip_relative_gap),
+            ));
+        }
+        if self.grid_cell_m > 0.2 {
+            out.push((
+                "grid_cell_m",
+                format!(
+                    "{} m is too coarse to find tolerance circles; use <= 0.2",
+                    self.grid_cell_m
+                ),
+            ));
+        }
+        out
+    }
+}
