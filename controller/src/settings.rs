@@ -86,7 +86,7 @@ impl ControllerSettings {
     /// Checks every value's range; returns `(field, problem)` for each one out of range.
     pub fn validate(&self) -> Vec<(&'static str, String)> {
         let mut out = Vec::new();
-        let fields: [(&'static str, f64); 20] = [
+        let fields: [(&'static str, f64); 19] = [
             ("control_dt_s", self.control_dt_s),
             ("mpc_rate_hz", self.mpc_rate_hz),
             ("mpc_dt_s", self.mpc_dt_s),
@@ -112,7 +112,6 @@ impl ControllerSettings {
             ("single_step_max_dy_m", self.single_step_max_dy_m),
             ("single_step_max_dyaw_rad", self.single_step_max_dyaw_rad),
             ("arm_move_duration_s", self.arm_move_duration_s),
-            ("velocity_ki + 1", self.velocity_ki + 1.0),
         ];
         for (name, v) in fields {
             if !(v.is_finite() && v > 0.0) {
@@ -121,6 +120,12 @@ impl ControllerSettings {
                     format!("must be a positive number, got {v}"),
                 ));
             }
+        }
+        if !(self.velocity_ki >= 0.0 && self.velocity_ki.is_finite()) {
+            out.push((
+                "velocity_ki",
+                format!("must be >= 0, got {}", self.velocity_ki),
+            ));
         }
         if self.velocity_kd < 0.0 {
             out.push((
