@@ -1,7 +1,28 @@
 //! Walking and reaching controller (paper section IV). Reads a state estimate, writes joint
 //! commands; knows nothing of the simulator.
+//!
+//! Layers (DESIGN.md section 5, notes/mpc.md layer M1):
+//! - [`velocity_planner`]: eq. (vel-planner), the goal to a velocity command at the MPC rate;
+//! - [`gait`]: Kuavo's walk timing and the stance gait, the contact plan over the horizon;
+//! - [`foothold`] and [`swing`]: Raibert / capture-point footholds and cubic swing trajectories;
+//! - [`mpc`]: the convex centroidal MPC on Clarabel (50 Hz, 20 x 0.05 s);
+//! - [`wbc`]: the 1 kHz low level (stance torques `-J^T W` + RNEA feed-forward + joint PD);
+//! - [`walking`]: [`WalkingController`], which runs them all from a [`StateEstimate`].
 #![warn(missing_docs)]
 
+pub mod error;
+pub mod foothold;
+pub mod gait;
+// pub mod leg_ik;
+pub mod mpc;
 pub mod settings;
+pub mod swing;
+pub mod types;
+pub mod velocity_planner;
+// pub mod walking;
+// pub mod wbc;
 
+pub use error::{Error, Result};
 pub use settings::ControllerSettings;
+pub use types::{Foot, PlanarPose, StateEstimate, VelocityCommand};
+// pub use walking::{WalkingController, WalkingStats};

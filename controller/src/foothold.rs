@@ -1,0 +1,164 @@
+//! Foothold planner for velocity mode: the Raibert heuristic with a capture-point feedback term,
+//! clipped to the leg's reach and kept clear of the other foot.
+//!
+//! `p = hip(t_td) + v_ref T_st / 2 + k_v (v - v_ref)`: the hip's predicted position at touch-down
+//! plus half the distance the body travels over the coming stance, plus a correction that steps
+//! toward the side the body is drifting to (`k_v ~ sqrt(z / g)`, the capture-point time constant).
+
+use crate::types::Foot;
+use robot::math::{Matrix3, Vector3};
+
+/// Foothold planner settings.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct FootholdSettings {
+    /// Lateral offset of each foot from the base centreline at rest, m. Default 0.087 (hip width / 2).
+    pub nominal_half_width_m: f64,
+    /// Forward offset of the sole centre from the base at rest, m. Default 0.046 (sole centre ahead
+    /// of the ankle).
+    pub nominal_forward_m: f64,
+    /// Velocity feedback gain `k_v`, s. Default 0.15.
+    pub velocity_gain_s: f64,
+    /// Largest forward / backward offset of the foothold from its nominal point, m. Default 0.28.
+    pub max_stride_m: f64,
+    /// Largest outward lateral offset from the nominal point, m. Default 0.15.
+    pub max_lateral_m: f64,
+    /// Smallest centre-to-centre lateral distance between the two soles (heading frame), m.
+    /// Default 0.14 (the soles are 0.10 m wide, so 4 cm clearance).
+    pub min_separation_m: f64,
+}
+
+impl Default for FootholdSettings {
+    fn default() -> Self {
+        Self {
+            nominal_half_width_m: 0.087,
+            nominal_forward_m: 0.046,
+            velocity_gain_s: 0.15,
+            max_stride_m: 0.28,
+            max_lateral_m: 0.15,
+            min_separation_m: 0.14,
+        }
+    }
+}
+
+/// Rotation about z by `yaw_rad`.
+pub fn rot_z(yaw_rad: f64) -> Matrix3<f64> {
+    let (s, c) = yaw_rad.sin_cos();
+    Matrix3::new(c, -s, 0.0, s, c, 0.0, 0.0, 0.0, 1.0)
+}
+
+/// What the planner needs to place one foothold.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct FootholdQuery {
+    /// The foot to place.
+    pub foot: Foot,
+    /// Predicted base position at touch-down (reference), world, m (z ignored).
+    pub base_at_touchdown_m: Vector3<f64>,
+    /// Predicted heading at touch-down, rad.
+    pub yaw_at_touchdown_rad: f64,
+    /// Reference base velocity, world, m/s.
+    pub velocity_ref_mps: Vector3<f64>,
+    /// Measured base velocity, world, m/s (equal to the reference for footholds beyond the next).
+    pub velocity_mps: Vector3<f64>,
+    /// Time the foot will stay on the ground after touch-down, s.
+    pub stance_s: f64,
+    /// Position of the other sole at that time, world, m.
+    pub other_foot_m: Vector3<f64>,
+    /// Ground height, m.
+    pub ground_z_m: f64,
+}
+
+/// Plans the foothold (sole centre, world) and its yaw for `query`.
+pub fn plan_foothold(settings: &FootholdSettings, query: &FootholdQuery) -> (Vector3<f64>, f64) {
+    let yaw = query.yaw_at_touchdown_rad;
+    let r = rot_z(yaw);
+    let side = query.foot.side_sign();
+    let nominal = Vector3::new(
+        settings.nominal_forward_m,
+        side * settings.nominal_half_width_m,
+        0.0,
+    );
+    let mut dv = query.velocity_mps - query.velocity_ref_mps;
+    dv.z = 0.0;
+    let mut vref = query.velocity_ref_mps;
+    vref.z = 0.0;
+    // Offset from the nominal point, heading frame.
+    let shift_world = vref * (0.5 * query.stance_s) + dv * settings.velocity_gain_s;
+    let mut shift = r.transpose() * shift_world;
+    shift.x = shift.x.clamp(-settings.max_stride_m, settings.max_stride_m);
+    // Lateral: outward up to max_lateral, inward no further than the centreline allows.
+    let inward_max = (settings.nominal_half_width_m - 0.5 * settings.min_separation_m).max(0.0);
+    let (lo, hi) = if side > 0.0 {
+        (-inward_max, settings.max_lateral_m)
+    } else {
+        (-settings.max_lateral_m, inward_max)
+    };
+    shift.y = shift.y.clamp(lo, hi);
+    shift.z = 0.0;
+    let mut base = query.base_at_touchdown_m;
+    base.z = 0.0;
+    let mut p = base + r * (nominal + shift);
+    // Keep clear of the other foot, measured across the heading.
+    let rel = r.transpose() * (p - query.other_foot_m);
+    if side * rel.y < settings.min_separation_m {
+        let push = settings.min_separation_m - side * rel.y;
+        p += r * Vector3::new(0.0, side * push, 0.0);
+    }
+    p.z = query.ground_z_m;
+    (p, yaw)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn query(foot: Foot, v: Vector3<f64>) -> FootholdQuery {
+        FootholdQuery {
+            foot,
+            base_at_touchdown_m: Vector3::new(1.0, 0.0, 0.78),
+            yaw_at_touchdown_rad: 0.0,
+            velocity_ref_mps: v,
+            velocity_mps: v,
+            stance_s: 0.67,
+            other_foot_m: Vector3::new(1.0, -foot.side_sign() * 0.087, 0.0),
+            ground_z_m: 0.0,
+        }
+    }
+
+    #[test]
+    fn at_rest_the_foot_goes_under_its_hip() {
+        let s = FootholdSettings::default();
+        let (p, yaw) = plan_foothold(&s, &query(Foot::Left, Vector3::zeros()));
+        assert!((p - Vector3::new(1.046, 0.087, 0.0)).norm() < 1e-12);
+        assert_eq!(yaw, 0.0);
+    }
+
+    #[test]
+    fn forward_velocity_moves_the_foothold_ahead_by_half_the_stance_travel() {
+        let s = FootholdSettings::default();
+        let v = Vector3::new(0.3, 0.0, 0.0);
+        let (p, _) = plan_foothold(&s, &query(Foot::Right, v));
+        assert!((p.x - (1.046 + 0.3 * 0.335)).abs() < 1e-12);
+        assert!((p.y + 0.087).abs() < 1e-12);
+    }
+
+    #[test]
+    fn stride_is_clipped_and_feet_never_cross() {
+        let s = FootholdSettings::default();
+        let mut q = query(Foot::Left, Vector3::new(5.0, -5.0, 0.0));
+        q.yaw_at_touchdown_rad = 0.7;
+        let (p, _) = plan_foothold(&s, &q);
+        let rel = rot_z(0.7).transpose() * (p - Vector3::new(1.0, 0.0, 0.0));
+        assert!(rel.x <= s.nominal_forward_m + s.max_stride_m + 1e-12);
+        let rel_other = rot_z(0.7).transpose() * (p - q.other_foot_m);
+        assert!(rel_other.y >= s.min_separation_m - 1e-12, "{rel_other}");
+    }
+
+    #[test]
+    fn drift_feedback_steps_toward_the_drift() {
+        let s = FootholdSettings::default();
+        let mut q = query(Foot::Left, Vector3::zeros());
+        q.velocity_mps = Vector3::new(0.0, 0.2, 0.0);
+        let (p, _) = plan_foothold(&s, &q);
+        assert!(p.y > 0.087 + 0.02);
+    }
+}
