@@ -444,7 +444,8 @@ impl SimWorld {
         let mut normal_sum = 0.0;
         let mut n_points = 0;
         for m in pair.solver_manifolds() {
-            // The manifold normal points from collider 1 to collider 2; impulses push them apart.
+            // The manifold normal points from collider 1 to collider 2: the normal impulse acts on
+            // collider 1 along -n, the friction impulse (as Rapier reports it) along +tangent.
             let n = from_glam(m.data.normal);
             let sign = if foot_is_1 { -1.0 } else { 1.0 };
             for p in &m.points {
@@ -455,7 +456,7 @@ impl SimWorld {
                 }
                 let local = if foot_is_1 { p.local_p1 } else { p.local_p2 };
                 let point = from_glam(foot_col.position().transform_point(local));
-                let f = (n * imp + tangent) * (sign * inv_dt);
+                let f = (n * imp - tangent) * (sign * inv_dt);
                 let r = point - s;
                 let mom = r.cross(&f);
                 for i in 0..3 {
