@@ -1,0 +1,47 @@
+//! [`Error`]: everything that stops the planner from producing a plan.
+
+/// Planner errors: bad input, or a problem without a solution.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum Error {
+    /// A robot-model operation failed (missing frame, bad dimensions).
+    #[error("robot model: {0}")]
+    Robot(#[from] robot::Error),
+    /// A setting is out of range.
+    #[error("planner setting `{field}`: {problem}")]
+    Setting {
+        /// Field name in [`crate::PlannerSettings`].
+        field: &'static str,
+        /// What is wrong with it.
+        problem: String,
+    },
+    /// The problem has no target.
+    #[error("the planning problem has no target")]
+    NoTargets,
+    /// A target pose is not finite.
+    #[error("target `{target}`: pose is not finite")]
+    BadTarget {
+        /// Target id.
+        target: String,
+    },
+    /// No base position reaches a target (IK + collision found nothing).
+    #[error("target `{target}`: no feasible standing position found")]
+    NoFeasibleStance {
+        /// Target id.
+        target: String,
+    },
+    /// A vehicle shape cannot be used for collision checking.
+    #[error("vehicle shape {index}: {problem}")]
+    BadVehicleShape {
+        /// Index in `PlanningProblem::vehicle`.
+        index: usize,
+        /// What is wrong with it.
+        problem: String,
+    },
+    /// The MIP solver failed to produce a solution.
+    #[error("MIP solver: {0}")]
+    Solver(String),
+    /// The selection instance is malformed (sizes, an uncoverable target).
+    #[error("selection instance: {0}")]
+    Instance(String),
+}

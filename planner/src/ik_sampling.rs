@@ -1,0 +1,475 @@
+//! Feasible base positions for one target, eq. (ik): the 9-DoF virtual chain (planar base x, y at
+//! the standing height and a fixed yaw, plus the scanner arm's 7 joints), joint limits, and
+//! clearance between the robot's collision shapes and the vehicle.
+//!
+//! Sampling is a deterministic flood fill over a lattice of base cells: coarse seed cells get a
+//! few random IK restarts, then every neighbour of a feasible cell is solved warm-started from
+//! that cell's joint angles (notes/planner.md section 3, option a). A reachability pre-filter
+//! keeps only cells whose shoulder is within the arm's reach of the flange target.
+
+use crate::collision::{CollisionCheck, ParryShape, parry_shape};
+use crate::error::Error;
+use crate::region::{CellMask, Lattice};
+use crate::target::{PlanTarget, PlanningProblem};
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+use robot::math::{Isometry3, Translation3, Unit, UnitQuaternion, Vector3};
+use robot::{IkChain, IkSettings, IkTarget, Model, OrientationTarget};
+use std::collections::{BTreeMap, VecDeque};
+
+/// Root frame of the virtual arm chain.
+pub const CHAIN_ROOT: &str = "base_link";
+/// Default flange frame at the tip of the scanner arm (the right hand).
+pub const CHAIN_TIP: &str = "zarm_r7_end_effector";
+
+/// How hard the sampler tries at each cell.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SamplingEffort {
+    /// Lattice cell size, m.
+    pub cell_m: f64,
+    /// Spacing of the seed cells that get random restarts, m.
+    pub seed_spacing_m: f64,
+    /// Random IK attempts at a seed cell.
+    pub seed_attempts: usize,
+    /// How many feasible neighbours may warm-start a cell before it is given up.
+    pub neighbour_tries: u8,
+    /// Random attempts added after a failed warm start.
+    pub extra_random_attempts: usize,
+    /// Iterations per IK attempt.
+    pub iterations: usize,
+}
+
+impl SamplingEffort {
+    /// The planner's working effort at lattice cell `cell_m`.
+    pub fn working(cell_m: f64) -> Self {
+        Self {
+            cell_m,
+            seed_spacing_m: 0.1,
+            seed_attempts: 6,
+            neighbour_tries: 2,
+            extra_random_attempts: 0,
+            iterations: 60,
+        }
+    }
+
+    /// A much denser and more thorough reference (for fidelity measurements).
+    pub fn reference(cell_m: f64) -> Self {
+        Self {
+            cell_m,
+            seed_spacing_m: 0.04,
+            seed_attempts: 12,
+            neighbour_tries: 4,
+            extra_random_attempts: 1,
+            iterations: 100,
+        }
+    }
+}
+
+/// The outcome of sampling one target's region.
+#[derive(Clone, Debug)]
+pub struct RegionSample {
+    /// Feasible cells.
+    pub mask: CellMask,
+    /// The arm angles found at each feasible cell, rad.
+    pub solutions: BTreeMap<(i32, i32), Vec<f64>>,
+    /// Work counters.
+    pub counts: SamplingCounts,
+}
+
+/// Counters of one sampling run.
+#[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize)]
+pub struct SamplingCounts {
+    /// Cells inside the reach pre-filter.
+    pub cells_in_reach: usize,
+    /// Cells on which IK was run at least once.
+    pub cells_solved: usize,
+    /// IK attempts (warm or random).
+    pub ik_attempts: usize,
+    /// Collision checks of IK solutions.
+    pub collision_checks: usize,
+    /// Feasible cells.
+    pub cells_feasible: usize,
+}
+
+/// The arm, its collision shapes and the target conventions, ready to solve eq. (ik) at a base pose.
+pub struct ArmModel {
+    chain: IkChain,
+    base_height_m: f64,
+    flange_from_scanner: Isometry3<f64>,
+    optical_axis_in_scanner: Unit<Vector3<f64>>,
+    shoulder_in_base: Vector3<f64>,
+    reach_m: f64,
+    /// Shapes that do not move with the arm, in the base frame.
+    static_shapes: Vec<(Isometry3<f64>, ParryShape)>,
+    /// Arm link k: (base_from_parent of the first link if k = 0, joint placement, axis).
+    arm_links: Vec<(Isometry3<f64>, Unit<Vector3<f64>>)>,
+    base_from_arm_parent: Isometry3<f64>,
+    /// Shapes on arm link k: (k, body_from_shape, shape).
+    arm_shapes: Vec<(usize, ParryShape)>,
+    margin_m: f64,
+}
+
+impl std::fmt::Debug for ArmModel {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("ArmModel")
+            .field("reach_m", &self.reach_m)
+            .field("shoulder_in_base", &self.shoulder_in_base)
+            .finish()
+    }
+}
+
+/// A base position with the arm angles that reach a target from it.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ArmSolution {
+    /// Chain joint angles, rad (chain order: zarm_r1..r7).
+    pub q_rad: Vec<f64>,
+    /// Position error, m.
+    pub position_error_m: f64,
+    /// Orientation error, rad.
+    pub orientation_error_rad: f64,
+}
+
+impl ArmModel {
+    /// Builds the arm model from the robot and the problem's tool conventions.
+    pub fn new(model: &Model, problem: &PlanningProblem) -> Result<Self, Error> {
+        let chain = IkChain::new(model, CHAIN_ROOT, &problem.hand_frame)?;
+        let mut data = robot::Data::new(model);
+        let q0 = robot::neutral(model);
+        robot::forward_kinematics(model, &mut data, q0.as_slice())?;
+        let arm_bodies: Vec<usize> = chain.joints.iter().map(|&j| model.joints[j].body).collect();
+        let root_body = model.frames[model.frame_id(CHAIN_ROOT)?].body;
+        let world_from_root = data.world_from_body[root_body];
+        let root_from_world = world_from_root.inverse();
+        let first = arm_bodies[0];
+        let parent = model.bodies[first]
+            .parent
+            .ok_or(Error::Instance("the arm's first link has no parent".into()))?;
+        let base_from_arm_parent = root_from_world * data.world_from_body[parent];
+        let arm_links = arm_bodies
+            .iter()
+            .map(|&b| {
+                let j = &model.joints[model.bodies[b].joint.expect("arm body has a joint")];
+                (model.bodies[b].parent_from_joint, j.axis)
+            })
+            .collect();
+        // Reach: sum of the distances between consecutive joint origins, shoulder to flange.
+        let mut origins: Vec<Vector3<f64>> = arm_bodies
+            .iter()
+            .map(|&b| {
+                (root_from_world * data.world_from_body[b])
+                    .translation
+                    .vector
+            })
+            .collect();
+        let tip_frame = model.frame_id(&problem.hand_frame)?;
+        origins.push(
+            (root_from_world * data.world_from_frame[tip_frame])
+                .translation
+                .vector,
+        );
+        let reach_m = origins
+            .windows(2)
+            .map(|w| (w[1] - w[0]).norm())
+            .sum::<f64>();
+        let shoulder_in_base = origins[0];
+        let mut static_shapes = Vec::new();
+        let mut arm_shapes = Vec::new();
+        for (b, body) in model.bodies.iter().enumerate() {
+            for c in &body.collisions {
+                let shape = parry_shape(&Isometry3::identity(), &c.geometry)
+                    .map_err(|e| Error::Instance(format!("robot link {}: {e}", c.link)))?;
+                let shape = ParryShape {
+                    pose: c.body_from_shape * shape.pose,
+                    ..shape
+                };
+                if let Some(k) = arm_bodies.iter().position(|&a| a == b) {
+                    arm_shapes.push((k, shape));
+                } else {
+                    let base_from_body = root_from_world * data.world_from_body[b];
+                    static_shapes.push((base_from_body, shape));
+                }
+            }
+        }
+        Ok(Self {
+            chain,
+            base_height_m: problem.settings.base_height_m,
+            flange_from_scanner: problem.flange_from_scanner,
+            optical_axis_in_scanner: problem.optical_axis_in_scanner,
+            shoulder_in_base,
+            reach_m,
+            static_shapes,
+            arm_links,
+            base_from_arm_parent,
+            arm_shapes,
+            margin_m: problem.settings.collision_margin_m,
+        })
+    }
+
+    /// The arm's reach from its shoulder joint to the flange, m (an upper bound).
+    pub fn reach_m(&self) -> f64 {
+        self.reach_m
+    }
+
+    /// The IK chain (7 arm joints).
+    pub fn chain(&self) -> &IkChain {
+        &self.chain
+    }
+
+    /// World pose of the base at `(x, y)` with heading `yaw_rad`, at the standing height.
+    pub fn world_from_base(&self, xy: [f64; 2], yaw_rad: f64) -> Isometry3<f64> {
+        Isometry3::from_parts(
+            Translation3::new(xy[0], xy[1], self.base_height_m),
+            UnitQuaternion::from_axis_angle(&Vector3::z_axis(), yaw_rad),
+        )
+    }
+
+    /// The IK target for `target` seen from a base pose.
+    pub fn ik_target(&self, target: &PlanTarget, world_from_base: &Isometry3<f64>) -> IkTarget {
+        let base_from_scanner = world_from_base.inverse() * target.scanner_pose_in_world;
+        let base_from_flange = base_from_scanner * self.flange_from_scanner.inverse();
+        if target.roll_free {
+            // The flange position is taken at the nominal roll: exact when the tool offset lies on
+            // the optical axis.
+            let axis_in_tip = Unit::new_normalize(
+                self.flange_from_scanner.rotation * self.optical_axis_in_scanner.into_inner(),
+            );
+            let direction_in_root = Unit::new_normalize(
+                base_from_scanner.rotation * self.optical_axis_in_scanner.into_inner(),
+            );
+            IkTarget {
+                position_in_root: base_from_flange.translation.vector,
+                orientation: OrientationTarget::Axis {
+                    axis_in_tip,
+                    direction_in_root,
+                },
+            }
+        } else {
+            IkTarget::pose(&base_from_flange)
+        }
+    }
+
+    /// The horizontal disk of base positions (centre, radius) from which the shoulder can be
+    /// within reach of the target's flange; `None` when the height alone is out of reach.
+    pub fn reach_disk(&self, target: &PlanTarget, yaw_rad: f64) -> Option<([f64; 2], f64)> {
+        let flange = (target.scanner_pose_in_world * self.flange_from_scanner.inverse())
+            .translation
+            .vector;
+        let s =
+            UnitQuaternion::from_axis_angle(&Vector3::z_axis(), yaw_rad) * self.shoulder_in_base;
+        let dz = flange.z - (self.base_height_m + s.z);
+        let r2 = self.reach_m * self.reach_m - dz * dz;
+        if r2 <= 0.0 {
+            return None;
+        }
+        Some(([flange.x - s.x, flange.y - s.y], r2.sqrt()))
+    }
+
+    /// Whether the robot with arm angles `q_rad` at `world_from_base` keeps the collision margin.
+    pub fn is_clear(
+        &self,
+        env: &dyn CollisionCheck,
+        world_from_base: &Isometry3<f64>,
+        q_rad: &[f64],
+    ) -> bool {
+        let mut posed: Vec<(Isometry3<f64>, &ParryShape)> =
+            Vec::with_capacity(self.static_shapes.len() + self.arm_shapes.len());
+        for (base_from_body, s) in &self.static_shapes {
+            posed.push((world_from_base * base_from_body * s.pose, s));
+        }
+        let mut link_poses = Vec::with_capacity(self.arm_links.len());
+        let mut t = world_from_base * self.base_from_arm_parent;
+        for (k, (placement, axis)) in self.arm_links.iter().enumerate() {
+            t = t * placement * UnitQuaternion::from_axis_angle(axis, q_rad[k]);
+            link_poses.push(t);
+        }
+        for (k, s) in &self.arm_shapes {
+            posed.push((link_poses[*k] * s.pose, s));
+        }
+        env.is_clear(&posed, self.margin_m)
+    }
+
+    /// Solves eq. (ik) at one base pose: the warm start first (if any), then `random_attempts`
+    /// random starts; returns the first solution that meets the tolerances and keeps clear.
+    #[allow(clippy::too_many_arguments)]
+    pub fn solve_at(
+        &self,
+        env: &dyn CollisionCheck,
+        target: &PlanTarget,
+        world_from_base: &Isometry3<f64>,
+        warm: Option<&[f64]>,
+        random_attempts: usize,
+        iterations: usize,
+        rng: &mut ChaCha8Rng,
+        counts: &mut SamplingCounts,
+    ) -> Option<ArmSolution> {
+        let ik_target = self.ik_target(target, world_from_base);
+        let settings = IkSettings {
+            max_iterations: iterations,
+            max_restarts: 0,
+            ..IkSettings::default()
+        };
+        let n = self.chain.len();
+        let mid: Vec<f64> = (0..n)
+            .map(|k| 0.5 * (self.chain.lower_rad[k] + self.chain.upper_rad[k]))
+            .collect();
+        let total = usize::from(warm.is_some()) + random_attempts;
+        for a in 0..total {
+            let init: Vec<f64> = if a == 0 && warm.is_some() {
+                warm.unwrap_or(&mid).to_vec()
+            } else {
+                use rand::Rng;
+                (0..n)
+                    .map(|k| rng.gen_range(self.chain.lower_rad[k]..=self.chain.upper_rad[k]))
+                    .collect()
+            };
+            counts.ik_attempts += 1;
+            let Ok(r) = self.chain.solve(&ik_target, &init, None, &settings, rng) else {
+                return None;
+            };
+            if !r.success {
+                continue;
+            }
+            counts.collision_checks += 1;
+            if self.is_clear(env, world_from_base, &r.q) {
+                return Some(ArmSolution {
+                    q_rad: r.q,
+                    position_error_m: r.position_error_m,
+                    orientation_error_rad: r.orientation_error_rad,
+                });
+            }
+        }
+        None
+    }
+
+    /// Samples the feasible base cells for `target` at heading `yaw_rad` on `lattice`.
+    pub fn sample_region(
+        &self,
+        env: &dyn CollisionCheck,
+        target: &PlanTarget,
+        yaw_rad: f64,
+        lattice: &Lattice,
+        effort: &SamplingEffort,
+        seed: u64,
+    ) -> RegionSample {
+        let mut counts = SamplingCounts::default();
+        let Some((centre, radius)) = self.reach_disk(target, yaw_rad) else {
+            return RegionSample {
+                mask: CellMask::empty(*lattice),
+                solutions: BTreeMap::new(),
+                counts,
+            };
+        };
+        let (i0, j0) = lattice.index_of([centre[0] - radius, centre[1] - radius]);
+        let (i1, j1) = lattice.index_of([centre[0] + radius, centre[1] + radius]);
+        let nx = (i1 - i0 + 1) as usize;
+        let ny = (j1 - j0 + 1) as usize;
+        let at = |i: i32, j: i32| ((j - j0) as usize) * nx + (i - i0) as usize;
+        let in_reach = |i: i32, j: i32| {
+            let p = lattice.centre(i, j);
+            (p[0] - centre[0]).hypot(p[1] - centre[1]) <= radius
+        };
+        // 0 untried, 1 feasible, 2 failed.
+        let mut state = vec![0u8; nx * ny];
+        let mut tries = vec![0u8; nx * ny];
+        let mut sol: Vec<Option<Vec<f64>>> = vec![None; nx * ny];
+        let mut queue = VecDeque::new();
+        let rng_for = |i: i32, j: i32, pass: u64| {
+            let h = (i as i64 as u64).wrapping_mul(0x9E37_79B9_7F4A_7C15)
+                ^ (j as i64 as u64).wrapping_mul(0xC2B2_AE3D_27D4_EB4F)
+                ^ pass.wrapping_mul(0x1656_67B1_9E37_79F9);
+            ChaCha8Rng::seed_from_u64(seed ^ h)
+        };
+        for j in j0..=j1 {
+            for i in i0..=i1 {
+                if in_reach(i, j) {
+                    counts.cells_in_reach += 1;
+                }
+            }
+        }
+        let stride = ((effort.seed_spacing_m / lattice.cell_m).round() as i32).max(1);
+        for j in (j0..=j1).filter(|j| j.rem_euclid(stride) == 0) {
+            for i in (i0..=i1).filter(|i| i.rem_euclid(stride) == 0) {
+                if !in_reach(i, j) {
+                    continue;
+                }
+                let base = self.world_from_base(lattice.centre(i, j), yaw_rad);
+                let mut rng = rng_for(i, j, 0);
+                counts.cells_solved += 1;
+                let k = at(i, j);
+                tries[k] += 1;
+                match self.solve_at(
+                    env,
+                    target,
+                    &base,
+                    None,
+                    effort.seed_attempts,
+                    effort.iterations,
+                    &mut rng,
+                    &mut counts,
+                ) {
+                    Some(s) => {
+                        state[k] = 1;
+                        sol[k] = Some(s.q_rad);
+                        queue.push_back((i, j));
+                    }
+                    None => state[k] = 2,
+                }
+            }
+        }
+        while let Some((i, j)) = queue.pop_front() {
+            let warm = sol[at(i, j)].clone();
+            for (di, dj) in [(1, 0), (-1, 0), (0, 1), (0, -1)] {
+                let (ni, nj) = (i + di, j + dj);
+                if ni < i0 || ni > i1 || nj < j0 || nj > j1 || !in_reach(ni, nj) {
+                    continue;
+                }
+                let k = at(ni, nj);
+                if state[k] == 1 || tries[k] >= effort.neighbour_tries + 1 {
+                    continue;
+                }
+                if tries[k] == 0 {
+                    counts.cells_solved += 1;
+                }
+                tries[k] += 1;
+                let base = self.world_from_base(lattice.centre(ni, nj), yaw_rad);
+                let mut rng = rng_for(ni, nj, u64::from(tries[k]));
+                match self.solve_at(
+                    env,
+                    target,
+                    &base,
+                    warm.as_deref(),
+                    effort.extra_random_attempts,
+                    effort.iterations,
+                    &mut rng,
+                    &mut counts,
+                ) {
+                    Some(s) => {
+                        state[k] = 1;
+                        sol[k] = Some(s.q_rad);
+                        queue.push_back((ni, nj));
+                    }
+                    None => state[k] = 2,
+                }
+            }
+        }
+        let mut mask = CellMask::empty(*lattice);
+        let mut solutions = BTreeMap::new();
+        for j in j0..=j1 {
+            for i in i0..=i1 {
+                let k = at(i, j);
+                if state[k] == 1 {
+                    mask.insert(i, j);
+                    if let Some(q) = sol[k].take() {
+                        solutions.insert((i, j), q);
+                    }
+                }
+            }
+        }
+        counts.cells_feasible = mask.len();
+        RegionSample {
+            mask,
+            solutions,
+            counts,
+        }
+    }
+}

@@ -1,0 +1,161 @@
+//! A fast feasible start: greedy cover with cheapest insertion, then local search (2-opt,
+//! or-opt moves, dropping and swapping stops) until no move improves the objective.
+
+use super::{Selection, SelectionInstance};
+use crate::error::Error;
+
+fn insertion(inst: &SelectionInstance, route: &[usize], k: usize) -> (f64, usize) {
+    let end = inst.m() + 1;
+    let node = |p: usize| if p == 0 { 0 } else { route[p - 1] + 1 };
+    let mut best = (f64::INFINITY, 0);
+    for pos in 0..=route.len() {
+        let a = node(pos);
+        let b = if pos == route.len() {
+            end
+        } else {
+            route[pos] + 1
+        };
+        let c = inst.travel_s(a, k + 1) + inst.travel_s(k + 1, b) - inst.travel_s(a, b);
+        if c < best.0 {
+            best = (c, pos);
+        }
+    }
+    best
+}
+
+/// Greedy cover: repeatedly insert the candidate with the lowest cost per newly served target.
+pub fn greedy(inst: &SelectionInstance) -> Vec<usize> {
+    let mut covered = vec![false; inst.n_targets];
+    let mut route: Vec<usize> = Vec::new();
+    while covered.iter().any(|c| !c) {
+        let mut best: Option<(f64, usize, usize)> = None;
+        for k in 0..inst.m() {
+            if route.contains(&k) {
+                continue;
+            }
+            let new = inst.cover[k].iter().filter(|&&t| !covered[t]).count();
+            if new == 0 {
+                continue;
+            }
+            let (ins, pos) = insertion(inst, &route, k);
+            let ratio = (inst.stop_cost(k) + ins) / new as f64;
+            if best.is_none_or(|b| ratio < b.0) {
+                best = Some((ratio, k, pos));
+            }
+        }
+        let Some((_, k, pos)) = best else { break };
+        route.insert(pos, k);
+        for &t in &inst.cover[k] {
+            covered[t] = true;
+        }
+    }
+    route
+}
+
+/// Local search from `route` until no move improves it.
+pub fn improve(inst: &SelectionInstance, mut route: Vec<usize>) -> Vec<usize> {
+    let mut cost = inst.objective(&route);
+    let better = |c: f64, cost: f64| c < cost - 1e-9;
+    loop {
+        let mut improved = false;
+        // Drop a stop.
+        for p in 0..route.len() {
+            let mut r = route.clone();
+            r.remove(p);
+            if inst.covers_all(&r) {
+                let c = inst.objective(&r);
+                if better(c, cost) {
+                    route = r;
+                    cost = c;
+                    improved = true;
+                    break;
+                }
+            }
+        }
+        // 2-opt: reverse a segment.
+        for a in 0..route.len() {
+            for b in a + 1..route.len() {
+                let mut r = route.clone();
+                r[a..=b].reverse();
+                let c = inst.objective(&r);
+                if better(c, cost) {
+                    route = r;
+                    cost = c;
+                    improved = true;
+                }
+            }
+        }
+        // Or-opt: move one stop elsewhere.
+        for p in 0..route.len() {
+            let k = route[p];
+            let mut r = route.clone();
+            r.remove(p);
+            let (_, pos) = insertion(inst, &r, k);
+            r.insert(pos, k);
+            let c = inst.objective(&r);
+            if better(c, cost) {
+                route = r;
+                cost = c;
+                improved = true;
+            }
+        }
+        // Swap a stop for an unused candidate at its cheapest position.
+        'swap: for p in 0..route.len() {
+            for k in 0..inst.m() {
+                if route.contains(&k) {
+                    continue;
+                }
+                let mut r = route.clone();
+                r.remove(p);
+                let (_, pos) = insertion(inst, &r, k);
+                r.insert(pos, k);
+                if inst.covers_all(&r) {
+                    let c = inst.objective(&r);
+                    if better(c, cost) {
+                        route = r;
+                        cost = c;
+                        improved = true;
+                        break 'swap;
+                    }
+                }
+            }
+        }
+        if !improved {
+            return route;
+        }
+    }
+}
+
+/// Greedy cover + local search. The bound is the trivial one (no proof of optimality).
+pub fn solve(inst: &SelectionInstance) -> Result<Selection, Error> {
+    inst.validate()?;
+    let route = improve(inst, greedy(inst));
+    if !inst.covers_all(&route) {
+        return Err(Error::Instance("greedy cover failed".into()));
+    }
+    let obj = inst.objective(&route);
+    Ok(Selection::new(
+        route,
+        obj,
+        f64::NEG_INFINITY,
+        false,
+        "heuristic",
+    ))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::selection::{brute_force, testing::random_instance};
+
+    #[test]
+    fn heuristic_is_feasible_and_never_below_the_optimum() {
+        for seed in 0..10 {
+            let inst = random_instance(8, 6, seed);
+            let h = solve(&inst).unwrap();
+            let b = brute_force::solve(&inst).unwrap();
+            assert!(inst.covers_all(&h.route));
+            assert!(h.objective >= b.objective - 1e-9);
+        }
+    }
+}

@@ -1,0 +1,129 @@
+//! The planning input: inspection targets, the vehicle, the start and end poses
+//! ([`PlanningProblem`]).
+
+use crate::error::Error;
+use crate::settings::PlannerSettings;
+use robot::PlacedShape;
+use robot::math::{Isometry3, Unit, Vector3};
+use serde::{Deserialize, Serialize};
+
+/// A planar pose of the robot's base on the ground.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Pose2 {
+    /// x in the world, m.
+    pub x_m: f64,
+    /// y in the world, m.
+    pub y_m: f64,
+    /// Heading about world z, rad.
+    pub yaw_rad: f64,
+}
+
+impl Pose2 {
+    /// A pose from its parts.
+    pub fn new(x_m: f64, y_m: f64, yaw_rad: f64) -> Self {
+        Self { x_m, y_m, yaw_rad }
+    }
+
+    /// The position as `[x, y]`, m.
+    pub fn xy(&self) -> [f64; 2] {
+        [self.x_m, self.y_m]
+    }
+}
+
+/// One inspection target: where the scanner must be, and how.
+#[derive(Clone, Debug, PartialEq)]
+pub struct PlanTarget {
+    /// Target id (unique in the problem).
+    pub id: String,
+    /// Pose of the scanner's tool frame in the world.
+    pub scanner_pose_in_world: Isometry3<f64>,
+    /// Whether the rotation about the scanner's optical axis is free.
+    pub roll_free: bool,
+}
+
+/// Everything [`crate::plan`] needs besides the method.
+#[derive(Clone, Debug)]
+pub struct PlanningProblem {
+    /// Targets, in the task's order (the naive baseline visits them in this order).
+    pub targets: Vec<PlanTarget>,
+    /// The vehicle body as collision primitives in the world.
+    pub vehicle: Vec<PlacedShape>,
+    /// Where the robot starts.
+    pub start: Pose2,
+    /// Where the robot must end.
+    pub end: Pose2,
+    /// Planner settings.
+    pub settings: PlannerSettings,
+    /// Flange (hand) frame of the scanner arm. Default `zarm_r7_end_effector`.
+    pub hand_frame: String,
+    /// Pose of the scanner tool frame in the hand frame.
+    pub flange_from_scanner: Isometry3<f64>,
+    /// The scanner's optical axis in its tool frame (the free roll axis when `roll_free`).
+    pub optical_axis_in_scanner: Unit<Vector3<f64>>,
+}
+
+impl PlanningProblem {
+    /// A problem with an identity tool offset and the optical axis along the tool's z.
+    pub fn new(
+        targets: Vec<PlanTarget>,
+        vehicle: Vec<PlacedShape>,
+        start: Pose2,
+        end: Pose2,
+        settings: PlannerSettings,
+    ) -> Self {
+        Self {
+            targets,
+            vehicle,
+            start,
+            end,
+            settings,
+            hand_frame: crate::ik_sampling::CHAIN_TIP.to_string(),
+            flange_from_scanner: Isometry3::identity(),
+            optical_axis_in_scanner: Vector3::z_axis(),
+        }
+    }
+
+    /// Checks settings and targets before any work.
+    pub fn validate(&self) -> Result<(), Error> {
+        if let Some((field, problem)) = self.settings.validate().into_iter().next() {
+            return Err(Error::Setting { field, problem });
+        }
+        if self.targets.is_empty() {
+            return Err(Error::NoTargets);
+        }
+        for t in &self.targets {
+            let m = t.scanner_pose_in_world.to_homogeneous();
+            if m.iter().any(|v| !v.is_finite()) {
+                return Err(Error::BadTarget {
+                    target: t.id.clone(),
+                });
+            }
+        }
+        let finite = |p: &Pose2| p.x_m.is_finite() && p.y_m.is_finite() && p.yaw_rad.is_finite();
+        if !finite(&self.start) || !finite(&self.end) {
+            return Err(Error::Setting {
+                field: "start/end",
+                problem: "start and end poses must be finite".into(),
+            });
+        }
+        Ok(())
+    }
+
+    /// Pose of the arm flange in the world when the scanner is at target `t`.
+    pub fn flange_pose_in_world(&self, t: &PlanTarget) -> Isometry3<f64> {
+        t.scanner_pose_in_world * self.flange_from_scanner.inverse()
+    }
+
+    /// Facing yaw for a target: the robot looks against the target's surface normal projected on
+    /// the ground. The optical axis points from the scanner into the surface, so the robot faces
+    /// along the optical axis. Falls back to facing the target from the vehicle's side when the
+    /// axis is vertical.
+    pub fn facing_yaw_rad(&self, t: &PlanTarget) -> f64 {
+        let axis = t.scanner_pose_in_world.rotation * self.optical_axis_in_scanner.into_inner();
+        if axis.x.hypot(axis.y) > 1e-6 {
+            axis.y.atan2(axis.x)
+        } else {
+            0.0
+        }
+    }
+}

@@ -1,0 +1,392 @@
+//! Travel cost `d_ij` between stances: the shortest walk around the vehicle footprint (its 2-D
+//! convex hull inflated by the robot's half width plus a margin), or the paper's straight line.
+//!
+//! The footprint is convex, so the shortest path between two points outside it is either the
+//! straight segment or tangent - boundary arc - tangent; a stance that lies inside the inflated
+//! band first steps straight out to the band's nearest edge (an access spur).
+
+use crate::settings::TravelDistance;
+use robot::math::{Point3, Vector3};
+use robot::{Geometry, PlacedShape};
+use serde::Serialize;
+
+const EPS: f64 = 1e-9;
+
+fn cross(o: [f64; 2], a: [f64; 2], b: [f64; 2]) -> f64 {
+    (a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0])
+}
+
+fn dist(a: [f64; 2], b: [f64; 2]) -> f64 {
+    (a[0] - b[0]).hypot(a[1] - b[1])
+}
+
+/// Convex hull (counter-clockwise, no repeated point) of a point set (Andrew's monotone chain).
+pub fn convex_hull(points: &[[f64; 2]]) -> Vec<[f64; 2]> {
+    let mut p: Vec<[f64; 2]> = points
+        .iter()
+        .copied()
+        .filter(|q| q[0].is_finite() && q[1].is_finite())
+        .collect();
+    p.sort_by(|a, b| a[0].total_cmp(&b[0]).then(a[1].total_cmp(&b[1])));
+    p.dedup();
+    if p.len() < 3 {
+        return p;
+    }
+    let mut lower: Vec<[f64; 2]> = Vec::new();
+    for &q in &p {
+        while lower.len() >= 2 && cross(lower[lower.len() - 2], lower[lower.len() - 1], q) <= 0.0 {
+            lower.pop();
+        }
+        lower.push(q);
+    }
+    let mut upper: Vec<[f64; 2]> = Vec::new();
+    for &q in p.iter().rev() {
+        while upper.len() >= 2 && cross(upper[upper.len() - 2], upper[upper.len() - 1], q) <= 0.0 {
+            upper.pop();
+        }
+        upper.push(q);
+    }
+    lower.pop();
+    upper.pop();
+    lower.extend(upper);
+    lower
+}
+
+fn circle_points(c: [f64; 2], r: f64, k: usize, out: &mut Vec<[f64; 2]>) {
+    for s in 0..k {
+        let a = std::f64::consts::TAU * s as f64 / k as f64;
+        out.push([c[0] + r * a.cos(), c[1] + r * a.sin()]);
+    }
+}
+
+/// The vehicle's ground footprint: convex hull of every primitive projected on the ground.
+pub fn vehicle_footprint(vehicle: &[PlacedShape]) -> Vec<[f64; 2]> {
+    let mut pts = Vec::new();
+    for s in vehicle {
+        let p = |v: Vector3<f64>| {
+            let w = s.pose * Point3::from(v);
+            [w.x, w.y]
+        };
+        match &s.geometry {
+            Geometry::Box { half_extents: h } => {
+                for sx in [-1.0, 1.0] {
+                    for sy in [-1.0, 1.0] {
+                        for sz in [-1.0, 1.0] {
+                            pts.push(p(Vector3::new(sx * h.x, sy * h.y, sz * h.z)));
+                        }
+                    }
+                }
+            }
+            Geometry::Sphere { radius } => {
+                circle_points(p(Vector3::zeros()), *radius, 32, &mut pts)
+            }
+            Geometry::Cylinder {
+                radius,
+                half_length,
+            }
+            | Geometry::Capsule {
+                radius,
+                half_length,
+            } => {
+                for sz in [-1.0, 1.0] {
+                    let c = p(Vector3::new(0.0, 0.0, sz * half_length));
+                    // A circle of `radius` about each end bounds the projection of both shapes.
+                    circle_points(c, *radius, 32, &mut pts);
+                }
+            }
+            Geometry::TriMesh { vertices, .. } => {
+                for v in vertices {
+                    pts.push(p(Vector3::new(v[0], v[1], v[2])));
+                }
+            }
+        }
+    }
+    convex_hull(&pts)
+}
+
+/// Minkowski sum of a convex polygon with a disk of radius `r_m`, by a circumscribed 32-gon
+/// around each vertex (so the result contains the exact inflated shape).
+pub fn inflate_convex(poly: &[[f64; 2]], r_m: f64) -> Vec<[f64; 2]> {
+    if r_m <= 0.0 {
+        return poly.to_vec();
+    }
+    let k = 32;
+    let rr = r_m / (std::f64::consts::PI / k as f64).cos();
+    let mut pts = Vec::with_capacity(poly.len() * k);
+    for &v in poly {
+        circle_points(v, rr, k, &mut pts);
+    }
+    convex_hull(&pts)
+}
+
+/// Shortest-walk distances and paths around a convex obstacle.
+#[derive(Clone, Debug, Serialize)]
+pub struct TravelMap {
+    /// How distances are measured.
+    pub mode: TravelDistance,
+    /// The raw vehicle footprint (convex, counter-clockwise), m.
+    pub footprint: Vec<[f64; 2]>,
+    /// The inflated footprint the walk must stay out of (convex, counter-clockwise), m.
+    pub obstacle: Vec<[f64; 2]>,
+    #[serde(skip)]
+    perimeter_prefix: Vec<f64>,
+}
+
+impl TravelMap {
+    /// Builds the map for a vehicle, an inflation radius and a mode.
+    pub fn new(vehicle: &[PlacedShape], inflation_m: f64, mode: TravelDistance) -> Self {
+        let footprint = vehicle_footprint(vehicle);
+        let obstacle = if footprint.len() >= 3 {
+            inflate_convex(&footprint, inflation_m)
+        } else {
+            Vec::new()
+        };
+        let n = obstacle.len();
+        let mut perimeter_prefix = vec![0.0; n + 1];
+        for k in 0..n {
+            perimeter_prefix[k + 1] =
+                perimeter_prefix[k] + dist(obstacle[k], obstacle[(k + 1) % n]);
+        }
+        Self {
+            mode,
+            footprint,
+            obstacle,
+            perimeter_prefix,
+        }
+    }
+
+    /// Whether `p` lies strictly inside the inflated footprint.
+    pub fn inside_obstacle(&self, p: [f64; 2]) -> bool {
+        let n = self.obstacle.len();
+        n >= 3 && (0..n).all(|k| cross(self.obstacle[k], self.obstacle[(k + 1) % n], p) > EPS)
+    }
+
+    /// Whether the segment `a`-`b` passes through the inflated footprint's interior.
+    pub fn segment_blocked(&self, a: [f64; 2], b: [f64; 2]) -> bool {
+        let n = self.obstacle.len();
+        if n < 3 {
+            return false;
+        }
+        // Cyrus-Beck: the part of the segment strictly inside every edge's half-plane.
+        let (mut t0, mut t1) = (0.0f64, 1.0f64);
+        let tol = 1e-7;
+        for k in 0..n {
+            let v = self.obstacle[k];
+            let w = self.obstacle[(k + 1) % n];
+            let f0 = cross(v, w, a) - tol * dist(v, w);
+            let f1 = cross(v, w, b) - tol * dist(v, w);
+            let df = f1 - f0;
+            if df.abs() < 1e-15 {
+                if f0 <= 0.0 {
+                    return false;
+                }
+            } else {
+                let t = -f0 / df;
+                if df > 0.0 {
+                    t0 = t0.max(t);
+                } else {
+                    t1 = t1.min(t);
+                }
+            }
+            if t0 >= t1 {
+                return false;
+            }
+        }
+        (t1 - t0) * dist(a, b) > 1e-6
+    }
+
+    /// Nearest point of the inflated footprint's boundary to `p`.
+    fn nearest_on_boundary(&self, p: [f64; 2]) -> [f64; 2] {
+        let n = self.obstacle.len();
+        let mut best = (f64::INFINITY, p);
+        for k in 0..n {
+            let a = self.obstacle[k];
+            let b = self.obstacle[(k + 1) % n];
+            let (dx, dy) = (b[0] - a[0], b[1] - a[1]);
+            let l2 = dx * dx + dy * dy;
+            let t = if l2 > 0.0 {
+                (((p[0] - a[0]) * dx + (p[1] - a[1]) * dy) / l2).clamp(0.0, 1.0)
+            } else {
+                0.0
+            };
+            let q = [a[0] + t * dx, a[1] + t * dy];
+            let d = dist(p, q);
+            if d < best.0 {
+                best = (d, q);
+            }
+        }
+        best.1
+    }
+
+    /// Boundary arc length between obstacle vertices `u` and `w`, the shorter way, and its
+    /// direction (+1 counter-clockwise).
+    fn arc(&self, u: usize, w: usize) -> (f64, i32) {
+        let total = self.perimeter_prefix[self.obstacle.len()];
+        let fwd = if w >= u {
+            self.perimeter_prefix[w] - self.perimeter_prefix[u]
+        } else {
+            total - (self.perimeter_prefix[u] - self.perimeter_prefix[w])
+        };
+        if fwd <= total - fwd {
+            (fwd, 1)
+        } else {
+            (total - fwd, -1)
+        }
+    }
+
+    /// The walk from `a` to `b` as a polyline, m.
+    pub fn path(&self, a: [f64; 2], b: [f64; 2]) -> Vec<[f64; 2]> {
+        if self.mode == TravelDistance::StraightLine
+            || self.obstacle.len() < 3
+            || !self.segment_blocked(a, b)
+        {
+            return vec![a, b];
+        }
+        let mut head = vec![a];
+        let mut tail = vec![b];
+        let a2 = if self.inside_obstacle(a) {
+            let q = self.nearest_on_boundary(a);
+            head.push(q);
+            q
+        } else {
+            a
+        };
+        let b2 = if self.inside_obstacle(b) {
+            let q = self.nearest_on_boundary(b);
+            tail.push(q);
+            q
+        } else {
+            b
+        };
+        let mid = if self.segment_blocked(a2, b2) {
+            let n = self.obstacle.len();
+            let va: Vec<usize> = (0..n)
+                .filter(|&k| !self.segment_blocked(a2, self.obstacle[k]))
+                .collect();
+            let vb: Vec<usize> = (0..n)
+                .filter(|&k| !self.segment_blocked(self.obstacle[k], b2))
+                .collect();
+            let mut best = (f64::INFINITY, 0, 0, 1);
+            for &u in &va {
+                for &w in &vb {
+                    let (arc, dir) = self.arc(u, w);
+                    let d = dist(a2, self.obstacle[u]) + arc + dist(self.obstacle[w], b2);
+                    if d < best.0 {
+                        best = (d, u, w, dir);
+                    }
+                }
+            }
+            let (_, u, w, dir) = best;
+            let mut pts = vec![self.obstacle[u]];
+            let mut k = u;
+            while k != w {
+                k = if dir > 0 {
+                    (k + 1) % n
+                } else {
+                    (k + n - 1) % n
+                };
+                pts.push(self.obstacle[k]);
+            }
+            pts
+        } else {
+            Vec::new()
+        };
+        head.extend(mid);
+        tail.reverse();
+        head.extend(tail);
+        head.dedup();
+        head
+    }
+
+    /// Length of the walk from `a` to `b`, m.
+    pub fn distance_m(&self, a: [f64; 2], b: [f64; 2]) -> f64 {
+        self.path(a, b).windows(2).map(|w| dist(w[0], w[1])).sum()
+    }
+
+    /// Principal axis of the footprint (heading of its longest extent), rad.
+    pub fn principal_axis_rad(&self) -> f64 {
+        let n = self.footprint.len();
+        if n < 2 {
+            return 0.0;
+        }
+        let c = self
+            .footprint
+            .iter()
+            .fold([0.0, 0.0], |s, p| [s[0] + p[0], s[1] + p[1]]);
+        let c = [c[0] / n as f64, c[1] / n as f64];
+        let (mut sxx, mut sxy, mut syy) = (0.0, 0.0, 0.0);
+        for p in &self.footprint {
+            let (dx, dy) = (p[0] - c[0], p[1] - c[1]);
+            sxx += dx * dx;
+            sxy += dx * dy;
+            syy += dy * dy;
+        }
+        0.5 * (2.0 * sxy).atan2(sxx - syy)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use robot::math::Isometry3;
+
+    fn car() -> Vec<PlacedShape> {
+        vec![PlacedShape {
+            pose: Isometry3::translation(0.0, 0.0, 0.7),
+            geometry: Geometry::Box {
+                half_extents: Vector3::new(2.0, 1.0, 0.6),
+            },
+        }]
+    }
+
+    #[test]
+    fn hull_of_a_box_is_its_rectangle() {
+        let f = vehicle_footprint(&car());
+        assert_eq!(f.len(), 4);
+        let inflated = inflate_convex(&f, 0.5);
+        // Contains the exact Minkowski sum: the side midpoints at 0.5 m out.
+        let m = TravelMap::new(&car(), 0.5, TravelDistance::AroundBody);
+        assert!(m.inside_obstacle([2.49, 0.0]));
+        assert!(!m.inside_obstacle([2.53, 0.0]));
+        assert!(inflated.len() > 8);
+    }
+
+    #[test]
+    fn walk_goes_around_and_is_longer_than_the_straight_line() {
+        let m = TravelMap::new(&car(), 0.4, TravelDistance::AroundBody);
+        let a = [-3.0, 0.0];
+        let b = [3.0, 0.0];
+        let d = m.distance_m(a, b);
+        // Around a 4.8 x 2.8 rounded rectangle: at least the straight 6 m plus the detour.
+        assert!(d > 6.5, "{d}");
+        let path = m.path(a, b);
+        for w in path.windows(2) {
+            assert!(!m.segment_blocked(w[0], w[1]));
+        }
+        // Unblocked pairs are straight.
+        assert!((m.distance_m([-3.0, 2.0], [3.0, 2.0]) - 6.0).abs() < 1e-12);
+        let s = TravelMap::new(&car(), 0.4, TravelDistance::StraightLine);
+        assert!((s.distance_m(a, b) - 6.0).abs() < 1e-12);
+    }
+
+    #[test]
+    fn stances_inside_the_band_step_out_first() {
+        let m = TravelMap::new(&car(), 0.4, TravelDistance::AroundBody);
+        let a = [0.0, 1.2];
+        let b = [0.0, -1.2];
+        assert!(m.inside_obstacle(a));
+        let path = m.path(a, b);
+        assert!(path[1][0].abs() < 1e-9 && path[1][1] >= 1.4, "{path:?}");
+        for w in path[1..path.len() - 1].windows(2) {
+            assert!(!m.segment_blocked(w[0], w[1]));
+        }
+        let d = m.distance_m(a, b);
+        assert!(d > 2.0 * 2.0 + 2.8 - 1e-9, "{d}");
+    }
+
+    #[test]
+    fn principal_axis_of_a_long_box_is_x() {
+        let m = TravelMap::new(&car(), 0.4, TravelDistance::AroundBody);
+        assert!(m.principal_axis_rad().abs() < 1e-9);
+    }
+}
