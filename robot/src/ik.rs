@@ -280,11 +280,13 @@ impl IkChain {
         }
         let mut cols = vec![Vector6::zeros(); n];
         let mut total_iters = 0;
+        let mut attempts = 0;
         for attempt in 0..=settings.max_restarts {
+            attempts = attempt + 1;
             if attempt > 0 {
-                for k in 0..n {
+                for (k, qk) in q.iter_mut().enumerate() {
                     if !is_locked(k) {
-                        q[k] = rng.gen_range(self.lower_rad[k]..=self.upper_rad[k]);
+                        *qk = rng.gen_range(self.lower_rad[k]..=self.upper_rad[k]);
                     }
                 }
             }
@@ -310,11 +312,7 @@ impl IkChain {
         }
         let mut best = best.expect("at least one attempt");
         best.iterations = total_iters;
-        best.attempts = 1 + settings.max_restarts.min(
-            total_iters
-                .div_ceil(settings.max_iterations.max(1))
-                .saturating_sub(1),
-        );
+        best.attempts = attempts;
         Ok(best)
     }
 
