@@ -23,15 +23,24 @@ enum Command {
     Plan(cmd::plan::Args),
     /// Run the physics simulation on its own.
     Sim(cmd::sim::Args),
+    /// Walk to a goal in velocity mode in the simulator (headless trial).
+    Walk(cmd::walk::Args),
 }
 
 fn main() -> ExitCode {
+    // Like other Unix tools, end quietly when the reader of our output goes away (`| head`).
+    #[cfg(unix)]
+    // SAFETY: restoring the default SIGPIPE disposition before any thread starts.
+    unsafe {
+        libc::signal(libc::SIGPIPE, libc::SIG_DFL);
+    }
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Robot(a) => cmd::robot::run(a),
         Command::Scenario(a) => cmd::scenario::run(a),
         Command::Plan(a) => cmd::plan::run(a),
         Command::Sim(a) => cmd::sim::run(a),
+        Command::Walk(a) => cmd::walk::run(a),
     };
     match result {
         Ok(code) => code,
