@@ -1,3 +1,5 @@
 //! The inspection testbed's root library: scenario files, the trial runner that wires the planner,
 //! the controller and the simulator together, and reports.
 #![warn(missing_docs)]
+
+pub mod scenario;

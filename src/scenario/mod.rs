@@ -1,0 +1,35 @@
+//! Scenario files: the vehicle body, the inspection targets on it, the robot's task and every
+//! planner and controller setting, read from TOML and checked (see `scenarios/README.md` for the
+//! format, field by field).
+//!
+//! - [`Scenario::load`] reads and checks a file; every problem comes back in [`ScenarioErrors`]
+//!   as `FILE:LINE:COL: message`.
+//! - [`Scenario::vehicle_body`] gives the body as robot-crate shapes in the world;
+//!   [`Target::scanner_pose`] the SE(3) scanner pose of a target.
+//! - [`Scenario::to_toml_string`] writes a scenario back out (round trip).
+//! - [`random::generate`] makes random target sets as in the paper's section V.C.1;
+//!   [`preview::render_svg`] draws a scenario.
+
+mod diagnostics;
+mod file;
+pub mod geometry;
+mod load;
+pub mod mesh;
+pub mod preview;
+pub mod random;
+mod types;
+
+pub use diagnostics::{Diagnostic, ScenarioErrors};
+pub use file::{DEFAULT_DWELL_S, DEFAULT_SCANNER_MASS_KG, DEFAULT_STANDOFF_M, default_tool_offset};
+pub use types::{
+    Arm, Pose2, Pose3, Primitive, PrimitiveShape, RobotSetup, Scenario, Target, TargetKind,
+    Vehicle, VehicleMesh, scanner_pose_from,
+};
+
+/// Path of the shipped 14-target sedan scenario, relative to the workspace root.
+pub const SEDAN_DTS14_RELATIVE_PATH: &str = "scenarios/vehicles/sedan_dts14.toml";
+
+/// Absolute path of the shipped 14-target sedan scenario (resolved at compile time).
+pub fn sedan_dts14_path() -> std::path::PathBuf {
+    std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join(SEDAN_DTS14_RELATIVE_PATH)
+}

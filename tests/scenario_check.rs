@@ -1,0 +1,243 @@
+//! Table-driven checker test: malformed scenarios, each with the message and line it must produce.
+
+use inspect::scenario::Scenario;
+use std::path::PathBuf;
+
+/// A small valid scenario; the cases below edit it line by line.
+const BASE: &str = r#"[vehicle]
+name = "box car"
+[[vehicle.primitives]]
+shape = "box"
+size_m = [4.0, 1.8, 1.4]
+position = [0.0, 0.0, 0.7]
+[robot]
+urdf = "../robots/kuavo_4pro.urdf"
+start = { x_m = -4.0, y_m = 0.0 }
+end = { x_m = 4.0, y_m = 0.0 }
+[[targets]]
+id = "a"
+kind = "gap"
+position = [0.0, 0.9, 0.8]
+normal = [0.0, 1.0, 0.0]
+gap_direction = [0.0, 0.0, 1.0]
+"#;
+
+fn vehicles_dir() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("scenarios/vehicles")
+}
+
+/// `BASE` with 1-based line `line` replaced by `with` (`line` past the end appends).
+fn edit(line: usize, with: &str) -> String {
+    let mut lines: Vec<&str> = BASE.lines().collect();
+    if line > lines.len() {
+        lines.push(with);
+    } else {
+        lines[line - 1] = with;
+    }
+    lines.join("\n") + "\n"
+}
+
+#[test]
+fn base_is_valid() {
+    let s = Scenario::parse_str(BASE, "case.toml", &vehicles_dir()).expect("valid");
+    assert_eq!(s.targets.len(), 1);
+}
+
+#[test]
+fn every_malformed_input_gives_its_message_on_its_line() {
+    let deleted_targets: String = BASE.lines().take(10).collect::<Vec<_>>().join("\n");
+    // (what, input, expected line, expected part of the message)
+    let cases: Vec<(&str, String, usize, &str)> = vec![
+        // The array goes on to the next line, where the parser notices.
+        (
+            "unclosed array",
+            edit(5, "size_m = [4.0, 1.8, 1.4"),
+            6,
+            "missing comma between array elements",
+        ),
+        (
+            "duplicate key",
+            edit(3, "name = \"again\"\n[[vehicle.primitives]]"),
+            3,
+            "duplicate key",
+        ),
+        (
+            "unknown kind",
+            edit(13, "kind = \"scratch\""),
+            13,
+            "unknown variant `scratch`",
+        ),
+        (
+            "unknown target key",
+            edit(16, "gap_dir = [0.0, 0.0, 1.0]"),
+            16,
+            "unknown field `gap_dir`",
+        ),
+        ("wrong type", edit(12, "id = 3"), 12, "invalid type"),
+        (
+            "non-unit normal",
+            edit(15, "normal = [0.0, 2.0, 0.0]"),
+            15,
+            "not a unit vector",
+        ),
+        (
+            "gap not tangent",
+            edit(16, "gap_direction = [0.0, 1.0, 0.0]"),
+            16,
+            "not tangent",
+        ),
+        (
+            "gap without direction",
+            edit(16, "dwell_s = 1.0"),
+            11,
+            "needs `gap_direction`",
+        ),
+        (
+            "below ground",
+            edit(14, "position = [3.0, 3.0, -0.2]"),
+            14,
+            "below the ground",
+        ),
+        (
+            "inside body",
+            edit(14, "position = [0.0, 0.5, 0.8]"),
+            14,
+            "inside the vehicle body",
+        ),
+        (
+            "inward normal",
+            edit(15, "normal = [0.0, -1.0, 0.0]"),
+            14,
+            "inside the vehicle body",
+        ),
+        (
+            "duplicate id",
+            edit(
+                17,
+                "[[targets]]\nid = \"a\"\nkind = \"flush\"\nposition = [2.0, 0.0, 0.8]\nnormal = [1.0, 0.0, 0.0]",
+            ),
+            18,
+            "duplicate target id `a` (first used on line 12)",
+        ),
+        (
+            "missing mesh",
+            edit(
+                2,
+                "name = \"box car\"\nmesh = { file = \"no_such_mesh.obj\" }",
+            ),
+            3,
+            "no_such_mesh.obj",
+        ),
+        (
+            "start inside body",
+            edit(9, "start = { x_m = 0.5, y_m = 0.0 }"),
+            9,
+            "start pose",
+        ),
+        (
+            "standoff out of range",
+            edit(17, "standoff_m = -0.1"),
+            17,
+            "standoff_m must be in (0, 0.5]",
+        ),
+        (
+            "dwell out of range",
+            edit(17, "dwell_s = 1e6"),
+            17,
+            "dwell_s must be in [0, 600]",
+        ),
+        (
+            "planner range",
+            edit(17, "[planner]\nstop_cost_s = -1.0"),
+            18,
+            "planner.stop_cost_s must be a positive number",
+        ),
+        (
+            "controller unknown key",
+            edit(17, "[controller]\nmax_speed_mps = 1.0"),
+            18,
+            "unknown field `max_speed_mps`",
+        ),
+        (
+            "box without size",
+            edit(5, "radius_m = 1.0"),
+            5,
+            "a box takes `size_m`, not `radius_m`",
+        ),
+        (
+            "capsule too short",
+            edit(4, "shape = \"capsule\"\nradius_m = 0.5\nlength_m = 0.6")
+                .replace("size_m = [4.0, 1.8, 1.4]\n", ""),
+            6,
+            "at least twice its radius",
+        ),
+        (
+            "unknown section",
+            edit(17, "[vehicles]\nname = \"x\""),
+            17,
+            "unknown section `vehicles`",
+        ),
+        (
+            "missing urdf",
+            edit(8, "urdf = \"no_such.urdf\""),
+            8,
+            "URDF file `no_such.urdf` not found",
+        ),
+        (
+            "empty vehicle name",
+            edit(2, "name = \"\""),
+            2,
+            "vehicle name is empty",
+        ),
+        (
+            "scanner mass",
+            edit(10, "end = { x_m = 4.0, y_m = 0.0 }\nscanner_mass_kg = 50.0"),
+            11,
+            "scanner_mass_kg must be in [0, 10]",
+        ),
+        (
+            "primitive below ground",
+            edit(6, "position = [0.0, 0.0, 0.5]"),
+            6,
+            "extends below the ground",
+        ),
+        (
+            "negative box size",
+            edit(5, "size_m = [4.0, -1.8, 1.4]"),
+            5,
+            "three positive numbers",
+        ),
+        ("missing targets", deleted_targets, 1, "missing [[targets]]"),
+    ];
+    assert!(cases.len() >= 15);
+    let mut failures = Vec::new();
+    for (what, input, line, message) in &cases {
+        match Scenario::parse_str(input, "case.toml", &vehicles_dir()) {
+            Ok(_) => failures.push(format!("{what}: accepted")),
+            Err(errors) => {
+                let text = errors.to_string();
+                let hit = errors
+                    .diagnostics
+                    .iter()
+                    .any(|d| d.line == *line && d.message.contains(message) && d.column >= 1);
+                if !hit {
+                    failures.push(format!(
+                        "{what}: want line {line} `{message}`, got:\n{text}"
+                    ));
+                }
+                for l in text.lines() {
+                    assert!(l.starts_with("case.toml:"), "{what}: bad line `{l}`");
+                }
+            }
+        }
+    }
+    assert!(failures.is_empty(), "{}", failures.join("\n"));
+}
+
+#[test]
+fn all_problems_are_reported_at_once() {
+    let input = edit(15, "normal = [0.0, 2.0, 0.0]").replace("x_m = 4.0", "x_m = 0.0");
+    let errors = Scenario::parse_str(&input, "case.toml", &vehicles_dir()).unwrap_err();
+    let lines: Vec<usize> = errors.diagnostics.iter().map(|d| d.line).collect();
+    assert!(lines.contains(&10) && lines.contains(&15), "{errors}");
+}
