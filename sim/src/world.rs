@@ -496,7 +496,7 @@ impl SimWorld {
                 if ud & TAG_MASK != ROBOT_TAG {
                     continue;
                 }
-                let Some((m, c)) = pair.find_deepest_contact() else {
+                let Some((_, c)) = pair.find_deepest_contact() else {
                     continue;
                 };
                 let force = pair.total_impulse_magnitude() * inv_dt;
@@ -504,11 +504,10 @@ impl SimWorld {
                 if c.dist > 0.0 && force <= 0.0 {
                     continue;
                 }
-                let _ = m;
-                let (shape_col, local) = if pair.collider1 == other {
-                    (col, c.local_p1)
+                let local = if pair.collider1 == other {
+                    c.local_p1
                 } else {
-                    (col, c.local_p2)
+                    c.local_p2
                 };
                 let body = (ud & 0xffff_ffff) as usize;
                 let vud = self.physics.colliders[vh].user_data;
@@ -517,7 +516,7 @@ impl SimWorld {
                     body_name: self.model.bodies[body].name.clone(),
                     payload: ud & PAYLOAD_FLAG != 0,
                     vehicle_shape: (vud & 0xffff_ffff) as usize,
-                    point_in_world: from_glam(shape_col.position().transform_point(local)),
+                    point_in_world: from_glam(col.position().transform_point(local)),
                     penetration_m: -c.dist,
                     normal_force_n: force,
                 });
