@@ -2,4 +2,5 @@
 //! the controller and the simulator together, and reports.
 #![warn(missing_docs)]
 
+pub mod planning;
 pub mod scenario;

@@ -22,6 +22,13 @@ pub const CHAIN_ROOT: &str = "base_link";
 /// Default flange frame at the tip of the scanner arm (the right hand).
 pub const CHAIN_TIP: &str = "zarm_r7_end_effector";
 
+/// Iterations of the first, short part of an IK attempt.
+const PROBE_ITERATIONS: usize = 10;
+/// An attempt continues after the probe only when its position error is below this, m.
+const PROBE_CONTINUE_POSITION_M: f64 = 0.02;
+/// ... and its orientation error below this, rad.
+const PROBE_CONTINUE_ORIENTATION_RAD: f64 = 0.2;
+
 /// How hard the sampler tries at each cell.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct SamplingEffort {
@@ -35,8 +42,10 @@ pub struct SamplingEffort {
     pub neighbour_tries: u8,
     /// Random attempts added after a failed warm start.
     pub extra_random_attempts: usize,
-    /// Iterations per IK attempt.
+    /// Iterations per IK attempt at a seed cell.
     pub iterations: usize,
+    /// Iterations per warm-started attempt (the neighbour's solution is close).
+    pub warm_iterations: usize,
 }
 
 impl SamplingEffort {
@@ -49,6 +58,7 @@ impl SamplingEffort {
             neighbour_tries: 2,
             extra_random_attempts: 0,
             iterations: 60,
+            warm_iterations: 60,
         }
     }
 
@@ -61,6 +71,7 @@ impl SamplingEffort {
             neighbour_tries: 4,
             extra_random_attempts: 1,
             iterations: 100,
+            warm_iterations: 100,
         }
     }
 }
@@ -85,6 +96,8 @@ pub struct SamplingCounts {
     pub cells_solved: usize,
     /// IK attempts (warm or random).
     pub ik_attempts: usize,
+    /// IK iterations over all attempts.
+    pub ik_iterations: usize,
     /// Collision checks of IK solutions.
     pub collision_checks: usize,
     /// Feasible cells.
@@ -92,6 +105,7 @@ pub struct SamplingCounts {
 }
 
 /// The arm, its collision shapes and the target conventions, ready to solve eq. (ik) at a base pose.
+#[derive(Clone)]
 pub struct ArmModel {
     chain: IkChain,
     base_height_m: f64,
@@ -107,6 +121,10 @@ pub struct ArmModel {
     /// Shapes on arm link k: (k, body_from_shape, shape).
     arm_shapes: Vec<(usize, ParryShape)>,
     margin_m: f64,
+    /// IK position tolerance, m (tight by default; [`ArmModel::with_tolerances`] loosens it).
+    position_tolerance_m: f64,
+    /// IK orientation tolerance, rad.
+    orientation_tolerance_rad: f64,
 }
 
 impl std::fmt::Debug for ArmModel {
@@ -202,7 +220,19 @@ impl ArmModel {
             base_from_arm_parent,
             arm_shapes,
             margin_m: problem.settings.collision_margin_m,
+            position_tolerance_m: IkSettings::default().position_tolerance_m,
+            orientation_tolerance_rad: IkSettings::default().orientation_tolerance_rad,
         })
+    }
+
+    /// The same arm with other IK tolerances (m, rad): region sampling may use looser ones than
+    /// the exact verification at circle centres.
+    pub fn with_tolerances(&self, position_m: f64, orientation_rad: f64) -> Self {
+        Self {
+            position_tolerance_m: position_m,
+            orientation_tolerance_rad: orientation_rad,
+            ..self.clone()
+        }
     }
 
     /// The arm's reach from its shoulder joint to the flange, m (an upper bound).
@@ -264,6 +294,21 @@ impl ArmModel {
         Some(([flange.x - s.x, flange.y - s.y], r2.sqrt()))
     }
 
+    /// Whether the shapes that do not move with the arm (torso, legs, the other arm) keep the
+    /// collision margin with the base at `world_from_base`: a cheap test before any IK.
+    pub fn body_is_clear(
+        &self,
+        env: &dyn CollisionCheck,
+        world_from_base: &Isometry3<f64>,
+    ) -> bool {
+        let posed: Vec<(Isometry3<f64>, &ParryShape)> = self
+            .static_shapes
+            .iter()
+            .map(|(base_from_body, s)| (world_from_base * base_from_body * s.pose, s))
+            .collect();
+        env.is_clear(&posed, self.margin_m)
+    }
+
     /// Whether the robot with arm angles `q_rad` at `world_from_base` keeps the collision margin.
     pub fn is_clear(
         &self,
@@ -302,10 +347,15 @@ impl ArmModel {
         rng: &mut ChaCha8Rng,
         counts: &mut SamplingCounts,
     ) -> Option<ArmSolution> {
+        if !self.body_is_clear(env, world_from_base) {
+            return None;
+        }
         let ik_target = self.ik_target(target, world_from_base);
         let settings = IkSettings {
             max_iterations: iterations,
             max_restarts: 0,
+            position_tolerance_m: self.position_tolerance_m,
+            orientation_tolerance_rad: self.orientation_tolerance_rad,
             ..IkSettings::default()
         };
         let n = self.chain.len();
@@ -323,9 +373,37 @@ impl ArmModel {
                     .collect()
             };
             counts.ik_attempts += 1;
-            let Ok(r) = self.chain.solve(&ik_target, &init, None, &settings, rng) else {
+            // A warm start gets a short probe first; only one that is getting close gets the rest
+            // of its iterations (most failures are cells out of reach, which never get close).
+            let warm_attempt = a == 0 && warm.is_some();
+            let probe = IkSettings {
+                max_iterations: if warm_attempt {
+                    iterations.min(PROBE_ITERATIONS)
+                } else {
+                    iterations
+                },
+                ..settings
+            };
+            let Ok(mut r) = self.chain.solve(&ik_target, &init, None, &probe, rng) else {
                 return None;
             };
+            counts.ik_iterations += r.iterations;
+            if !r.success
+                && warm_attempt
+                && iterations > PROBE_ITERATIONS
+                && r.position_error_m < PROBE_CONTINUE_POSITION_M
+                && r.orientation_error_rad < PROBE_CONTINUE_ORIENTATION_RAD
+            {
+                let rest = IkSettings {
+                    max_iterations: iterations - PROBE_ITERATIONS,
+                    ..settings
+                };
+                let Ok(r2) = self.chain.solve(&ik_target, &r.q, None, &rest, rng) else {
+                    return None;
+                };
+                counts.ik_iterations += r2.iterations;
+                r = r2;
+            }
             if !r.success {
                 continue;
             }
@@ -424,7 +502,7 @@ impl ArmModel {
                     continue;
                 }
                 let k = at(ni, nj);
-                if state[k] == 1 || tries[k] >= effort.neighbour_tries + 1 {
+                if state[k] == 1 || tries[k] > effort.neighbour_tries {
                     continue;
                 }
                 if tries[k] == 0 {
@@ -439,7 +517,7 @@ impl ArmModel {
                     &base,
                     warm.as_deref(),
                     effort.extra_random_attempts,
-                    effort.iterations,
+                    effort.warm_iterations,
                     &mut rng,
                     &mut counts,
                 ) {

@@ -165,6 +165,11 @@ pub fn plan(problem: &PlanningProblem, method: Method) -> Result<Plan, Error> {
     plan_with_model(problem, &model, method, &|_| {})
 }
 
+/// IK position tolerance while sampling regions, m (the centres are verified at 0.1 mm).
+pub const SAMPLING_POSITION_TOLERANCE_M: f64 = 1e-3;
+/// IK orientation tolerance while sampling regions, rad (verified at 1 mrad).
+pub const SAMPLING_ORIENTATION_TOLERANCE_RAD: f64 = 1e-2;
+
 /// Random IK attempts at a circle centre during the exact verification.
 const VERIFY_ATTEMPTS: usize = 30;
 /// Iterations per IK attempt during verification.
@@ -175,6 +180,23 @@ fn mix(seed: u64, a: u64, b: u64) -> u64 {
         ^ b.wrapping_mul(0xD6E8_FEB8_6659_FD93)
         ^ 0x5851_F42D_4C95_7F2D
 }
+
+/// The heading that faces a target: along its optical axis projected on the ground, or, for a
+/// target seen from above or below (axis within about 17 degrees of vertical), toward the
+/// vehicle's nearest side.
+fn facing_yaw(problem: &PlanningProblem, t: &crate::target::PlanTarget, travel: &TravelMap) -> f64 {
+    let axis = t.scanner_pose_in_world.rotation * problem.optical_axis_in_scanner.into_inner();
+    if axis.x.hypot(axis.y) < 0.3 * axis.norm() {
+        let p = t.scanner_pose_in_world.translation.vector;
+        if let Some(yaw) = travel.facing_footprint_rad([p.x, p.y]) {
+            return yaw;
+        }
+    }
+    problem.facing_yaw_rad(t)
+}
+
+/// A circle before verification: (group, heading, centre, radius, label, origin).
+type RawCircle = (usize, f64, [f64; 2], f64, Vec<usize>, CandidateOrigin);
 
 /// Snaps a facing heading to the nearest side of the vehicle (multiples of 90 degrees from its
 /// principal axis): targets on one side share a heading.
@@ -195,6 +217,10 @@ pub fn plan_with_model(
     problem.validate()?;
     let s = &problem.settings;
     let arm = ArmModel::new(model, problem)?;
+    let sampler = arm.with_tolerances(
+        SAMPLING_POSITION_TOLERANCE_M,
+        SAMPLING_ORIENTATION_TOLERANCE_RAD,
+    );
     let env = ParryVehicle::new(&problem.vehicle)?;
     let travel = TravelMap::new(
         &problem.vehicle,
@@ -217,15 +243,15 @@ pub fn plan_with_model(
         .par_iter()
         .enumerate()
         .map(|(t, target)| {
-            let facing = problem.facing_yaw_rad(target);
+            let facing = facing_yaw(problem, target, &travel);
             let (side, yaw) = side_of(facing, axis);
             let seed = mix(s.seed, t as u64, 1);
-            let r = arm.sample_region(&env, target, yaw, &lattice, &effort, seed);
+            let r = sampler.sample_region(&env, target, yaw, &lattice, &effort, seed);
             if !r.mask.is_empty() || (yaw - facing).abs() < 1e-9 {
                 return (side, yaw, r);
             }
             // Nothing at the side's heading: face this target squarely, in a group of its own.
-            let r2 = arm.sample_region(&env, target, facing, &lattice, &effort, seed);
+            let r2 = sampler.sample_region(&env, target, facing, &lattice, &effort, seed);
             (4 + t, facing, r2)
         })
         .collect();
@@ -272,8 +298,11 @@ pub fn plan_with_model(
     let t_c = Instant::now();
     let precision = 0.05 * s.grid_cell_m;
     let r_min = s.min_tolerance_radius_m;
+    // The sampled boundary is known to half a cell: circles are shrunk by that much, so every
+    // point of a tolerance circle lies inside the true region (barring sub-cell holes).
+    let half_cell = 0.5 * s.grid_cell_m;
     // Raw circles: (group, yaw, centre, radius, label, origin).
-    let mut raw: Vec<(usize, f64, [f64; 2], f64, Vec<usize>, CandidateOrigin)> = Vec::new();
+    let mut raw: Vec<RawCircle> = Vec::new();
     for a in &arrangements {
         let yaw = regions
             .iter()
@@ -294,7 +323,7 @@ pub fn plan_with_model(
                     .into_iter()
                     .filter(|c| c.len() >= min_cells.max(1))
                     .filter_map(|c| pole_of_inaccessibility(&EdgePolygon::of_mask(&c), precision))
-                    .filter(|(_, r)| *r >= r_min)
+                    .filter(|(_, r)| *r - half_cell >= r_min)
                     .collect()
             })
             .collect();
@@ -399,7 +428,7 @@ pub fn plan_with_model(
             candidates.push(Candidate {
                 centre_m: c,
                 yaw_rad: yaw,
-                radius_m: r,
+                radius_m: (r - half_cell).max(0.0),
                 group: g,
                 targets: ok.clone(),
                 arm_q_rad: qs,
@@ -422,12 +451,12 @@ pub fn plan_with_model(
         .filter(|&k| candidates[k].radius_m >= r_min)
         .collect();
     // A target no kept circle serves falls back on its own region's circle, however small.
-    for t in 0..n {
+    for (t, naive_k) in naive_candidate.iter().enumerate() {
         if !in_instance
             .iter()
             .any(|&k| candidates[k].targets.contains(&t))
         {
-            match naive_candidate[t] {
+            match *naive_k {
                 Some(k) => in_instance.push(k),
                 None => {
                     return Err(Error::NoFeasibleStance {
@@ -484,6 +513,7 @@ pub fn plan_with_model(
             let stances: Vec<Stance> = (0..n)
                 .map(|t| {
                     let (c, r) = naive_circles[t];
+                    let r = (r - half_cell).max(0.0);
                     let q = naive_candidate[t]
                         .and_then(|k| {
                             let cand = &candidates[k];
@@ -645,11 +675,14 @@ pub fn region_iou(
 ) -> Result<(f64, CellMask, CellMask), Error> {
     problem.validate()?;
     let s = &problem.settings;
-    let arm = ArmModel::new(model, problem)?;
+    let arm = ArmModel::new(model, problem)?.with_tolerances(
+        SAMPLING_POSITION_TOLERANCE_M,
+        SAMPLING_ORIENTATION_TOLERANCE_RAD,
+    );
     let env = ParryVehicle::new(&problem.vehicle)?;
     let travel = TravelMap::new(&problem.vehicle, 0.0, TravelDistance::StraightLine);
     let t = problem.targets.get(target).ok_or(Error::NoTargets)?;
-    let (_, yaw) = side_of(problem.facing_yaw_rad(t), travel.principal_axis_rad());
+    let (_, yaw) = side_of(facing_yaw(problem, t, &travel), travel.principal_axis_rad());
     let seed = mix(s.seed, target as u64, 1);
     let coarse = arm.sample_region(
         &env,

@@ -134,9 +134,7 @@ impl CellMask {
         while let Some((&start, _)) = next.iter().find(|(_, v)| !v.is_empty()) {
             let mut ring = vec![start];
             let mut at = start;
-            loop {
-                let Some(outs) = next.get_mut(&at) else { break };
-                let Some(to) = outs.pop() else { break };
+            while let Some(to) = next.get_mut(&at).and_then(|outs| outs.pop()) {
                 if to == start {
                     break;
                 }
@@ -188,7 +186,7 @@ impl CellMask {
             }
             out.push(comp);
         }
-        out.sort_by(|a, b| b.len().cmp(&a.len()));
+        out.sort_by_key(|c| std::cmp::Reverse(c.len()));
         out
     }
 

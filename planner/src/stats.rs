@@ -33,6 +33,7 @@ impl std::ops::AddAssign for SamplingCounts {
         self.cells_in_reach += o.cells_in_reach;
         self.cells_solved += o.cells_solved;
         self.ik_attempts += o.ik_attempts;
+        self.ik_iterations += o.ik_iterations;
         self.collision_checks += o.collision_checks;
         self.cells_feasible += o.cells_feasible;
     }

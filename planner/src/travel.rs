@@ -303,6 +303,26 @@ impl TravelMap {
         self.path(a, b).windows(2).map(|w| dist(w[0], w[1])).sum()
     }
 
+    /// Heading that faces the raw footprint from outside at its boundary point nearest to `p`
+    /// (the inward normal of the nearest edge), rad; `None` without a footprint.
+    pub fn facing_footprint_rad(&self, p: [f64; 2]) -> Option<f64> {
+        let n = self.footprint.len();
+        if n < 3 {
+            return None;
+        }
+        let mut best = (f64::INFINITY, 0.0);
+        for k in 0..n {
+            let a = self.footprint[k];
+            let b = self.footprint[(k + 1) % n];
+            let d = crate::region::segment_distance(p, &[a, b]);
+            if d < best.0 {
+                // Counter-clockwise polygon: the inward normal is the edge turned left.
+                best = (d, (b[0] - a[0]).atan2(-(b[1] - a[1])));
+            }
+        }
+        Some(best.1)
+    }
+
     /// Principal axis of the footprint (heading of its longest extent), rad.
     pub fn principal_axis_rad(&self) -> f64 {
         let n = self.footprint.len();

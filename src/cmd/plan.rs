@@ -1,12 +1,90 @@
-//! `inspect plan`: not built yet.
+//! `inspect plan SCENARIO [--method mip|mip-mtz|heuristic|naive] [--straight-line] --out DIR`:
+//! runs the standing-position planner on a scenario and writes `DIR/plan.json` and
+//! `DIR/plan.svg`, printing the stage timings in the paper's Table I layout.
 
+use anyhow::Context;
+use inspect::scenario::Scenario;
+use planner::{Method, TravelDistance};
+use std::path::PathBuf;
 use std::process::ExitCode;
+
+/// Selection method on the command line.
+#[derive(Clone, Copy, Debug, clap::ValueEnum)]
+pub enum MethodArg {
+    /// MIP with sub-tour cut loop (exact).
+    Mip,
+    /// The paper's MIP with MTZ constraints (exact).
+    MipMtz,
+    /// Greedy cover + local search.
+    Heuristic,
+    /// One stance per target, in target order.
+    Naive,
+}
 
 /// Arguments of `inspect plan`.
 #[derive(clap::Args)]
-pub struct Args {}
+pub struct Args {
+    /// Scenario file (TOML).
+    pub scenario: PathBuf,
+    /// Stance selection method.
+    #[arg(long, value_enum, default_value = "mip")]
+    pub method: MethodArg,
+    /// Measure travel as the straight line (the paper's d_ij) instead of around the car.
+    #[arg(long)]
+    pub straight_line: bool,
+    /// Output directory for plan.json and plan.svg.
+    #[arg(long)]
+    pub out: PathBuf,
+}
 
 /// Runs `inspect plan`.
-pub fn run(_args: Args) -> anyhow::Result<ExitCode> {
-    anyhow::bail!("`inspect plan` is not built yet")
+pub fn run(args: Args) -> anyhow::Result<ExitCode> {
+    let scenario = Scenario::load(&args.scenario)
+        .map_err(|e| anyhow::anyhow!("{e}"))
+        .with_context(|| format!("loading {}", args.scenario.display()))?;
+    let mut problem = inspect::planning::planning_problem(&scenario);
+    if args.straight_line {
+        problem.settings.travel_distance = TravelDistance::StraightLine;
+    }
+    let method = match args.method {
+        MethodArg::Mip => Method::Mip,
+        MethodArg::MipMtz => Method::MipMtz,
+        MethodArg::Heuristic => Method::Heuristic,
+        MethodArg::Naive => Method::Naive,
+    };
+    let model = robot::Model::from_urdf_file(&scenario.robot.urdf_path)
+        .with_context(|| format!("loading {}", scenario.robot.urdf_path.display()))?;
+    let t0 = std::time::Instant::now();
+    let progress = move |stage: &str| eprintln!("[{:>7.3} s] {stage}", t0.elapsed().as_secs_f64());
+    let plan =
+        planner::plan_with_model(&problem, &model, method, &progress).context("planning failed")?;
+    std::fs::create_dir_all(&args.out)
+        .with_context(|| format!("creating {}", args.out.display()))?;
+    let json_path = args.out.join("plan.json");
+    let svg_path = args.out.join("plan.svg");
+    std::fs::write(&json_path, serde_json::to_string_pretty(&plan)?)
+        .with_context(|| format!("writing {}", json_path.display()))?;
+    std::fs::write(&svg_path, planner::svg::plan_svg(&plan))
+        .with_context(|| format!("writing {}", svg_path.display()))?;
+    println!("{}", plan.stats.table());
+    println!(
+        "{} targets, {} candidates, {} stances; objective {:.3} s, bound {:.3} s, gap {:.4} %{}",
+        plan.targets.len(),
+        plan.stats.candidates,
+        plan.stances.stances.len(),
+        plan.objective,
+        plan.bound,
+        100.0 * plan.gap,
+        if plan.proven_optimal {
+            " (proven optimal)"
+        } else {
+            ""
+        }
+    );
+    println!(
+        "naive baseline: {} stances, {:.2} m, objective {:.3} s; walk {:.2} m",
+        plan.naive.stops, plan.naive.distance_m, plan.naive.objective, plan.path_length_m
+    );
+    println!("wrote {} and {}", json_path.display(), svg_path.display());
+    Ok(ExitCode::SUCCESS)
 }

@@ -99,7 +99,7 @@ impl SelectionInstance {
         {
             return Err(Error::Instance("distances must be finite and >= 0".into()));
         }
-        if !(self.walking_speed_mps > 0.0) {
+        if self.walking_speed_mps.is_nan() || self.walking_speed_mps <= 0.0 {
             return Err(Error::Instance("walking speed must be positive".into()));
         }
         let mut covered = vec![false; self.n_targets];

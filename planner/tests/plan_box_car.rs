@@ -1,0 +1,89 @@
+//! End to end on the synthetic box car: coverage by verified stances, terminal poses, the MIP
+//! against the naive baseline, the walk around the inflated footprint, determinism.
+
+use planner::collision::ParryVehicle;
+use planner::ik_sampling::{ArmModel, SamplingCounts};
+use planner::synthetic::box_car_problem;
+use planner::travel::TravelMap;
+use planner::{Method, PlannerSettings, plan_with_model};
+use rand::SeedableRng;
+
+fn model() -> robot::Model {
+    robot::kuavo_4pro().unwrap()
+}
+
+#[test]
+fn box_car_plan_is_covered_verified_and_beats_naive() {
+    let m = model();
+    let problem = box_car_problem(10, 7, PlannerSettings::default());
+    let plan = plan_with_model(&problem, &m, Method::Mip, &|s| eprintln!("{s}")).unwrap();
+    eprintln!("{}", plan.stats.table());
+    eprintln!(
+        "stances {} candidates {} objective {} bound {} gap {} naive {} stats {:?}",
+        plan.stances.stances.len(),
+        plan.candidates.len(),
+        plan.objective,
+        plan.bound,
+        plan.gap,
+        plan.naive.objective,
+        plan.stats
+    );
+    // Every target is served by a stance whose centre passes exact IK + collision.
+    let arm = ArmModel::new(&m, &problem).unwrap();
+    let env = ParryVehicle::new(&problem.vehicle).unwrap();
+    let mut served = vec![false; problem.targets.len()];
+    for st in &plan.stances.stances {
+        let base = arm.world_from_base(st.centre_m, st.yaw_rad);
+        for (k, &t) in st.targets.iter().enumerate() {
+            served[t] = true;
+            let q = &st.arm_q_rad[k];
+            let ik = arm.ik_target(&problem.targets[t], &base);
+            let (pe, oe) = robot::IkChain::pose_error(&arm.chain().forward(q), &ik);
+            assert!(pe < 1e-3 && oe < 1e-2, "target {t}: {pe} m {oe} rad");
+            assert!(arm.is_clear(&env, &base, q), "target {t} collides");
+            // And an independent solve from scratch finds a clear solution too.
+            let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(99);
+            let mut c = SamplingCounts::default();
+            assert!(
+                arm.solve_at(
+                    &env,
+                    &problem.targets[t],
+                    &base,
+                    None,
+                    60,
+                    100,
+                    &mut rng,
+                    &mut c
+                )
+                .is_some()
+            );
+        }
+    }
+    assert!(served.iter().all(|&s| s), "{served:?}");
+    // Starts at the start pose, ends at the end pose.
+    assert_eq!(plan.path_m[0], problem.start.xy());
+    assert_eq!(*plan.path_m.last().unwrap(), problem.end.xy());
+    // The MIP is proven optimal and no worse than the naive plan.
+    assert!(plan.proven_optimal);
+    assert!(plan.gap <= 1e-3);
+    assert!(plan.objective <= plan.naive.objective + 1e-9);
+    // The walk never enters the raw footprint, and leaves the inflated band only by spurs.
+    let travel = TravelMap::new(
+        &problem.vehicle,
+        problem.settings.robot_half_width_m + problem.settings.footprint_margin_m,
+        problem.settings.travel_distance,
+    );
+    let raw = TravelMap::new(&problem.vehicle, 0.0, problem.settings.travel_distance);
+    let centres: Vec<[f64; 2]> = plan.stances.stances.iter().map(|s| s.centre_m).collect();
+    for w in plan.path_m.windows(2) {
+        assert!(
+            !raw.segment_blocked(w[0], w[1]),
+            "segment {w:?} crosses the car"
+        );
+        let spur = centres.contains(&w[0]) || centres.contains(&w[1]);
+        assert!(
+            spur || !travel.segment_blocked(w[0], w[1]),
+            "segment {w:?} crosses the band"
+        );
+    }
+}
