@@ -241,3 +241,44 @@ fn all_problems_are_reported_at_once() {
     let lines: Vec<usize> = errors.diagnostics.iter().map(|d| d.line).collect();
     assert!(lines.contains(&10) && lines.contains(&15), "{errors}");
 }
+
+/// A body given as an OBJ mesh (a 4 x 2 x 1.2 m block on the ground): it loads as a world-frame
+/// `TriMesh`, and the inside-the-body tests use it.
+#[test]
+fn mesh_body_is_loaded_and_checked() {
+    let dir = std::env::temp_dir().join(format!("inspect_scenario_mesh_{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let mut obj = String::new();
+    for i in 0..8 {
+        let x = if i & 1 == 0 { -2000.0 } else { 2000.0 };
+        let y = if i & 2 == 0 { -1000.0 } else { 1000.0 };
+        let z = if i & 4 == 0 { 0.0 } else { 1200.0 };
+        obj.push_str(&format!("v {x} {y} {z}\n"));
+    }
+    // Quads as 1-based faces (fanned into triangles by the reader).
+    obj.push_str("f 1 3 4 2\nf 5 6 8 7\nf 1 2 6 5\nf 3 7 8 4\nf 1 5 7 3\nf 2 4 8 6\n");
+    std::fs::write(dir.join("block.obj"), obj).unwrap();
+    let urdf = robot::kuavo_urdf_path().display().to_string();
+    let text = |y: f64| {
+        format!(
+            "[vehicle]\nname = \"block\"\nmesh = {{ file = \"block.obj\", scale = 0.001 }}\n[robot]\nurdf = \"{urdf}\"\nstart = {{ x_m = -3.0, y_m = 0.0 }}\nend = {{ x_m = 3.0, y_m = 0.0 }}\n[[targets]]\nid = \"side\"\nkind = \"flush\"\nposition = [0.0, {y}, 0.8]\nnormal = [0.0, 1.0, 0.0]\n"
+        )
+    };
+    let s = Scenario::parse_str(&text(1.0), "mesh.toml", &dir).unwrap_or_else(|e| panic!("{e}"));
+    let body = s.vehicle_body();
+    assert_eq!(body.len(), 1);
+    assert!(
+        matches!(&body[0].geometry, robot::Geometry::TriMesh { triangles, .. } if triangles.len() == 12)
+    );
+    let (lo, hi) = s.body_bounds();
+    assert!((hi - lo - robot::na::Vector3::new(4.0, 2.0, 1.2)).norm() < 1e-9);
+    let errors = Scenario::parse_str(&text(0.5), "mesh.toml", &dir).unwrap_err();
+    assert!(
+        errors
+            .diagnostics
+            .iter()
+            .any(|d| d.line == 11 && d.message.contains("inside the vehicle body")),
+        "{errors}"
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}

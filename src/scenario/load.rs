@@ -536,13 +536,12 @@ impl Loader<'_, '_, '_> {
             ok = false;
         }
         let pose = tf.pose.as_ref().map(Pose3::from);
-        if let Some(p) = &pose {
-            if !(p.position.iter().all(|c| c.is_finite())
+        if let Some(p) = &pose
+            && !(p.position.iter().all(|c| c.is_finite())
                 && p.rpy_rad.iter().all(|c| c.is_finite()))
-            {
-                self.at(&path("pose"), format!("{who}: pose must be finite"));
-                return None;
-            }
+        {
+            self.at(&path("pose"), format!("{who}: pose must be finite"));
+            return None;
         }
         let derived = pose.map(|p| {
             let iso = p.isometry();

@@ -10,6 +10,8 @@ use std::fmt::Write as _;
 const SCALE_PX_PER_M: f64 = 110.0;
 /// Margin around each view, m.
 const MARGIN_M: f64 = 0.6;
+/// Extra canvas width for labels, px.
+const LABEL_ROOM_PX: f64 = 170.0;
 /// Drawn length of a normal arrow, m.
 const NORMAL_LEN_M: f64 = 0.35;
 
@@ -169,7 +171,8 @@ pub fn render_svg(scenario: &Scenario) -> String {
         hi: [hi.x, hi.z],
         top_px: 30.0 + top.height_px() + 40.0,
     };
-    let width = (hi.x - lo.x + 2.0 * MARGIN_M) * SCALE_PX_PER_M;
+    // Room on the right for the labels of the frontmost targets.
+    let width = (hi.x - lo.x + 2.0 * MARGIN_M) * SCALE_PX_PER_M + LABEL_ROOM_PX;
     let height = side.top_px + side.height_px() + 10.0;
     let mut s = String::new();
     let _ = writeln!(
@@ -248,7 +251,12 @@ pub fn render_svg(scenario: &Scenario) -> String {
                 s,
                 r##"<line x1="{x:.1}" y1="{y:.1}" x2="{nx:.1}" y2="{ny:.1}" stroke="#c0392b" stroke-width="1.5" marker-end="url(#arrow)"/><circle cx="{x:.1}" cy="{y:.1}" r="3.5" fill="{color}"/><text x="{:.1}" y="{:.1}" fill="{color}">{}</text>"##,
                 nx + 3.0,
-                ny - 3.0,
+                // In the side view left and right targets coincide: right-side labels go below.
+                if view.axes[1] == 2 && t.position.y < 0.0 {
+                    ny + 12.0
+                } else {
+                    ny - 3.0
+                },
                 escape(&t.id)
             );
         }
