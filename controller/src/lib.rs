@@ -13,16 +13,16 @@
 pub mod error;
 pub mod foothold;
 pub mod gait;
-// pub mod leg_ik;
+pub mod leg_ik;
 pub mod mpc;
 pub mod settings;
 pub mod swing;
 pub mod types;
 pub mod velocity_planner;
-// pub mod walking;
-// pub mod wbc;
+pub mod walking;
+pub mod wbc;
 
 pub use error::{Error, Result};
 pub use settings::ControllerSettings;
 pub use types::{Foot, PlanarPose, StateEstimate, VelocityCommand};
-// pub use walking::{WalkingController, WalkingStats};
+pub use walking::{WalkingController, WalkingStats};

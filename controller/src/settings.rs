@@ -23,6 +23,10 @@ pub struct ControllerSettings {
     pub step_duration_s: f64,
     /// Double-support time within a step, s. Default 0.05.
     pub double_support_s: f64,
+    /// Swing time within a step, s. Default 0.35 (Kuavo walk gait; its 0.07 s toe-off and 0.04 s
+    /// heel-strike are run as flat-foot double support, so a step is 0.16 s double support then
+    /// 0.35 s swing).
+    pub swing_duration_s: f64,
     /// Swing apex height, m. Default 0.06.
     pub swing_height_m: f64,
     /// Forward velocity limit, m/s. Default 0.4.
@@ -64,6 +68,7 @@ impl Default for ControllerSettings {
             base_height_m: 0.78,
             step_duration_s: 0.51,
             double_support_s: 0.05,
+            swing_duration_s: 0.35,
             swing_height_m: 0.06,
             max_vx_mps: 0.4,
             max_vy_mps: 0.2,
@@ -86,7 +91,8 @@ impl ControllerSettings {
     /// Checks every value's range; returns `(field, problem)` for each one out of range.
     pub fn validate(&self) -> Vec<(&'static str, String)> {
         let mut out = Vec::new();
-        let fields: [(&'static str, f64); 19] = [
+        let fields: [(&'static str, f64); 20] = [
+            ("swing_duration_s", self.swing_duration_s),
             ("control_dt_s", self.control_dt_s),
             ("mpc_rate_hz", self.mpc_rate_hz),
             ("mpc_dt_s", self.mpc_dt_s),
@@ -143,6 +149,12 @@ impl ControllerSettings {
             out.push((
                 "double_support_s",
                 "must be shorter than step_duration_s".to_string(),
+            ));
+        }
+        if self.swing_duration_s + self.double_support_s > self.step_duration_s {
+            out.push((
+                "swing_duration_s",
+                "swing plus double support must fit in step_duration_s".to_string(),
             ));
         }
         if self.control_dt_s > 0.01 {

@@ -1,0 +1,569 @@
+//! [`WalkingController`]: the whole walking stack run from a [`StateEstimate`] at the control rate.
+//!
+//! Each call to [`WalkingController::step`] (1 kHz):
+//! 1. forward kinematics of the estimate; sole poses and Jacobians;
+//! 2. at the MPC rate (50 Hz): velocity planner toward the goal (eq. (vel-planner)) or the manual
+//!    command, gait switch (stance when the command is zero), footholds, and one MPC solve;
+//! 3. swing-foot trajectory sample and leg IK, stance-leg references, and the low level
+//!    ([`crate::wbc`]) with the MPC wrench of the current node.
+//!
+//! The MPC runs synchronously inside `step`, so a simulated trial stays deterministic.
+
+use crate::foothold::{FootholdQuery, FootholdSettings, plan_foothold, rot_z};
+use crate::gait::{GaitSchedule, GaitTiming, SwingPhase};
+use crate::leg_ik::{LegIk, SOLE_FRAMES};
+use crate::mpc::dynamics::locked_inertia_about;
+use crate::mpc::problem::layout;
+use crate::mpc::{CentroidalProblem, MpcNode, MpcSettings, MpcSolution, MpcSolver, MpcStats, NX};
+use crate::settings::ControllerSettings;
+use crate::swing::SwingTrajectory;
+use crate::types::{Foot, PlanarPose, StateEstimate, VelocityCommand, wrap_angle_rad};
+use crate::velocity_planner::{VelocityPlanner, VelocityPlannerSettings};
+use crate::wbc::{LowLevelGains, LowLevelInput, TorqueReport, joint_commands};
+use robot::math::{Isometry3, Translation3, UnitQuaternion, Vector3, Vector6};
+use robot::{Data, JointCommand, Model, ReferenceFrame};
+
+/// Counters of a run.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct WalkingStats {
+    /// MPC solve statistics.
+    pub mpc: MpcStats,
+    /// Control ticks run.
+    pub ticks: usize,
+    /// Ticks on which some feed-forward torque was clamped to its limit.
+    pub ticks_ff_clamped: usize,
+    /// Largest `|commanded torque| / limit` seen (at the measured state, before the actuator clamp).
+    pub max_effort_ratio: f64,
+    /// Steps (swings) completed.
+    pub steps: usize,
+}
+
+#[derive(Clone, Debug)]
+struct ActiveSwing {
+    phase: SwingPhase,
+    traj: SwingTrajectory,
+}
+
+/// The walking controller.
+#[derive(Debug)]
+pub struct WalkingController {
+    model: Model,
+    data: Data,
+    settings: ControllerSettings,
+    mpc_settings: MpcSettings,
+    /// Footholds.
+    pub foothold: FootholdSettings,
+    /// Joint gains of the low level.
+    pub gains: LowLevelGains,
+    /// Fraction of the way from the commanded path to the centre of the feet in contact that the
+    /// MPC's lateral CoM reference takes at each node (0 = pure velocity reference). Default 0.6.
+    pub lateral_support_tracking: f64,
+    gait: GaitSchedule,
+    planner: VelocityPlanner,
+    mpc: MpcSolver,
+    leg_ik: LegIk,
+    sole_ids: [usize; 2],
+    goal: Option<PlanarPose>,
+    manual: Option<VelocityCommand>,
+    cmd: VelocityCommand,
+    last_mpc_t_s: Option<f64>,
+    solution: Option<MpcSolution>,
+    swing: [Option<ActiveSwing>; 2],
+    leg_q_ref: [[f64; 6]; 2],
+    com_height_ref_m: Option<f64>,
+    base_height_ref_m: f64,
+    yaw_ref_rad: Option<f64>,
+    arm_q_ref: Vec<f64>,
+    stats: WalkingStats,
+}
+
+/// What the controller sees of the robot at one tick (after forward kinematics).
+struct Kinematics {
+    world_from_base: Isometry3<f64>,
+    com: Vector3<f64>,
+    com_vel: Vector3<f64>,
+    h_ang: Vector3<f64>,
+    yaw: f64,
+    roll: f64,
+    pitch: f64,
+    soles: [Isometry3<f64>; 2],
+}
+
+fn yaw_of(r: &UnitQuaternion<f64>) -> f64 {
+    r.euler_angles().2
+}
+
+impl WalkingController {
+    /// A controller for `model` (which must have the `l_sole` / `r_sole` frames) with `settings`.
+    pub fn new(model: &Model, settings: ControllerSettings) -> crate::Result<Self> {
+        if let Some((field, problem)) = settings.validate().into_iter().next() {
+            return Err(crate::Error::Settings { field, problem });
+        }
+        let mpc_settings = MpcSettings {
+            horizon_nodes: settings.mpc_horizon_nodes,
+            dt_s: settings.mpc_dt_s,
+            mu: settings.friction_mu,
+            ..MpcSettings::default()
+        };
+        let mpc = MpcSolver::new(mpc_settings.clone())?;
+        let planner = VelocityPlanner::new(VelocityPlannerSettings {
+            kp: settings.velocity_kp,
+            ki: settings.velocity_ki,
+            kd: settings.velocity_kd,
+            v_max: [
+                settings.max_vx_mps,
+                settings.max_vy_mps,
+                settings.max_yaw_rate_radps,
+            ],
+            ..VelocityPlannerSettings::default()
+        });
+        let timing = GaitTiming {
+            step_s: settings.step_duration_s,
+            swing_s: settings.swing_duration_s,
+        };
+        let sole_ids = [
+            model.frame_id(SOLE_FRAMES[0])?,
+            model.frame_id(SOLE_FRAMES[1])?,
+        ];
+        Ok(Self {
+            data: Data::new(model),
+            leg_ik: LegIk::new(model)?,
+            model: model.clone(),
+            base_height_ref_m: settings.base_height_m,
+            settings,
+            mpc_settings,
+            foothold: FootholdSettings::default(),
+            gains: LowLevelGains::default(),
+            lateral_support_tracking: 0.6,
+            gait: {
+                let mut g = GaitSchedule::new(timing);
+                g.start_delay_s = 0.4;
+                g
+            },
+            planner,
+            mpc,
+            sole_ids,
+            goal: None,
+            manual: None,
+            cmd: VelocityCommand::default(),
+            last_mpc_t_s: None,
+            solution: None,
+            swing: [None, None],
+            leg_q_ref: [[0.0; 6]; 2],
+            com_height_ref_m: None,
+            yaw_ref_rad: None,
+            arm_q_ref: vec![0.0; 14],
+            stats: WalkingStats::default(),
+        })
+    }
+
+    /// Walk toward `goal` in velocity mode (the velocity planner sets the command).
+    pub fn set_goal(&mut self, goal: PlanarPose) {
+        self.goal = Some(goal);
+        self.manual = None;
+    }
+
+    /// Follow a fixed velocity command instead of a goal (a zero command stands).
+    pub fn set_velocity_command(&mut self, cmd: VelocityCommand) {
+        self.manual = Some(cmd);
+        self.goal = None;
+    }
+
+    /// The command in force (from the planner or the manual one).
+    pub fn command(&self) -> VelocityCommand {
+        self.cmd
+    }
+
+    /// Whether the gait is walking at `t_s`.
+    pub fn is_walking(&self, t_s: f64) -> bool {
+        self.gait.is_walking(t_s)
+    }
+
+    /// Whether a goal is set, reached, and the robot stands.
+    pub fn goal_reached(&self, est_t_s: f64) -> bool {
+        self.goal.is_some() && self.cmd.is_zero() && !self.gait.is_walking(est_t_s)
+    }
+
+    /// Statistics so far.
+    pub fn stats(&self) -> WalkingStats {
+        let mut s = self.stats.clone();
+        s.mpc = self.mpc.stats.clone();
+        s
+    }
+
+    /// The last MPC solution.
+    pub fn last_solution(&self) -> Option<&MpcSolution> {
+        self.solution.as_ref()
+    }
+
+    /// The MPC settings in use.
+    pub fn mpc_settings(&self) -> &MpcSettings {
+        &self.mpc_settings
+    }
+
+    fn kinematics(&mut self, est: &StateEstimate) -> crate::Result<Kinematics> {
+        let q = est.q.as_slice();
+        let v = est.v.as_slice();
+        let hg = robot::centroidal_momentum(&self.model, &mut self.data, q, v)?;
+        let m = self.model.total_mass_kg();
+        let world_from_base = robot::kinematics::base_pose(q);
+        let (roll, pitch, yaw) = world_from_base.rotation.euler_angles();
+        Ok(Kinematics {
+            world_from_base,
+            com: self.data.com,
+            com_vel: Vector3::new(hg[0], hg[1], hg[2]) / m,
+            h_ang: Vector3::new(hg[3], hg[4], hg[5]),
+            yaw,
+            roll,
+            pitch,
+            soles: [
+                self.data.world_from_frame[self.sole_ids[0]],
+                self.data.world_from_frame[self.sole_ids[1]],
+            ],
+        })
+    }
+
+    /// Foothold for the swing `s` given the state at `t_s`.
+    fn foothold_for(
+        &self,
+        s: &SwingPhase,
+        t_s: f64,
+        kin: &Kinematics,
+        immediate: bool,
+    ) -> (Vector3<f64>, f64) {
+        let yaw_ref = self.yaw_ref_rad.unwrap_or(kin.yaw);
+        let dt = (s.touchdown_s - t_s).max(0.0);
+        let yaw_td = yaw_ref + self.cmd.yaw_rate_radps * dt;
+        let v_ref = self
+            .cmd
+            .linear_in_world(yaw_ref + 0.5 * self.cmd.yaw_rate_radps * dt);
+        let base_td = Vector3::new(kin.com.x, kin.com.y, 0.0) + v_ref * dt;
+        let other = s.foot.other();
+        let other_m = if immediate {
+            kin.soles[other.index()].translation.vector
+        } else {
+            base_td
+                + rot_z(yaw_td)
+                    * Vector3::new(
+                        0.0,
+                        other.side_sign() * self.foothold.nominal_half_width_m,
+                        0.0,
+                    )
+        };
+        let v_meas = if immediate {
+            Vector3::new(kin.com_vel.x, kin.com_vel.y, 0.0)
+        } else {
+            v_ref
+        };
+        let q = FootholdQuery {
+            foot: s.foot,
+            base_at_touchdown_m: base_td,
+            yaw_at_touchdown_rad: yaw_td,
+            velocity_ref_mps: v_ref,
+            velocity_mps: v_meas,
+            stance_s: self.gait.timing.stance_s(),
+            other_foot_m: other_m,
+            ground_z_m: 0.0,
+        };
+        plan_foothold(&self.foothold, &q)
+    }
+
+    fn run_mpc(&mut self, est: &StateEstimate, kin: &Kinematics) -> crate::Result<()> {
+        let t = est.t_s;
+        let dt_mpc = 1.0 / self.settings.mpc_rate_hz;
+        // Command.
+        let base2 = PlanarPose {
+            x_m: kin.world_from_base.translation.x,
+            y_m: kin.world_from_base.translation.y,
+            yaw_rad: kin.yaw,
+        };
+        self.cmd = match (&self.manual, &self.goal) {
+            (Some(c), _) => *c,
+            (None, Some(g)) => self.planner.update(&base2, g, dt_mpc),
+            (None, None) => VelocityCommand::default(),
+        };
+        // Reference heading: integrate the commanded yaw rate, never far from the measurement.
+        let yaw_prev = self.yaw_ref_rad.unwrap_or(kin.yaw);
+        let mut yaw_ref = yaw_prev + self.cmd.yaw_rate_radps * dt_mpc;
+        let err = wrap_angle_rad(kin.yaw - yaw_ref);
+        if err.abs() > 0.2 {
+            yaw_ref = kin.yaw - err.signum() * 0.2;
+        }
+        self.yaw_ref_rad = Some(yaw_ref);
+        let first = if self.cmd.vy_mps < -1e-3
+            || (self.cmd.vy_mps.abs() <= 1e-3 && self.cmd.yaw_rate_radps < -1e-3)
+        {
+            Foot::Right
+        } else {
+            Foot::Left
+        };
+        self.gait.request_walk(!self.cmd.is_zero(), t, first);
+
+        let com_z_ref = *self.com_height_ref_m.get_or_insert(kin.com.z);
+        let m = self.model.total_mass_kg();
+        let inertia_world = locked_inertia_about(&self.model, &self.data, &kin.com);
+        let rz = rot_z(kin.yaw);
+        let inertia_in_heading = rz.transpose() * inertia_world * rz;
+        let yaw_state = yaw_ref + wrap_angle_rad(kin.yaw - yaw_ref);
+        let mut x0 = [0.0; NX];
+        x0[layout::THETA] = kin.roll;
+        x0[layout::THETA + 1] = kin.pitch;
+        x0[layout::THETA + 2] = yaw_state;
+        for i in 0..3 {
+            x0[layout::POS + i] = kin.com[i];
+            x0[layout::H + i] = kin.h_ang[i];
+            x0[layout::VEL + i] = kin.com_vel[i];
+        }
+        let n = self.mpc_settings.horizon_nodes;
+        let dt = self.mpc_settings.dt_s;
+        let mut nodes = Vec::with_capacity(n);
+        let mut pos = Vector3::new(kin.com.x, kin.com.y, com_z_ref);
+        let mut yaw = yaw_ref;
+        let next_swings: Vec<SwingPhase> = Foot::BOTH
+            .iter()
+            .filter_map(|f| {
+                self.gait
+                    .swings_between(t, t + n as f64 * dt + 1.0)
+                    .into_iter()
+                    .find(|s| s.foot == *f)
+            })
+            .collect();
+        for k in 0..n {
+            let ta = t + k as f64 * dt;
+            let tb = ta + dt;
+            let contact = self.gait.contact_over(ta, tb);
+            let mut foot_m = [Vector3::zeros(); 2];
+            let mut foot_yaw = [0.0; 2];
+            for foot in Foot::BOTH {
+                let i = foot.index();
+                let planned = self
+                    .gait
+                    .swings_between(t, tb)
+                    .into_iter()
+                    .filter(|s| s.foot == foot && s.liftoff_s < tb)
+                    .last();
+                let (p, y) = match planned {
+                    Some(s) => {
+                        let immediate = next_swings.iter().any(|x| *x == s);
+                        self.foothold_for(&s, t, kin, immediate)
+                    }
+                    None => {
+                        let sole = &kin.soles[i];
+                        let mut p = sole.translation.vector;
+                        p.z = 0.0;
+                        (p, yaw_of(&sole.rotation))
+                    }
+                };
+                foot_m[i] = p;
+                foot_yaw[i] = y;
+            }
+            yaw += self.cmd.yaw_rate_radps * dt;
+            let v = self.cmd.linear_in_world(yaw);
+            pos += v * dt;
+            // Lateral reference: toward the centre of the feet in contact at this node (the CoM
+            // sways over the stance foot), longitudinal: the integrated command.
+            let mut pos_ref = pos;
+            let n_contact = contact.iter().filter(|c| **c).count();
+            if n_contact > 0 {
+                let centre = (0..2)
+                    .filter(|i| contact[*i])
+                    .map(|i| foot_m[i])
+                    .sum::<Vector3<f64>>()
+                    / n_contact as f64;
+                let rzk = rot_z(yaw);
+                let mut d = rzk.transpose() * (centre - pos);
+                d.x = 0.0;
+                d.z = 0.0;
+                pos_ref += rzk * d * self.lateral_support_tracking;
+            }
+            let mut x_ref = [0.0; NX];
+            x_ref[layout::THETA + 2] = yaw;
+            for i in 0..3 {
+                x_ref[layout::POS + i] = pos_ref[i];
+                x_ref[layout::VEL + i] = v[i];
+            }
+            let wz = inertia_world * Vector3::new(0.0, 0.0, self.cmd.yaw_rate_radps);
+            for i in 0..3 {
+                x_ref[layout::H + i] = wz[i];
+            }
+            nodes.push(MpcNode {
+                contact,
+                foot_m,
+                foot_yaw_rad: foot_yaw,
+                x_ref,
+            });
+        }
+        let problem = CentroidalProblem {
+            mass_kg: m,
+            inertia_in_heading,
+            x0,
+            nodes,
+            gravity_mps2: self.model.gravity,
+        };
+        let sol = self.mpc.solve(&problem)?;
+        self.solution = Some(sol);
+        self.last_mpc_t_s = Some(t);
+        Ok(())
+    }
+
+    /// One control tick: returns the 26 joint commands (model joint order).
+    pub fn step(&mut self, est: &StateEstimate) -> crate::Result<Vec<JointCommand>> {
+        est.check(self.model.nq, self.model.nv)?;
+        let t = est.t_s;
+        let kin = self.kinematics(est)?;
+        if self.stats.ticks == 0 {
+            for foot in Foot::BOTH {
+                for k in 0..6 {
+                    self.leg_q_ref[foot.index()][k] = est.q[self.leg_ik.idx_q[foot.index()][k]];
+                }
+            }
+        }
+        let dt_mpc = 1.0 / self.settings.mpc_rate_hz;
+        let due = match self.last_mpc_t_s {
+            None => true,
+            Some(t0) => t - t0 >= dt_mpc - 0.25 * self.settings.control_dt_s,
+        };
+        if due {
+            self.run_mpc(est, &kin)?;
+        }
+        let q = est.q.as_slice();
+        let v = est.v.as_slice();
+        let h = robot::nonlinear_effects(&self.model, &mut self.data, q, v)?.clone();
+        // Swing bookkeeping.
+        let contact = self.gait.contact_at(t);
+        let current = self.gait.swing_at(t);
+        for foot in Foot::BOTH {
+            let i = foot.index();
+            match current {
+                Some(s) if s.foot == foot => {
+                    let fresh = self.swing[i].as_ref().is_none_or(|a| a.phase != s);
+                    let (target, target_yaw) = self.foothold_for(&s, t, &kin, true);
+                    if fresh {
+                        let sole = &kin.soles[i];
+                        let start_yaw = yaw_of(&sole.rotation);
+                        self.swing[i] = Some(ActiveSwing {
+                            phase: s,
+                            traj: SwingTrajectory {
+                                start_m: sole.translation.vector,
+                                end_m: target,
+                                start_yaw_rad: start_yaw,
+                                end_yaw_rad: start_yaw + wrap_angle_rad(target_yaw - start_yaw),
+                                apex_height_m: self.settings.swing_height_m,
+                                duration_s: s.touchdown_s - s.liftoff_s,
+                            },
+                        });
+                    } else if due && s.progress(t) < 0.7 {
+                        let a = self.swing[i].as_mut().expect("present");
+                        a.traj.end_m = target;
+                        a.traj.end_yaw_rad = a.traj.start_yaw_rad
+                            + wrap_angle_rad(target_yaw - a.traj.start_yaw_rad);
+                    }
+                }
+                _ => {
+                    if self.swing[i].take().is_some() {
+                        self.stats.steps += 1;
+                    }
+                }
+            }
+        }
+        // References.
+        let nj = self.model.joints.len();
+        let mut q_ref = vec![0.0; nj];
+        let mut qd_ref = vec![0.0; nj];
+        let yaw_ref = self.yaw_ref_rad.unwrap_or(kin.yaw);
+        let base_des = Isometry3::from_parts(
+            Translation3::new(
+                kin.world_from_base.translation.x,
+                kin.world_from_base.translation.y,
+                self.base_height_ref_m,
+            ),
+            UnitQuaternion::from_euler_angles(0.0, 0.0, yaw_ref),
+        );
+        let mut stance = [None, None];
+        let mut swing_flags = [false; 2];
+        let vb = robot::math::Vector6::new(v[0], v[1], v[2], 0.0, 0.0, 0.0);
+        let node = self
+            .last_mpc_t_s
+            .map(|t0| ((t - t0) / self.mpc_settings.dt_s).floor().max(0.0) as usize)
+            .unwrap_or(0);
+        for foot in Foot::BOTH {
+            let i = foot.index();
+            let jac = robot::frame_jacobian(
+                &self.model,
+                &self.data,
+                self.sole_ids[i],
+                ReferenceFrame::LocalWorldAligned,
+            )?;
+            let idx_v = self.leg_ik.idx_v[i];
+            let mut jl = robot::math::Matrix6::zeros();
+            for (c, &iv) in idx_v.iter().enumerate() {
+                jl.set_column(c, &jac.column(iv));
+            }
+            let jb = jac.fixed_columns::<6>(0).into_owned();
+            let (base_from_sole, foot_vel_world) = if let Some(a) = &self.swing[i] {
+                swing_flags[i] = true;
+                let smp = a.traj.sample(t - a.phase.liftoff_s);
+                let world_sole = Isometry3::from_parts(
+                    Translation3::from(smp.position_m),
+                    UnitQuaternion::from_euler_angles(0.0, 0.0, smp.yaw_rad),
+                );
+                let vel = Vector6::new(
+                    smp.velocity_mps.x,
+                    smp.velocity_mps.y,
+                    smp.velocity_mps.z,
+                    0.0,
+                    0.0,
+                    smp.yaw_rate_radps,
+                );
+                (kin.world_from_base.inverse() * world_sole, vel)
+            } else {
+                let sole = &kin.soles[i];
+                let flat = Isometry3::from_parts(
+                    Translation3::new(sole.translation.x, sole.translation.y, 0.0),
+                    UnitQuaternion::from_euler_angles(0.0, 0.0, yaw_of(&sole.rotation)),
+                );
+                (base_des.inverse() * flat, Vector6::zeros())
+            };
+            let ql = self.leg_ik.solve(foot, &base_from_sole, &self.leg_q_ref[i]);
+            self.leg_q_ref[i] = ql;
+            // Joint rates that realise the foot velocity given the base's linear velocity.
+            let rhs = foot_vel_world - jb * vb;
+            let qd = jl.lu().solve(&rhs).unwrap_or_else(Vector6::zeros);
+            for k in 0..6 {
+                let j = idx_v[k] - 6;
+                q_ref[j] = ql[k];
+                qd_ref[j] = if qd[k].is_finite() {
+                    qd[k].clamp(-8.0, 8.0)
+                } else {
+                    0.0
+                };
+            }
+            if contact[i] && self.swing[i].is_none() {
+                let w = self
+                    .solution
+                    .as_ref()
+                    .map(|s| s.wrench(node, i))
+                    .unwrap_or_else(Vector6::zeros);
+                stance[i] = Some((jac, w));
+            }
+        }
+        for (k, j) in (12..nj).enumerate() {
+            q_ref[j] = self.arm_q_ref.get(k).copied().unwrap_or(0.0);
+        }
+        let input = LowLevelInput {
+            nonlinear_effects: h,
+            stance,
+            swing: swing_flags,
+            q_ref_rad: q_ref,
+            qd_ref_radps: qd_ref,
+        };
+        let (cmds, report): (Vec<JointCommand>, TorqueReport) =
+            joint_commands(&self.model, &input, &self.gains, q, v);
+        self.stats.ticks += 1;
+        if report.clamped_ff > 0 {
+            self.stats.ticks_ff_clamped += 1;
+        }
+        self.stats.max_effort_ratio = self.stats.max_effort_ratio.max(report.max_effort_ratio);
+        Ok(cmds)
+    }
+}

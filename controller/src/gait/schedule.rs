@@ -21,6 +21,9 @@ pub struct GaitSchedule {
     last_step: Option<usize>,
     /// Steps to finish after a stop request (besides the current one). Default 2.
     pub stop_steps: usize,
+    /// Extra double support before the first swing of a walk, s, so the CoM can move over the
+    /// first stance foot. Default 0.4 (Kuavo's `phaseTransitionStanceTime`).
+    pub start_delay_s: f64,
 }
 
 impl GaitSchedule {
@@ -32,11 +35,16 @@ impl GaitSchedule {
             first_swing: Foot::Left,
             last_step: None,
             stop_steps: 2,
+            start_delay_s: 0.0,
         }
     }
 
     /// Whether the walk gait is running at `t_s`.
     pub fn is_walking(&self, t_s: f64) -> bool {
+        self.walking_state(t_s)
+    }
+
+    fn walking_state(&self, t_s: f64) -> bool {
         match self.walk_start_s {
             None => false,
             Some(t0) => match self.last_step {
@@ -56,13 +64,18 @@ impl GaitSchedule {
         }
         match (walk, self.walk_start_s) {
             (true, None) => {
-                self.walk_start_s = Some(t_s);
+                self.walk_start_s = Some(t_s + self.start_delay_s);
                 self.first_swing = first_swing;
                 self.last_step = None;
             }
             (true, Some(_)) => self.last_step = None,
             (false, Some(t0)) => {
                 if self.last_step.is_none() {
+                    if t_s < t0 {
+                        // Stopped before the first swing: stand again.
+                        self.walk_start_s = None;
+                        return;
+                    }
                     let k = self.step_index(t0, t_s);
                     self.last_step = Some(k + self.stop_steps);
                 }

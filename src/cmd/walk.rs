@@ -1,0 +1,101 @@
+//! `inspect walk --to X,Y[,YAW] [--seed S] [--json]`: a headless walking trial from the standing
+//! start to a goal, in velocity mode only.
+
+use anyhow::{Context, bail};
+use controller::PlanarPose;
+use inspect::trial::{WalkTask, WalkTrialConfig, run_walk_trial};
+use std::process::ExitCode;
+
+/// Arguments of `inspect walk`.
+#[derive(clap::Args)]
+pub struct Args {
+    /// Goal `X,Y[,YAW]` in the world: metres, metres, radians.
+    #[arg(long, value_name = "X,Y[,YAW]")]
+    pub to: String,
+    /// Seed of the start-pose jitter.
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
+    /// Longest simulated time, s.
+    #[arg(long, default_value_t = 60.0)]
+    pub max_time: f64,
+    /// Print the report as JSON.
+    #[arg(long)]
+    pub json: bool,
+    /// With --json, include a trace sample every N control ticks (0 = none).
+    #[arg(long, default_value_t = 0)]
+    pub trace_every: usize,
+}
+
+fn parse_goal(s: &str) -> anyhow::Result<PlanarPose> {
+    let parts: Vec<f64> = s
+        .split(',')
+        .map(|p| p.trim().parse::<f64>())
+        .collect::<Result<_, _>>()
+        .with_context(|| format!("--to {s:?}: expected numbers X,Y[,YAW]"))?;
+    match parts.as_slice() {
+        [x, y] => Ok(PlanarPose {
+            x_m: *x,
+            y_m: *y,
+            yaw_rad: 0.0,
+        }),
+        [x, y, yaw] => Ok(PlanarPose {
+            x_m: *x,
+            y_m: *y,
+            yaw_rad: *yaw,
+        }),
+        _ => bail!("--to {s:?}: expected 2 or 3 comma-separated numbers"),
+    }
+}
+
+/// Runs `inspect walk`. Exit code 0 when the goal was reached without a fall, 1 otherwise.
+pub fn run(args: Args) -> anyhow::Result<ExitCode> {
+    let goal = parse_goal(&args.to)?;
+    if !(args.max_time.is_finite() && args.max_time > 0.0) {
+        bail!("--max-time must be a positive number of seconds");
+    }
+    let mut cfg = WalkTrialConfig::new(WalkTask::Goal(goal));
+    cfg.seed = args.seed;
+    cfg.max_time_s = args.max_time;
+    cfg.trace_every = args.trace_every;
+    let r = run_walk_trial(&cfg)?;
+    if args.json {
+        println!("{}", serde_json::to_string_pretty(&r)?);
+    } else {
+        println!(
+            "final base      x {:.3} m  y {:.3} m  yaw {:.3} rad",
+            r.final_base[0], r.final_base[1], r.final_base[2]
+        );
+        println!(
+            "error           {:.3} m  {:.2} deg",
+            r.error_m,
+            r.error_yaw_rad.to_degrees()
+        );
+        println!("time taken      {:.2} s (reached: {})", r.time_s, r.reached);
+        println!("fell            {}", r.fell);
+        println!("steps           {}", r.steps);
+        println!(
+            "MPC             {} solves, {} failed, median {:.2} ms, p99 {:.2} ms",
+            r.mpc_solves,
+            r.mpc_failures,
+            r.mpc_median_s * 1e3,
+            r.mpc_p99_s * 1e3
+        );
+        println!(
+            "contact         max |f_t|/f_n {:.3} (MPC mu {})",
+            r.max_friction_ratio, r.mpc_mu
+        );
+        println!(
+            "torque          max |tau|/limit commanded {:.2}, applied {:.2}",
+            r.max_effort_ratio, r.max_applied_effort_ratio
+        );
+        println!(
+            "real-time       {:.2}x ({:.1} s wall)",
+            r.real_time_factor, r.wall_s
+        );
+    }
+    Ok(if r.reached && !r.fell {
+        ExitCode::SUCCESS
+    } else {
+        ExitCode::from(1)
+    })
+}

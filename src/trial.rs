@@ -1,0 +1,302 @@
+//! Walking trials: the Rapier simulator and the walking controller in one deterministic loop.
+//!
+//! The controller never sees the simulator: each tick the loop copies the simulator's true state
+//! into a [`controller::StateEstimate`] (no estimator: the true state is the estimate), asks the
+//! controller for 26 joint commands, and steps the physics with them. The MPC runs synchronously
+//! inside the controller's tick (physics paused), so the same seed gives a bit-identical trial.
+
+use anyhow::Context;
+use controller::{
+    ControllerSettings, PlanarPose, StateEstimate, VelocityCommand, WalkingController,
+};
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use robot::math::{DVector, Isometry3, Translation3, UnitQuaternion};
+use serde::Serialize;
+use sim::{SimSettings, SimWorld};
+use std::time::Instant;
+
+/// What a walking trial should do.
+#[derive(Clone, Debug)]
+pub enum WalkTask {
+    /// Walk to a planar pose in velocity mode and stop there.
+    Goal(PlanarPose),
+    /// Follow a fixed velocity command for the whole trial.
+    Velocity(VelocityCommand),
+}
+
+/// Trial configuration.
+#[derive(Clone, Debug)]
+pub struct WalkTrialConfig {
+    /// The task.
+    pub task: WalkTask,
+    /// Seed of the start-pose jitter.
+    pub seed: u64,
+    /// Start-pose jitter: uniform in +-this in x and y, m. Default 0.005.
+    pub start_jitter_m: f64,
+    /// Start heading jitter: uniform in +-this, rad. Default 0.01.
+    pub start_jitter_rad: f64,
+    /// Stop after this much simulated time, s.
+    pub max_time_s: f64,
+    /// For a goal task: stop once the robot has stood at the goal this long, s. Default 0.5.
+    pub settle_s: f64,
+    /// Controller settings.
+    pub controller: ControllerSettings,
+    /// Simulator settings.
+    pub sim: SimSettings,
+    /// Record a trace sample every this many ticks (0 = no trace). Default 0.
+    pub trace_every: usize,
+}
+
+impl WalkTrialConfig {
+    /// Defaults for `task`: 60 s limit, Kuavo settings.
+    pub fn new(task: WalkTask) -> Self {
+        Self {
+            task,
+            seed: 0,
+            start_jitter_m: 0.005,
+            start_jitter_rad: 0.01,
+            max_time_s: 60.0,
+            settle_s: 0.5,
+            controller: ControllerSettings::default(),
+            sim: SimSettings::default(),
+            trace_every: 0,
+        }
+    }
+}
+
+/// One sample of the trace.
+#[derive(Clone, Debug, Serialize)]
+pub struct TraceSample {
+    /// Time, s.
+    pub t_s: f64,
+    /// Base x, y, yaw.
+    pub base: [f64; 3],
+    /// Base height, m.
+    pub base_z_m: f64,
+    /// Forward velocity of the base in its heading frame, m/s.
+    pub vx_mps: f64,
+    /// Commanded forward velocity, m/s.
+    pub cmd_vx_mps: f64,
+    /// Measured vertical force on each foot, N.
+    pub fz_n: [f64; 2],
+    /// Base roll and pitch, rad.
+    pub roll_pitch_rad: [f64; 2],
+    /// Lateral velocity of the base in its heading frame, m/s.
+    pub vy_mps: f64,
+    /// MPC wrench normal force planned for each foot at the current node, N.
+    pub mpc_fz_n: [f64; 2],
+    /// Measured lateral (world y) force on each foot, N.
+    pub fy_n: [f64; 2],
+    /// MPC lateral (world y) force for each foot at the current node, N.
+    pub mpc_fy_n: [f64; 2],
+    /// Measured CoP of each foot relative to its sole centre, world y, m (0 without contact).
+    pub cop_dy_m: [f64; 2],
+}
+
+/// Outcome of a walking trial.
+#[derive(Clone, Debug, Serialize)]
+pub struct WalkTrialReport {
+    /// Final base pose `[x (m), y (m), yaw (rad)]`.
+    pub final_base: [f64; 3],
+    /// Start base pose.
+    pub start_base: [f64; 3],
+    /// Planar distance to the goal at the end, m (goal tasks; 0 otherwise).
+    pub error_m: f64,
+    /// Yaw error at the end, rad (goal tasks).
+    pub error_yaw_rad: f64,
+    /// Whether the goal was reached and the robot stood there (goal tasks).
+    pub reached: bool,
+    /// Simulated time until the robot stood at the goal (or the whole trial), s.
+    pub time_s: f64,
+    /// Whether the robot fell (base below 0.55 m or tilted over 0.6 rad).
+    pub fell: bool,
+    /// Mean forward speed error over the window `[2 s, end]` for velocity tasks, m/s.
+    pub mean_speed_error_mps: f64,
+    /// MPC solves.
+    pub mpc_solves: usize,
+    /// Failed MPC solves (fallback used).
+    pub mpc_failures: usize,
+    /// Median MPC time (assembly + solve), s.
+    pub mpc_median_s: f64,
+    /// 99th percentile MPC time, s.
+    pub mpc_p99_s: f64,
+    /// Largest measured `|f_t| / f_n` over feet carrying more than 50 N.
+    pub max_friction_ratio: f64,
+    /// The MPC's friction coefficient.
+    pub mpc_mu: f64,
+    /// Largest `|commanded torque| / limit` before the actuator clamp.
+    pub max_effort_ratio: f64,
+    /// Largest `|applied torque| / limit` measured by the simulator.
+    pub max_applied_effort_ratio: f64,
+    /// Steps taken.
+    pub steps: usize,
+    /// Simulated time over wall time of the whole loop.
+    pub real_time_factor: f64,
+    /// Wall time, s.
+    pub wall_s: f64,
+    /// Trace samples (when requested).
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub trace: Vec<TraceSample>,
+}
+
+fn planar(q: &DVector<f64>) -> [f64; 3] {
+    let pose = robot::kinematics::base_pose(q.as_slice());
+    [
+        pose.translation.x,
+        pose.translation.y,
+        pose.rotation.euler_angles().2,
+    ]
+}
+
+/// Runs one walking trial from the standing start.
+pub fn run_walk_trial(cfg: &WalkTrialConfig) -> anyhow::Result<WalkTrialReport> {
+    let model = robot::kuavo_4pro().context("loading the Kuavo model")?;
+    let mut world = SimWorld::new(&model, &cfg.sim).context("building the simulator")?;
+    let mut q = sim::standing_configuration(&model, cfg.controller.base_height_m)
+        .context("standing configuration")?;
+    let mut rng = ChaCha8Rng::seed_from_u64(cfg.seed);
+    let dx = rng.gen_range(-1.0..=1.0) * cfg.start_jitter_m;
+    let dy = rng.gen_range(-1.0..=1.0) * cfg.start_jitter_m;
+    let dyaw = rng.gen_range(-1.0..=1.0) * cfg.start_jitter_rad;
+    let base = robot::kinematics::base_pose(q.as_slice());
+    let jitter = Isometry3::from_parts(
+        Translation3::new(dx, dy, 0.0),
+        UnitQuaternion::from_euler_angles(0.0, 0.0, dyaw),
+    );
+    robot::configuration::set_base_pose(q.as_mut_slice(), &(jitter * base));
+    let v = DVector::zeros(model.nv);
+    world
+        .set_configuration(q.as_slice(), v.as_slice())
+        .context("setting the start state")?;
+    let mut ctl = WalkingController::new(&model, cfg.controller.clone())
+        .context("building the controller")?;
+    match &cfg.task {
+        WalkTask::Goal(g) => ctl.set_goal(*g),
+        WalkTask::Velocity(c) => ctl.set_velocity_command(*c),
+    }
+    let start_base = planar(&q);
+    let dt = cfg.sim.dt_s;
+    let mut est = StateEstimate {
+        t_s: 0.0,
+        q: q.clone(),
+        v,
+    };
+    let wall = Instant::now();
+    let mut fell = false;
+    let mut reached_at: Option<f64> = None;
+    let mut max_friction_ratio: f64 = 0.0;
+    let mut max_applied: f64 = 0.0;
+    let mut speed_err_sum = 0.0;
+    let mut speed_err_n = 0usize;
+    let mut trace = Vec::new();
+    let max_ticks = (cfg.max_time_s / dt).ceil() as usize;
+    let efforts: Vec<f64> = model.joints.iter().map(|j| j.effort_nm).collect();
+    for tick in 0..max_ticks {
+        let cmds = ctl.step(&est).context("controller tick")?;
+        let st = world.step(&cmds).context("physics step")?;
+        est.t_s = st.t_s;
+        est.q.copy_from(&st.q);
+        est.v.copy_from(&st.v);
+        for f in &st.feet {
+            let w = &f.wrench_in_world;
+            if w[2] > 50.0 {
+                let ft = (w[0] * w[0] + w[1] * w[1]).sqrt();
+                max_friction_ratio = max_friction_ratio.max(ft / w[2]);
+            }
+        }
+        for (j, tau) in st.tau_applied_nm.iter().enumerate() {
+            if efforts[j] > 0.0 {
+                max_applied = max_applied.max(tau.abs() / efforts[j]);
+            }
+        }
+        let pose = st.world_from_base();
+        let (roll, pitch, yaw) = pose.rotation.euler_angles();
+        if pose.translation.z < 0.55 || roll.abs() > 0.6 || pitch.abs() > 0.6 {
+            fell = true;
+            break;
+        }
+        let vb = robot::math::Vector3::new(st.v[0], st.v[1], st.v[2]);
+        let vw = pose.rotation * vb;
+        let vx_heading = yaw.cos() * vw.x + yaw.sin() * vw.y;
+        if let WalkTask::Velocity(c) = &cfg.task
+            && est.t_s >= 2.0
+        {
+            speed_err_sum += vx_heading - c.vx_mps;
+            speed_err_n += 1;
+        }
+        if cfg.trace_every > 0 && tick % cfg.trace_every == 0 {
+            trace.push(TraceSample {
+                t_s: est.t_s,
+                base: planar(&est.q),
+                base_z_m: pose.translation.z,
+                vx_mps: vx_heading,
+                cmd_vx_mps: ctl.command().vx_mps,
+                fz_n: [st.feet[0].wrench_in_world[2], st.feet[1].wrench_in_world[2]],
+                roll_pitch_rad: [roll, pitch],
+                vy_mps: -yaw.sin() * vw.x + yaw.cos() * vw.y,
+                mpc_fz_n: ctl
+                    .last_solution()
+                    .map(|s| [s.wrench(0, 0)[2], s.wrench(0, 1)[2]])
+                    .unwrap_or([0.0; 2]),
+                fy_n: [st.feet[0].wrench_in_world[1], st.feet[1].wrench_in_world[1]],
+                mpc_fy_n: ctl
+                    .last_solution()
+                    .map(|s| [s.wrench(0, 0)[1], s.wrench(0, 1)[1]])
+                    .unwrap_or([0.0; 2]),
+                cop_dy_m: [0, 1].map(|i| {
+                    st.feet[i]
+                        .cop_in_world
+                        .map(|c| c.y - st.feet[i].world_from_sole.translation.y)
+                        .unwrap_or(0.0)
+                }),
+            });
+        }
+        if let WalkTask::Goal(_) = cfg.task {
+            if ctl.goal_reached(est.t_s) {
+                let t0 = *reached_at.get_or_insert(est.t_s);
+                if est.t_s - t0 >= cfg.settle_s {
+                    break;
+                }
+            } else {
+                reached_at = None;
+            }
+        }
+    }
+    let wall_s = wall.elapsed().as_secs_f64();
+    let final_base = planar(&est.q);
+    let (error_m, error_yaw_rad) = match &cfg.task {
+        WalkTask::Goal(g) => (
+            ((final_base[0] - g.x_m).powi(2) + (final_base[1] - g.y_m).powi(2)).sqrt(),
+            controller::types::wrap_angle_rad(final_base[2] - g.yaw_rad),
+        ),
+        WalkTask::Velocity(_) => (0.0, 0.0),
+    };
+    let stats = ctl.stats();
+    Ok(WalkTrialReport {
+        final_base,
+        start_base,
+        error_m,
+        error_yaw_rad,
+        reached: reached_at.is_some() && !fell,
+        time_s: reached_at.unwrap_or(est.t_s),
+        fell,
+        mean_speed_error_mps: if speed_err_n > 0 {
+            speed_err_sum / speed_err_n as f64
+        } else {
+            0.0
+        },
+        mpc_solves: stats.mpc.solves,
+        mpc_failures: stats.mpc.failures,
+        mpc_median_s: stats.mpc.solve_time_quantile_s(0.5),
+        mpc_p99_s: stats.mpc.solve_time_quantile_s(0.99),
+        max_friction_ratio,
+        mpc_mu: ctl.mpc_settings().mu,
+        max_effort_ratio: stats.max_effort_ratio,
+        max_applied_effort_ratio: max_applied,
+        steps: stats.steps,
+        real_time_factor: est.t_s / wall_s.max(1e-9),
+        wall_s,
+        trace,
+    })
+}

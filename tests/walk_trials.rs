@@ -1,0 +1,93 @@
+//! Walking trials in the simulator (release mode): the Kuavo 4Pro under the centroidal MPC walks to
+//! goals and tracks a velocity, within the friction cone and the torque limits.
+
+use controller::{PlanarPose, VelocityCommand};
+use inspect::trial::{WalkTask, WalkTrialConfig, WalkTrialReport, run_walk_trial};
+
+fn check_common(r: &WalkTrialReport) {
+    assert!(!r.fell, "fell: {r:#?}");
+    assert!(r.mpc_solves > 0);
+    let ok = 1.0 - r.mpc_failures as f64 / r.mpc_solves as f64;
+    assert!(ok >= 0.999, "MPC solved on {:.4} of ticks", ok);
+    assert!(
+        r.max_friction_ratio <= r.mpc_mu,
+        "measured |f_t|/f_n {} above the MPC's mu {}",
+        r.max_friction_ratio,
+        r.mpc_mu
+    );
+    assert!(
+        r.max_applied_effort_ratio <= 1.0 + 1e-9,
+        "a joint exceeded its torque limit: {}",
+        r.max_applied_effort_ratio
+    );
+}
+
+fn goal(x: f64, y: f64, yaw: f64, max_time_s: f64) -> WalkTrialReport {
+    let mut cfg = WalkTrialConfig::new(WalkTask::Goal(PlanarPose {
+        x_m: x,
+        y_m: y,
+        yaw_rad: yaw,
+    }));
+    cfg.seed = 1;
+    cfg.max_time_s = max_time_s;
+    run_walk_trial(&cfg).expect("trial runs")
+}
+
+#[test]
+fn walks_three_metres_forward_and_stops() {
+    let r = goal(3.0, 0.0, 0.0, 25.0);
+    eprintln!("{r:#?}");
+    check_common(&r);
+    assert!(r.reached, "did not stop at the goal: {r:#?}");
+    assert!(r.error_m < 0.15, "final error {} m", r.error_m);
+}
+
+#[test]
+fn tracks_a_forward_velocity() {
+    let mut cfg = WalkTrialConfig::new(WalkTask::Velocity(VelocityCommand {
+        vx_mps: 0.3,
+        vy_mps: 0.0,
+        yaw_rate_radps: 0.0,
+    }));
+    cfg.max_time_s = 7.0;
+    let r = run_walk_trial(&cfg).expect("trial runs");
+    eprintln!("{r:#?}");
+    check_common(&r);
+    assert!(
+        r.mean_speed_error_mps.abs() < 0.05,
+        "mean speed error {} m/s over [2 s, 7 s]",
+        r.mean_speed_error_mps
+    );
+    assert!(r.final_base[0] > 1.5, "walked only {} m", r.final_base[0]);
+}
+
+#[test]
+fn walks_half_a_metre_sideways() {
+    let r = goal(0.0, 0.5, 0.0, 20.0);
+    eprintln!("{r:#?}");
+    check_common(&r);
+    assert!(r.reached, "did not stop at the goal: {r:#?}");
+    assert!(r.error_m < 0.1, "final error {} m", r.error_m);
+}
+
+#[test]
+fn turns_ninety_degrees_in_place() {
+    let r = goal(0.0, 0.0, std::f64::consts::FRAC_PI_2, 20.0);
+    eprintln!("{r:#?}");
+    check_common(&r);
+    assert!(r.reached, "did not stop at the goal: {r:#?}");
+    assert!(
+        r.error_yaw_rad.abs() < 0.1,
+        "yaw error {} rad",
+        r.error_yaw_rad
+    );
+    assert!(r.error_m < 0.15, "drifted {} m while turning", r.error_m);
+}
+
+#[test]
+fn same_seed_same_trial() {
+    let a = goal(0.3, 0.0, 0.0, 2.0);
+    let b = goal(0.3, 0.0, 0.0, 2.0);
+    assert_eq!(a.final_base, b.final_base);
+    assert_eq!(a.steps, b.steps);
+}
