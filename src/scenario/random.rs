@@ -12,7 +12,9 @@
 //!    `world_from_base * base_from_hand(q) * hand_from_tool`;
 //! 3. rejected when the hand or the scanner is lower than `min_height_m`, closer than
 //!    `body_clearance_m` to the vehicle body (or inside it), within `min_reach_m` of the base's
-//!    vertical axis (inside the torso), or when the target fails the scenario checker.
+//!    vertical axis (inside the torso), when a collision primitive of the scanner arm (its
+//!    corners and centre) comes closer than `arm_clearance_m` to the body, or when the target
+//!    fails the scenario checker.
 
 use super::file::DEFAULT_STANDOFF_M;
 use super::geometry::{body_bounds, body_signed_distance};
@@ -20,8 +22,9 @@ use super::load::target_problems;
 use super::types::{Pose3, Scenario, Target, TargetKind};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
+use robot::na::Point3;
 use robot::na::{Isometry3, Translation3, UnitQuaternion, Vector3};
-use robot::{IkChain, Model};
+use robot::{Data, Geometry, IkChain, Model, PlacedShape, forward_kinematics};
 
 /// Why a random target set could not be made.
 #[derive(Debug, thiserror::Error)]
@@ -67,6 +70,9 @@ pub struct RandomSettings {
     pub body_clearance_m: f64,
     /// Smallest horizontal distance of the hand from the base's vertical axis, m. Default 0.2.
     pub min_reach_m: f64,
+    /// Smallest clearance of the arm's collision primitives (sampled at their corners and
+    /// centres) from the body, m; negative turns the test off. Default 0.02.
+    pub arm_clearance_m: f64,
     /// Standoff written into each target, m. Default 0.12.
     pub standoff_m: f64,
     /// Dwell time written into each target, s. Default 2.0.
@@ -87,6 +93,7 @@ impl Default for RandomSettings {
             min_height_m: 0.3,
             body_clearance_m: 0.05,
             min_reach_m: 0.2,
+            arm_clearance_m: 0.02,
             standoff_m: DEFAULT_STANDOFF_M,
             dwell_s: 2.0,
             max_attempts_per_target: 5000,
@@ -137,6 +144,7 @@ pub fn generate_with(
         .saturating_mul(settings.n_targets.max(1));
     let mut attempts = 0usize;
     let mut q = vec![0.0; chain.len()];
+    let mut data = Data::new(model);
     while targets.len() < settings.n_targets {
         if attempts >= max_attempts {
             return Err(RandomError::TooManyRejections {
@@ -193,6 +201,19 @@ pub fn generate_with(
         if !target_problems(&target, Some(&body)).is_empty() {
             continue;
         }
+        if settings.arm_clearance_m >= 0.0
+            && !arm_clear(
+                model,
+                &mut data,
+                &chain,
+                &world_from_base,
+                &q,
+                &body,
+                settings.arm_clearance_m,
+            )?
+        {
+            continue;
+        }
         targets.push(target);
     }
     Ok(Scenario {
@@ -201,9 +222,92 @@ pub fn generate_with(
     })
 }
 
+/// Corners and centre of a collision primitive's local bounding box, in its own frame.
+fn sample_points(geometry: &Geometry) -> Vec<Vector3<f64>> {
+    let half = match geometry {
+        Geometry::Box { half_extents } => *half_extents,
+        Geometry::Sphere { radius } => Vector3::repeat(*radius),
+        Geometry::Cylinder {
+            radius,
+            half_length,
+        } => Vector3::new(*radius, *radius, *half_length),
+        Geometry::Capsule {
+            radius,
+            half_length,
+        } => Vector3::new(*radius, *radius, half_length + radius),
+        Geometry::TriMesh { vertices, .. } => {
+            return vertices
+                .iter()
+                .map(|v| Vector3::new(v[0], v[1], v[2]))
+                .collect();
+        }
+    };
+    let mut out = vec![Vector3::zeros()];
+    for i in 0..8 {
+        out.push(Vector3::new(
+            if i & 1 == 0 { -half.x } else { half.x },
+            if i & 2 == 0 { -half.y } else { half.y },
+            if i & 4 == 0 { -half.z } else { half.z },
+        ));
+    }
+    out
+}
+
+/// Whether every collision primitive of the chain's bodies keeps `clearance_m` from `body` with
+/// the base at `world_from_base` and the chain at `q_chain`.
+fn arm_clear(
+    model: &Model,
+    data: &mut Data,
+    chain: &IkChain,
+    world_from_base: &Isometry3<f64>,
+    q_chain: &[f64],
+    body: &[PlacedShape],
+    clearance_m: f64,
+) -> Result<bool, RandomError> {
+    let mut q = robot::configuration::neutral(model);
+    robot::configuration::set_base_pose(q.as_mut_slice(), world_from_base);
+    for (k, &j) in chain.joints.iter().enumerate() {
+        q[model.joints[j].idx_q] = q_chain[k];
+    }
+    forward_kinematics(model, data, q.as_slice())?;
+    for &j in &chain.joints {
+        let b = model.joints[j].body;
+        for c in &model.bodies[b].collisions {
+            let world_from_shape = data.world_from_body[b] * c.body_from_shape;
+            for p in sample_points(&c.geometry) {
+                let w = (world_from_shape * Point3::from(p)).coords;
+                if body_signed_distance(body, &w) < clearance_m {
+                    return Ok(false);
+                }
+            }
+        }
+    }
+    Ok(true)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn arm_clearance_sees_a_box_at_the_hanging_hand() {
+        let model = robot::kuavo_4pro().unwrap();
+        let chain = IkChain::new(&model, "base_link", "zarm_r7_end_effector").unwrap();
+        let mut data = Data::new(&model);
+        let base = Isometry3::translation(1.0, 2.0, 0.78);
+        let q = vec![0.0; chain.len()];
+        let hand = (base * chain.forward(&q)).translation.vector;
+        let block = |at: Vector3<f64>| PlacedShape {
+            pose: Isometry3::translation(at.x, at.y, at.z),
+            geometry: Geometry::Box {
+                half_extents: Vector3::repeat(0.1),
+            },
+        };
+        let hit = [block(hand)];
+        let far = [block(hand + Vector3::new(0.0, -1.0, 0.0))];
+        assert!(!arm_clear(&model, &mut data, &chain, &base, &q, &hit, 0.02).unwrap());
+        assert!(arm_clear(&model, &mut data, &chain, &base, &q, &far, 0.02).unwrap());
+    }
 
     #[test]
     fn rect_distance_is_zero_inside_and_euclidean_outside() {
