@@ -235,6 +235,26 @@ fn every_malformed_input_gives_its_message_on_its_line() {
 }
 
 #[test]
+fn every_bad_settings_key_is_reported() {
+    let input = edit(
+        17,
+        "[controller]\nmax_vx_mps = \"fast\"\nswing_height_m = 0.06\nmax_vy = 0.2\n[planner]\nstop_cost_s = 0.0\nwalking_speed_mps = -0.3",
+    );
+    let errors = Scenario::parse_str(&input, "case.toml", &vehicles_dir()).unwrap_err();
+    let at = |line: usize, text: &str| {
+        errors
+            .diagnostics
+            .iter()
+            .any(|d| d.line == line && d.message.contains(text))
+    };
+    assert!(at(18, "invalid type"), "{errors}");
+    assert!(at(20, "unknown field `max_vy`"), "{errors}");
+    assert!(at(22, "planner.stop_cost_s"), "{errors}");
+    assert!(at(23, "planner.walking_speed_mps"), "{errors}");
+    assert_eq!(errors.diagnostics.len(), 4, "{errors}");
+}
+
+#[test]
 fn all_problems_are_reported_at_once() {
     let input = edit(15, "normal = [0.0, 2.0, 0.0]").replace("x_m = 4.0", "x_m = 0.0");
     let errors = Scenario::parse_str(&input, "case.toml", &vehicles_dir()).unwrap_err();

@@ -197,7 +197,27 @@ impl Loader<'_, '_, '_> {
             );
             return None;
         }
-        let settings: T = self.decode(value)?;
+        let settings: T = match T::deserialize(ValueDeserializer::from(value.clone())) {
+            Ok(s) => s,
+            Err(first) => {
+                // Every key has a default, so each can be tried alone: report all bad keys,
+                // not only the first one serde stops at.
+                let mut reported = false;
+                for (k, v) in value.get_ref().as_table().into_iter().flatten() {
+                    let mut one = DeTable::new();
+                    one.insert(k.clone(), v.clone());
+                    let alone = toml::Spanned::new(value.span(), DeValue::Table(one));
+                    if let Err(e) = T::deserialize(ValueDeserializer::from(alone)) {
+                        self.rep.toml_error(&e, k.span().start);
+                        reported = true;
+                    }
+                }
+                if !reported {
+                    self.rep.toml_error(&first, value.span().start);
+                }
+                return None;
+            }
+        };
         for (field, message) in validate(&settings) {
             self.at(
                 &[Seg::Key(key), Seg::Key(field)],
