@@ -250,9 +250,20 @@ pub fn plan_with_model(
             if !r.mask.is_empty() || (yaw - facing).abs() < 1e-9 {
                 return (side, yaw, r);
             }
-            // Nothing at the side's heading: face this target squarely, in a group of its own.
+            // Nothing at the side's heading: face this target squarely, in a group of its own;
+            // failing that, face the vehicle from the target's position.
             let r2 = sampler.sample_region(&env, target, facing, &lattice, &effort, seed);
-            (4 + t, facing, r2)
+            if !r2.mask.is_empty() {
+                return (4 + t, facing, r2);
+            }
+            let p = target.scanner_pose_in_world.translation.vector;
+            match travel.facing_footprint_rad([p.x, p.y]) {
+                Some(y3) => {
+                    let r3 = sampler.sample_region(&env, target, y3, &lattice, &effort, seed);
+                    (4 + t, y3, r3)
+                }
+                None => (4 + t, facing, r2),
+            }
         })
         .collect();
     let mut regions = Vec::with_capacity(n);

@@ -1,0 +1,75 @@
+//! The planner on scenario files: the random target sets of the scenario generator (the bench's
+//! instances) and the shipped sedan. Each plan covers every target with stances whose centres
+//! pass exact IK + collision, starts and ends at the scenario's poses, beats the naive plan, and
+//! walks around the inflated footprint.
+
+use inspect::planning::planning_problem;
+use inspect::scenario::{Scenario, random, sedan_dts14_path};
+use planner::collision::ParryVehicle;
+use planner::ik_sampling::ArmModel;
+use planner::travel::TravelMap;
+use planner::{Method, Plan, PlanningProblem, plan_with_model};
+
+fn check(problem: &PlanningProblem, model: &robot::Model, plan: &Plan) {
+    let arm = ArmModel::new(model, problem).unwrap();
+    let env = ParryVehicle::new(&problem.vehicle).unwrap();
+    let mut served = vec![false; problem.targets.len()];
+    for st in &plan.stances.stances {
+        let base = arm.world_from_base(st.centre_m, st.yaw_rad);
+        for (k, &t) in st.targets.iter().enumerate() {
+            let ik = arm.ik_target(&problem.targets[t], &base);
+            let (pe, oe) = robot::IkChain::pose_error(&arm.chain().forward(&st.arm_q_rad[k]), &ik);
+            assert!(
+                pe < 1e-3 && oe < 1e-2,
+                "{}: {pe} m, {oe} rad",
+                problem.targets[t].id
+            );
+            assert!(arm.is_clear(&env, &base, &st.arm_q_rad[k]));
+            served[t] = true;
+        }
+    }
+    assert!(served.iter().all(|&s| s), "unserved targets: {served:?}");
+    assert_eq!(plan.path_m[0], problem.start.xy());
+    assert_eq!(*plan.path_m.last().unwrap(), problem.end.xy());
+    assert!(plan.objective <= plan.naive.objective + 1e-9);
+    let s = &problem.settings;
+    let band = TravelMap::new(
+        &problem.vehicle,
+        s.robot_half_width_m + s.footprint_margin_m,
+        s.travel_distance,
+    );
+    let raw = TravelMap::new(&problem.vehicle, 0.0, s.travel_distance);
+    let centres: Vec<[f64; 2]> = plan.stances.stances.iter().map(|s| s.centre_m).collect();
+    for w in plan.path_m.windows(2) {
+        assert!(!raw.segment_blocked(w[0], w[1]), "{w:?} crosses the car");
+        let spur = centres.contains(&w[0]) || centres.contains(&w[1]);
+        assert!(
+            spur || !band.segment_blocked(w[0], w[1]),
+            "{w:?} crosses the band"
+        );
+    }
+}
+
+#[test]
+fn random_target_sets_are_planned_exactly() {
+    let template = Scenario::load(sedan_dts14_path()).unwrap();
+    let model = robot::Model::from_urdf_file(&template.robot.urdf_path).unwrap();
+    for (n, seed) in [(10, 1010), (20, 1020)] {
+        let scenario = random::generate(&template, n, seed).unwrap();
+        let problem = planning_problem(&scenario);
+        let plan = plan_with_model(&problem, &model, Method::Mip, &|_| {}).unwrap();
+        eprintln!(
+            "{n} targets: {} candidates, {} stances, objective {:.2} s (naive {:.2}), gap {:.1e}\n{}",
+            plan.stats.candidates,
+            plan.stances.stances.len(),
+            plan.objective,
+            plan.naive.objective,
+            plan.gap,
+            plan.stats.table()
+        );
+        assert!(plan.proven_optimal && plan.gap <= 1e-3);
+        check(&problem, &model, &plan);
+        let mtz = plan_with_model(&problem, &model, Method::MipMtz, &|_| {}).unwrap();
+        assert!((mtz.objective - plan.objective).abs() <= 1e-3 * plan.objective.abs());
+    }
+}
