@@ -208,6 +208,30 @@ fn every_malformed_input_gives_its_message_on_its_line() {
             "three positive numbers",
         ),
         ("missing targets", deleted_targets, 1, "missing [[targets]]"),
+        (
+            "missing start",
+            edit(9, ""),
+            7,
+            "[robot] is missing `start`",
+        ),
+        (
+            "bad arm and bad start together",
+            edit(
+                9,
+                "start = { x_m = 0.0, y_m = 0.0 }\nscanner_arm = \"middle\"",
+            ),
+            10,
+            "unknown variant `middle`",
+        ),
+        (
+            "bad arm and bad start together (the start)",
+            edit(
+                9,
+                "start = { x_m = 0.0, y_m = 0.0 }\nscanner_arm = \"middle\"",
+            ),
+            9,
+            "start pose",
+        ),
     ];
     assert!(cases.len() >= 15);
     let mut failures = Vec::new();

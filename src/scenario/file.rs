@@ -187,6 +187,18 @@ pub(crate) struct RobotFile {
     pub tool_offset: PoseFile,
 }
 
+/// `[robot]` with every key optional, decoded key by key so that each bad key is reported.
+#[derive(Default, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub(crate) struct RobotFileLoose {
+    pub urdf: Option<String>,
+    pub start: Option<Pose2>,
+    pub end: Option<Pose2>,
+    pub scanner_arm: Option<Arm>,
+    pub scanner_mass_kg: Option<f64>,
+    pub tool_offset: Option<PoseFile>,
+}
+
 impl Primitive {
     pub(crate) fn to_file(&self) -> PrimitiveFile {
         let (shape, size_m, radius_m, length_m) = match self.shape {

@@ -3,7 +3,10 @@
 //! line and column of the offending key.
 
 use super::diagnostics::{Reporter, ScenarioErrors, Seg, span_at};
-use super::file::{MeshFile, PrimitiveFile, RobotFile, ShapeKind, TargetFile, VehicleFile};
+use super::file::{
+    DEFAULT_SCANNER_MASS_KG, MeshFile, PoseFile, PrimitiveFile, RobotFile, RobotFileLoose,
+    ShapeKind, TargetFile, VehicleFile, default_tool_offset,
+};
 use super::geometry::{body_signed_distance, shape_bounds, signed_distance};
 use super::mesh::parse_mesh;
 use super::types::{
@@ -142,6 +145,40 @@ impl Loader<'_, '_, '_> {
         }
     }
 
+    /// Decodes a table whose every field has a default key by key, so that every bad key is
+    /// reported (serde stops at the first); returns the value decoded from the good keys and
+    /// whether all keys were good.
+    fn decode_per_key<T: DeserializeOwned + Default>(
+        &mut self,
+        value: &toml::Spanned<DeValue<'_>>,
+    ) -> (T, bool) {
+        let mut good = DeTable::new();
+        let mut all_good = true;
+        for (k, v) in value.get_ref().as_table().into_iter().flatten() {
+            let mut one = DeTable::new();
+            one.insert(k.clone(), v.clone());
+            let alone = toml::Spanned::new(value.span(), DeValue::Table(one));
+            match T::deserialize(ValueDeserializer::from(alone)) {
+                Ok(_) => {
+                    good.insert(k.clone(), v.clone());
+                }
+                Err(e) => {
+                    self.rep.toml_error(&e, k.span().start);
+                    all_good = false;
+                }
+            }
+        }
+        let good = toml::Spanned::new(value.span(), DeValue::Table(good));
+        match T::deserialize(ValueDeserializer::from(good)) {
+            Ok(t) => (t, all_good),
+            Err(e) => {
+                // Keys that are fine alone but not together.
+                self.rep.toml_error(&e, value.span().start);
+                (T::default(), false)
+            }
+        }
+    }
+
     fn run(&mut self) -> Option<Scenario> {
         let root = self.root;
         for (key, _) in root.iter() {
@@ -197,27 +234,10 @@ impl Loader<'_, '_, '_> {
             );
             return None;
         }
-        let settings: T = match T::deserialize(ValueDeserializer::from(value.clone())) {
-            Ok(s) => s,
-            Err(first) => {
-                // Every key has a default, so each can be tried alone: report all bad keys,
-                // not only the first one serde stops at.
-                let mut reported = false;
-                for (k, v) in value.get_ref().as_table().into_iter().flatten() {
-                    let mut one = DeTable::new();
-                    one.insert(k.clone(), v.clone());
-                    let alone = toml::Spanned::new(value.span(), DeValue::Table(one));
-                    if let Err(e) = T::deserialize(ValueDeserializer::from(alone)) {
-                        self.rep.toml_error(&e, k.span().start);
-                        reported = true;
-                    }
-                }
-                if !reported {
-                    self.rep.toml_error(&first, value.span().start);
-                }
-                return None;
-            }
-        };
+        let (settings, all_good) = self.decode_per_key::<T>(value);
+        if !all_good {
+            return None;
+        }
         for (field, message) in validate(&settings) {
             self.at(
                 &[Seg::Key(key), Seg::Key(field)],
@@ -642,11 +662,41 @@ impl Loader<'_, '_, '_> {
             self.at(&[Seg::Key("robot")], "`robot` must be a table ([robot])");
             return None;
         }
-        let rf: RobotFile = self.decode(value)?;
-        let mut ok = true;
+        let (loose, mut ok) = self.decode_per_key::<RobotFileLoose>(value);
         let key = |k: &'static str| [Seg::Key("robot"), Seg::Key(k)];
+        let table = value.get_ref().as_table();
+        let present = |k: &str| table.is_some_and(|t| t.get(k).is_some());
+        for (name, given) in [
+            ("urdf", loose.urdf.is_some()),
+            ("start", loose.start.is_some()),
+            ("end", loose.end.is_some()),
+        ] {
+            if !given && !present(name) {
+                self.at(&[Seg::Key("robot")], format!("[robot] is missing `{name}`"));
+                ok = false;
+            }
+        }
+        for (name, pose) in [("start", loose.start), ("end", loose.end)] {
+            if let Some(pose) = pose
+                && let Some(msg) = stance_problem(&pose, body)
+            {
+                self.at(&key(name), format!("robot {name} pose {msg}"));
+                ok = false;
+            }
+        }
+        let urdf_given = loose.urdf.is_some();
+        let rf = RobotFile {
+            urdf: loose.urdf.unwrap_or_default(),
+            start: loose.start.unwrap_or(ORIGIN),
+            end: loose.end.unwrap_or(ORIGIN),
+            scanner_arm: loose.scanner_arm.unwrap_or_default(),
+            scanner_mass_kg: loose.scanner_mass_kg.unwrap_or(DEFAULT_SCANNER_MASS_KG),
+            tool_offset: loose
+                .tool_offset
+                .unwrap_or_else(|| PoseFile::from(&default_tool_offset())),
+        };
         let urdf_path = self.base_dir.join(&rf.urdf);
-        if !urdf_path.is_file() {
+        if urdf_given && !urdf_path.is_file() {
             self.at(
                 &key("urdf"),
                 format!(
@@ -655,12 +705,6 @@ impl Loader<'_, '_, '_> {
                 ),
             );
             ok = false;
-        }
-        for (name, pose) in [("start", rf.start), ("end", rf.end)] {
-            if let Some(msg) = stance_problem(&pose, body) {
-                self.at(&key(name), format!("robot {name} pose {msg}"));
-                ok = false;
-            }
         }
         if !(rf.scanner_mass_kg.is_finite() && (0.0..=10.0).contains(&rf.scanner_mass_kg)) {
             self.at(
@@ -694,6 +738,13 @@ impl Loader<'_, '_, '_> {
         })
     }
 }
+
+/// Stand-in for a missing pose (the scenario is rejected anyway).
+const ORIGIN: Pose2 = Pose2 {
+    x_m: 0.0,
+    y_m: 0.0,
+    yaw_rad: 0.0,
+};
 
 fn placeholder_robot() -> RobotSetup {
     let origin = Pose2 {
