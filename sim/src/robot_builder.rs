@@ -94,7 +94,7 @@ pub(crate) fn build_robot(
     let mut collider_handles = Vec::with_capacity(model.bodies.len());
     for (i, b) in model.bodies.iter().enumerate() {
         let inertia = &b.inertia;
-        if !(inertia.mass_kg > 0.0) {
+        if inertia.mass_kg.is_nan() || inertia.mass_kg <= 0.0 {
             return Err(Error::Model(format!("body `{}` has no mass", b.name)));
         }
         // Rapier diagonalises the inertia (principal axes + frame) itself.

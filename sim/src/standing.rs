@@ -58,7 +58,7 @@ pub fn standing_configuration(model: &Model, base_height_m: f64) -> Result<DVect
         orientation_tolerance_rad: 1e-8,
         ..IkSettings::default()
     };
-    let mut rng = ChaCha8Rng::seed_from_u64(0x5157_414e_44);
+    let mut rng = ChaCha8Rng::seed_from_u64(0x0051_5741_4e44);
     for _ in 0..6 {
         for (side, chain) in chains.iter().enumerate() {
             // Slightly bent knee as the initial guess: hip pitch, knee, ankle pitch.

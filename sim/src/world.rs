@@ -45,8 +45,10 @@ impl SimWorld {
     pub fn new(model: &Model, settings: &SimSettings) -> Result<SimWorld, Error> {
         settings.validate()?;
         let ee_frame = model.frame_id(&settings.end_effector_frame)?;
-        let mut physics = PhysicsWorld::default();
-        physics.gravity = to_glam(&settings.gravity_mps2);
+        let mut physics = PhysicsWorld {
+            gravity: to_glam(&settings.gravity_mps2),
+            ..Default::default()
+        };
         let p = &mut physics.integration_parameters;
         p.dt = settings.dt_s;
         p.num_solver_iterations = settings.substeps;

@@ -61,13 +61,8 @@ fn configuration_and_velocity_round_trip_through_rapier() {
             q[i]
         );
     }
-    for i in 0..m.nv {
-        assert!(
-            (s.v[i] - v[i]).abs() < 1e-12,
-            "v[{i}] {} vs {}",
-            s.v[i],
-            v[i]
-        );
+    for (i, vi) in v.iter().enumerate() {
+        assert!((s.v[i] - vi).abs() < 1e-12, "v[{i}] {} vs {vi}", s.v[i]);
     }
     // End effector matches the model's forward kinematics.
     let mut d = robot::Data::new(&m);
