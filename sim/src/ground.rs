@@ -1,6 +1,6 @@
 //! The ground: a fixed box whose top face is the plane z = 0.
 
-use crate::robot_builder::GROUND_TAG;
+use crate::robot_builder::{GROUND_GROUP, GROUND_TAG};
 use rapier3d_f64::prelude::*;
 
 /// Half extent of the ground box in x and y, m.
@@ -20,6 +20,11 @@ pub(crate) fn insert_ground(colliders: &mut ColliderSet, friction: f64) -> Colli
     .friction_combine_rule(CoefficientCombineRule::Min)
     .restitution(0.0)
     .user_data(GROUND_TAG)
+    .collision_groups(InteractionGroups::new(
+        GROUND_GROUP,
+        Group::ALL,
+        InteractionTestMode::And,
+    ))
     .build();
     colliders.insert(col)
 }

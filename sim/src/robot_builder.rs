@@ -19,6 +19,46 @@ pub(crate) const VEHICLE_TAG: u128 = 3 << 64;
 /// Mask of the tag bits.
 pub(crate) const TAG_MASK: u128 = !((1u128 << 64) - 1);
 
+/// Collision group of the ground.
+pub(crate) const GROUND_GROUP: Group = Group::GROUP_1;
+/// Collision group of the vehicle body.
+pub(crate) const VEHICLE_GROUP: Group = Group::GROUP_2;
+/// Collision group of robot colliders that touch only the world (torso, arms, thighs, payload).
+pub(crate) const ROBOT_GROUP: Group = Group::GROUP_3;
+/// Collision group of the left lower leg (knee, ankle, foot).
+pub(crate) const LEFT_SHANK_GROUP: Group = Group::GROUP_4;
+/// Collision group of the right lower leg.
+pub(crate) const RIGHT_SHANK_GROUP: Group = Group::GROUP_5;
+
+/// Interaction groups of a robot collider: the lower legs may also touch each other (the one
+/// self-contact that matters when walking: a swing foot hitting the stance leg); every other
+/// self-contact is off.
+pub(crate) fn robot_groups(group: Group) -> InteractionGroups {
+    let world = GROUND_GROUP | VEHICLE_GROUP;
+    let filter = if group == LEFT_SHANK_GROUP {
+        world | RIGHT_SHANK_GROUP
+    } else if group == RIGHT_SHANK_GROUP {
+        world | LEFT_SHANK_GROUP
+    } else {
+        world
+    };
+    InteractionGroups::new(group, filter, InteractionTestMode::And)
+}
+
+/// Group of model body `i`: the last three bodies (knee, ankle pitch, ankle roll) on the path to
+/// each sole are the shanks.
+pub(crate) fn body_group(model: &Model, i: usize) -> Group {
+    for (sole, group) in [("l_sole", LEFT_SHANK_GROUP), ("r_sole", RIGHT_SHANK_GROUP)] {
+        if let Ok(f) = model.frame_id(sole) {
+            let path = &model.support[model.frames[f].body];
+            if path.len() > 3 && path[path.len() - 3..].contains(&i) {
+                return group;
+            }
+        }
+    }
+    ROBOT_GROUP
+}
+
 /// Rapier collider builder for a model geometry, with the pose correction Rapier's shape needs
 /// (Rapier's cylinder is along y, ours along z).
 pub(crate) fn shape_builder(
@@ -123,6 +163,7 @@ pub(crate) fn build_robot(
                 .friction_combine_rule(CoefficientCombineRule::Min)
                 .restitution(0.0)
                 .user_data(ROBOT_TAG | i as u128)
+                .collision_groups(robot_groups(body_group(model, i)))
                 .build();
             hs.push(colliders.insert_with_parent(col, h, bodies));
         }
@@ -162,7 +203,8 @@ pub(crate) fn build_robot(
         .get_multibody_mut(root.multibody)
         .ok_or_else(|| Error::Model("multibody vanished".into()))?;
     mb.forward_kinematics(bodies, true);
-    mb.set_self_contacts_enabled(false);
+    // Self-contacts on, filtered by collision groups to shank-shank pairs.
+    mb.set_self_contacts_enabled(true);
     if mb.ndofs() != model.nv {
         return Err(Error::Model(format!(
             "the multibody has {} DoFs, the model {}",

@@ -5,7 +5,10 @@ use crate::convert::{from_glam, pose_from_glam, pose_to_glam, rot_from_glam, to_
 use crate::error::Error;
 use crate::ground::insert_ground;
 use crate::handles::RobotHandles;
-use crate::robot_builder::{ROBOT_TAG, TAG_MASK, VEHICLE_TAG, build_robot, shape_builder};
+use crate::robot_builder::{
+    LEFT_SHANK_GROUP, RIGHT_SHANK_GROUP, ROBOT_TAG, TAG_MASK, VEHICLE_GROUP, VEHICLE_TAG,
+    body_group, build_robot, robot_groups, shape_builder,
+};
 use crate::sensors::{FootContact, SimState, VehicleContact};
 use crate::settings::SimSettings;
 use rapier3d_f64::prelude::*;
@@ -133,6 +136,11 @@ impl SimWorld {
                 .friction_combine_rule(CoefficientCombineRule::Min)
                 .restitution(0.0)
                 .user_data(VEHICLE_TAG | index as u128)
+                .collision_groups(InteractionGroups::new(
+                    VEHICLE_GROUP,
+                    Group::ALL,
+                    InteractionTestMode::And,
+                ))
                 .build();
             self.vehicle.push(self.physics.colliders.insert(col));
         }
@@ -172,6 +180,7 @@ impl SimWorld {
             .friction(self.settings.ground_friction)
             .friction_combine_rule(CoefficientCombineRule::Min)
             .user_data(ROBOT_TAG | PAYLOAD_FLAG | body as u128)
+            .collision_groups(robot_groups(crate::robot_builder::ROBOT_GROUP))
             .build();
         let h = self.robot.bodies[body];
         let c = self
@@ -478,6 +487,33 @@ impl SimWorld {
             world_from_sole,
             n_points,
         }
+    }
+
+    /// Whether the left and right lower legs (knee, ankle and foot bodies) touched in the last
+    /// step (the one robot self-contact that is simulated; a swing foot striking the stance leg).
+    /// After [`SimWorld::set_configuration`] moves the robot onto an overlap, Rapier's broad phase
+    /// reports the new pair one step late.
+    pub fn shanks_in_contact(&self) -> bool {
+        self.model.bodies.iter().enumerate().any(|(i, _)| {
+            body_group(&self.model, i) == LEFT_SHANK_GROUP
+                && self.robot.colliders[i].iter().any(|&c| {
+                    self.physics.narrow_phase.contact_pairs_with(c).any(|pair| {
+                        let other = if pair.collider1 == c {
+                            pair.collider2
+                        } else {
+                            pair.collider1
+                        };
+                        let right =
+                            self.physics.colliders.get(other).is_some_and(|o| {
+                                o.collision_groups().memberships == RIGHT_SHANK_GROUP
+                            });
+                        right
+                            && pair
+                                .find_deepest_contact()
+                                .is_some_and(|(_, p)| p.dist <= 0.0)
+                    })
+                })
+        })
     }
 
     /// Robot-vehicle contacts of the last step.

@@ -296,3 +296,26 @@ fn friction_forces_balance_a_steady_push() {
     assert!((total.y + force.y).abs() < 1.0, "fy {}", total.y);
     assert!((total.z - mg).abs() < 0.01 * mg, "fz {}", total.z);
 }
+
+#[test]
+fn crossed_lower_legs_touch_and_standing_legs_do_not() {
+    let m = kuavo();
+    let settings = SimSettings {
+        gravity_mps2: Vector3::zeros(),
+        ..Default::default()
+    };
+    let mut w = SimWorld::new(&m, &settings).unwrap();
+    let mut q = standing_configuration(&m, NOMINAL_BASE_HEIGHT_M).unwrap();
+    w.set_configuration(q.as_slice(), &vec![0.0; m.nv]).unwrap();
+    let cmds = vec![JointCommand::default(); m.n_joints()];
+    w.step(&cmds).unwrap();
+    assert!(!w.shanks_in_contact());
+    q[2] = 2.0;
+    q[m.joints[m.joint_id("leg_l1_joint").unwrap()].idx_q] = -0.3;
+    q[m.joints[m.joint_id("leg_r1_joint").unwrap()].idx_q] = 0.3;
+    w.set_configuration(q.as_slice(), &vec![0.0; m.nv]).unwrap();
+    // The broad phase picks up a pair created by a teleport one step late.
+    w.step(&cmds).unwrap();
+    w.step(&cmds).unwrap();
+    assert!(w.shanks_in_contact());
+}
