@@ -86,12 +86,12 @@ pub struct TraceSample {
     pub vy_mps: f64,
     /// MPC wrench normal force planned for each foot at the current node, N.
     pub mpc_fz_n: [f64; 2],
-    /// Measured lateral (world y) force on each foot, N.
-    pub fy_n: [f64; 2],
-    /// MPC lateral (world y) force for each foot at the current node, N.
-    pub mpc_fy_n: [f64; 2],
-    /// Measured CoP of each foot relative to its sole centre, world y, m (0 without contact).
-    pub cop_dy_m: [f64; 2],
+    /// Measured world-x force on each foot, N.
+    pub fx_n: [f64; 2],
+    /// MPC world-x force for each foot at the current node, N.
+    pub mpc_fx_n: [f64; 2],
+    /// Measured CoP of each foot relative to its sole centre, world x, m (0 without contact).
+    pub cop_dx_m: [f64; 2],
 }
 
 /// Outcome of a walking trial.
@@ -239,15 +239,15 @@ pub fn run_walk_trial(cfg: &WalkTrialConfig) -> anyhow::Result<WalkTrialReport> 
                     .last_solution()
                     .map(|s| [s.wrench(0, 0)[2], s.wrench(0, 1)[2]])
                     .unwrap_or([0.0; 2]),
-                fy_n: [st.feet[0].wrench_in_world[1], st.feet[1].wrench_in_world[1]],
-                mpc_fy_n: ctl
+                fx_n: [st.feet[0].wrench_in_world[0], st.feet[1].wrench_in_world[0]],
+                mpc_fx_n: ctl
                     .last_solution()
-                    .map(|s| [s.wrench(0, 0)[1], s.wrench(0, 1)[1]])
+                    .map(|s| [s.wrench(0, 0)[0], s.wrench(0, 1)[0]])
                     .unwrap_or([0.0; 2]),
-                cop_dy_m: [0, 1].map(|i| {
+                cop_dx_m: [0, 1].map(|i| {
                     st.feet[i]
                         .cop_in_world
-                        .map(|c| c.y - st.feet[i].world_from_sole.translation.y)
+                        .map(|c| c.x - st.feet[i].world_from_sole.translation.x)
                         .unwrap_or(0.0)
                 }),
             });

@@ -1,7 +1,7 @@
 //! Foothold planner for velocity mode: the Raibert heuristic with a capture-point feedback term,
 //! clipped to the leg's reach and kept clear of the other foot.
 //!
-//! `p = hip(t_td) + v_ref T_st / 2 + k_v (v - v_ref)`: the hip's predicted position at touch-down
+//! `p = hip(t_td) + v T_st / 2 + k_v (v - v_ref)`: the hip's predicted position at touch-down
 //! plus half the distance the body travels over the coming stance, plus a correction that steps
 //! toward the side the body is drifting to (`k_v ~ sqrt(z / g)`, the capture-point time constant).
 
@@ -16,7 +16,7 @@ pub struct FootholdSettings {
     /// Forward offset of the sole centre from the base at rest, m. Default 0.046 (sole centre ahead
     /// of the ankle).
     pub nominal_forward_m: f64,
-    /// Velocity feedback gain `k_v`, s. Default 0.15.
+    /// Velocity feedback gain `k_v`, s. Default 0.25 (close to `sqrt(z / g)` = 0.28 s).
     pub velocity_gain_s: f64,
     /// Largest forward / backward offset of the foothold from its nominal point, m. Default 0.28.
     pub max_stride_m: f64,
@@ -32,7 +32,7 @@ impl Default for FootholdSettings {
         Self {
             nominal_half_width_m: 0.087,
             nominal_forward_m: 0.046,
-            velocity_gain_s: 0.15,
+            velocity_gain_s: 0.25,
             max_stride_m: 0.28,
             max_lateral_m: 0.15,
             min_separation_m: 0.14,
@@ -79,10 +79,11 @@ pub fn plan_foothold(settings: &FootholdSettings, query: &FootholdQuery) -> (Vec
     );
     let mut dv = query.velocity_mps - query.velocity_ref_mps;
     dv.z = 0.0;
-    let mut vref = query.velocity_ref_mps;
-    vref.z = 0.0;
-    // Offset from the nominal point, heading frame.
-    let shift_world = vref * (0.5 * query.stance_s) + dv * settings.velocity_gain_s;
+    let mut vel = query.velocity_mps;
+    vel.z = 0.0;
+    // Offset from the nominal point, heading frame: the neutral point of the measured velocity
+    // (the CoM passes over the foot at mid-stance) plus the feedback toward the reference.
+    let shift_world = vel * (0.5 * query.stance_s) + dv * settings.velocity_gain_s;
     let mut shift = r.transpose() * shift_world;
     shift.x = shift.x.clamp(-settings.max_stride_m, settings.max_stride_m);
     // Lateral: outward up to max_lateral, inward no further than the centreline allows.

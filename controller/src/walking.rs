@@ -237,7 +237,14 @@ impl WalkingController {
         let v_ref = self
             .cmd
             .linear_in_world(yaw_ref + 0.5 * self.cmd.yaw_rate_radps * dt);
-        let base_td = Vector3::new(kin.com.x, kin.com.y, 0.0) + v_ref * dt;
+        // The hip at touch-down: advanced by the measured velocity for the coming step (Raibert,
+        // HECTOR), by the reference for later ones.
+        let v_adv = if immediate {
+            Vector3::new(kin.com_vel.x, kin.com_vel.y, 0.0)
+        } else {
+            v_ref
+        };
+        let base_td = Vector3::new(kin.com.x, kin.com.y, 0.0) + v_adv * dt.min(0.4);
         let other = s.foot.other();
         let other_m = if immediate {
             kin.soles[other.index()].translation.vector

@@ -102,3 +102,25 @@ fn wrong_node_count_is_an_error() {
         .is_err()
     );
 }
+
+#[test]
+fn forward_command_from_rest_pushes_forward() {
+    let settings = MpcSettings::default();
+    let mut solver = MpcSolver::new(settings.clone()).unwrap();
+    let mut p = fixture(&settings, false, 0.3, 0.0);
+    p.x0[layout::VEL] = 0.0;
+    let sol = solver.solve(&p).unwrap();
+    let fx: Vec<f64> = (0..settings.horizon_nodes)
+        .map(|k| sol.wrench(k, 0)[0] + sol.wrench(k, 1)[0])
+        .collect();
+    eprintln!("fx {fx:?}");
+    // The plan accelerates forward over the horizon (the force ramps up; it does not push back).
+    assert!(
+        fx.iter().all(|f| *f > -5.0),
+        "backward push in the plan: {fx:?}"
+    );
+    assert!(fx[fx.len() / 2] > 10.0);
+    let vx_end = sol.states.last().unwrap()[layout::VEL];
+    eprintln!("vx_end {vx_end}");
+    assert!(vx_end > 0.1, "predicted final velocity {vx_end}");
+}

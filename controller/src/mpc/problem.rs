@@ -33,9 +33,9 @@ impl Default for MpcWeights {
     fn default() -> Self {
         Self {
             theta: [300.0, 300.0, 100.0],
-            position: [20.0, 20.0, 500.0],
+            position: [100.0, 100.0, 500.0],
             angular_momentum: [0.5, 0.5, 0.5],
-            velocity: [20.0, 20.0, 20.0],
+            velocity: [10.0, 10.0, 20.0],
             force: 1e-4,
             torque: 1e-2,
             terminal_scale: 2.0,
