@@ -84,6 +84,8 @@ pub struct SimState {
     pub world_from_end_effector: Isometry3<f64>,
     /// Robot-vehicle contacts during the last step (empty = no collision).
     pub vehicle_contacts: Vec<VehicleContact>,
+    /// Whether the two lower legs touched each other during the last step.
+    pub shanks_in_contact: bool,
 }
 
 impl SimState {

@@ -438,6 +438,7 @@ impl SimWorld {
             feet,
             world_from_end_effector: frame_pose(self.ee_frame),
             vehicle_contacts,
+            shanks_in_contact: with_contacts && self.shanks_in_contact(),
         }
     }
 
@@ -610,6 +611,7 @@ fn empty_state(model: &Model) -> SimState {
         ],
         world_from_end_effector: Isometry3::identity(),
         vehicle_contacts: Vec::new(),
+        shanks_in_contact: false,
     }
 }
 

@@ -316,6 +316,7 @@ fn crossed_lower_legs_touch_and_standing_legs_do_not() {
     w.set_configuration(q.as_slice(), &vec![0.0; m.nv]).unwrap();
     // The broad phase picks up a pair created by a teleport one step late.
     w.step(&cmds).unwrap();
-    w.step(&cmds).unwrap();
+    let s = w.step(&cmds).unwrap();
+    assert!(s.shanks_in_contact);
     assert!(w.shanks_in_contact());
 }
