@@ -279,6 +279,24 @@ fn every_bad_settings_key_is_reported() {
 }
 
 #[test]
+fn every_bad_key_of_a_target_and_a_primitive_is_reported() {
+    let input = edit(13, "kind = \"gapp\"")
+        .replace("gap_direction = [0.0, 0.0, 1.0]", "gap_direction = \"up\"")
+        .replace("shape = \"box\"", "shape = \"cube\"")
+        .replace("position = [0.0, 0.0, 0.7]", "position = [0.0, 0.0]");
+    let errors = Scenario::parse_str(&input, "case.toml", &vehicles_dir()).unwrap_err();
+    let lines: Vec<usize> = errors.diagnostics.iter().map(|d| d.line).collect();
+    assert_eq!(lines, vec![4, 6, 13, 16], "{errors}");
+    // A missing required key is still reported (on the entry).
+    let input = edit(12, "");
+    let errors = Scenario::parse_str(&input, "case.toml", &vehicles_dir()).unwrap_err();
+    assert!(
+        errors.to_string().contains("missing field `id`"),
+        "{errors}"
+    );
+}
+
+#[test]
 fn all_problems_are_reported_at_once() {
     let input = edit(15, "normal = [0.0, 2.0, 0.0]").replace("x_m = 4.0", "x_m = 0.0");
     let errors = Scenario::parse_str(&input, "case.toml", &vehicles_dir()).unwrap_err();

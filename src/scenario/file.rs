@@ -199,6 +199,36 @@ pub(crate) struct RobotFileLoose {
     pub tool_offset: Option<PoseFile>,
 }
 
+/// `[[targets]]` with every key optional (for key-by-key error reports).
+#[derive(Default, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+#[allow(dead_code)] // The fields exist to be type-checked, never read.
+pub(crate) struct TargetFileLoose {
+    pub id: Option<String>,
+    pub kind: Option<TargetKind>,
+    pub position: Option<[f64; 3]>,
+    pub normal: Option<[f64; 3]>,
+    pub gap_direction: Option<[f64; 3]>,
+    pub standoff_m: Option<f64>,
+    pub roll_free: Option<bool>,
+    pub dwell_s: Option<f64>,
+    pub pose: Option<PoseFile>,
+}
+
+/// `[[vehicle.primitives]]` with every key optional (for key-by-key error reports).
+#[derive(Default, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+#[allow(dead_code)] // The fields exist to be type-checked, never read.
+pub(crate) struct PrimitiveFileLoose {
+    pub name: Option<String>,
+    pub shape: Option<ShapeKind>,
+    pub size_m: Option<[f64; 3]>,
+    pub radius_m: Option<f64>,
+    pub length_m: Option<f64>,
+    pub position: Option<[f64; 3]>,
+    pub rpy_rad: Option<[f64; 3]>,
+}
+
 impl Primitive {
     pub(crate) fn to_file(&self) -> PrimitiveFile {
         let (shape, size_m, radius_m, length_m) = match self.shape {

@@ -4,8 +4,8 @@
 
 use super::diagnostics::{Reporter, ScenarioErrors, Seg, span_at};
 use super::file::{
-    DEFAULT_SCANNER_MASS_KG, MeshFile, PoseFile, PrimitiveFile, RobotFile, RobotFileLoose,
-    ShapeKind, TargetFile, VehicleFile, default_tool_offset,
+    DEFAULT_SCANNER_MASS_KG, MeshFile, PoseFile, PrimitiveFile, PrimitiveFileLoose, RobotFile,
+    RobotFileLoose, ShapeKind, TargetFile, TargetFileLoose, VehicleFile, default_tool_offset,
 };
 use super::geometry::{body_signed_distance, shape_bounds, signed_distance};
 use super::mesh::parse_mesh;
@@ -179,6 +179,25 @@ impl Loader<'_, '_, '_> {
         }
     }
 
+    /// Decodes one array entry as `T`; when that fails, decodes it key by key as `L` (the same
+    /// keys, all optional) to report every bad key, falling back to `T`'s own error (a missing
+    /// required key) when each key is fine alone.
+    fn decode_entry<T: DeserializeOwned, L: DeserializeOwned + Default>(
+        &mut self,
+        item: &toml::Spanned<DeValue<'_>>,
+    ) -> Option<T> {
+        match T::deserialize(ValueDeserializer::from(item.clone())) {
+            Ok(t) => Some(t),
+            Err(e) => {
+                let found_bad_keys = item.get_ref().is_table() && !self.decode_per_key::<L>(item).1;
+                if !found_bad_keys {
+                    self.rep.toml_error(&e, item.span().start);
+                }
+                None
+            }
+        }
+    }
+
     fn run(&mut self) -> Option<Scenario> {
         let root = self.root;
         for (key, _) in root.iter() {
@@ -272,7 +291,7 @@ impl Loader<'_, '_, '_> {
             None => {}
             Some((_, Some(items))) => {
                 for (i, item) in items.iter().enumerate() {
-                    let p: Option<PrimitiveFile> = self.decode(item);
+                    let p = self.decode_entry::<PrimitiveFile, PrimitiveFileLoose>(item);
                     match p.and_then(|p| self.primitive(i, &p)) {
                         Some(p) => primitives.push(p),
                         None => ok = false,
@@ -527,7 +546,9 @@ impl Loader<'_, '_, '_> {
         let mut out = Vec::new();
         let mut first_line: HashMap<String, usize> = HashMap::new();
         for (i, item) in items.iter().enumerate() {
-            let Some(tf): Option<TargetFile> = self.decode(item) else {
+            let Some(tf): Option<TargetFile> =
+                self.decode_entry::<TargetFile, TargetFileLoose>(item)
+            else {
                 ok = false;
                 continue;
             };
