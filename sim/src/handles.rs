@@ -31,4 +31,6 @@ pub(crate) struct RobotHandles {
     pub dofs: Vec<usize>,
     /// Left and right foot.
     pub feet: [FootHandles; 2],
+    /// Colliders of the left lower leg (knee, ankle, foot bodies).
+    pub left_shank_colliders: Vec<ColliderHandle>,
 }

@@ -238,7 +238,12 @@ pub(crate) fn build_robot(
         foot_handles(model, "l_sole", &collider_handles)?,
         foot_handles(model, "r_sole", &collider_handles)?,
     ];
+    let left_shank_colliders = (0..model.bodies.len())
+        .filter(|&i| body_group(model, i) == LEFT_SHANK_GROUP)
+        .flat_map(|i| collider_handles[i].iter().copied())
+        .collect();
     Ok(RobotHandles {
+        left_shank_colliders,
         base_from_root_rb,
         multibody: root.multibody,
         bodies: body_handles,

@@ -6,8 +6,8 @@ use crate::error::Error;
 use crate::ground::insert_ground;
 use crate::handles::RobotHandles;
 use crate::robot_builder::{
-    LEFT_SHANK_GROUP, RIGHT_SHANK_GROUP, ROBOT_TAG, TAG_MASK, VEHICLE_GROUP, VEHICLE_TAG,
-    body_group, build_robot, robot_groups, shape_builder,
+    RIGHT_SHANK_GROUP, ROBOT_TAG, TAG_MASK, VEHICLE_GROUP, VEHICLE_TAG, build_robot, robot_groups,
+    shape_builder,
 };
 use crate::sensors::{FootContact, SimState, VehicleContact};
 use crate::settings::SimSettings;
@@ -495,25 +495,23 @@ impl SimWorld {
     /// After [`SimWorld::set_configuration`] moves the robot onto an overlap, Rapier's broad phase
     /// reports the new pair one step late.
     pub fn shanks_in_contact(&self) -> bool {
-        self.model.bodies.iter().enumerate().any(|(i, _)| {
-            body_group(&self.model, i) == LEFT_SHANK_GROUP
-                && self.robot.colliders[i].iter().any(|&c| {
-                    self.physics.narrow_phase.contact_pairs_with(c).any(|pair| {
-                        let other = if pair.collider1 == c {
-                            pair.collider2
-                        } else {
-                            pair.collider1
-                        };
-                        let right =
-                            self.physics.colliders.get(other).is_some_and(|o| {
-                                o.collision_groups().memberships == RIGHT_SHANK_GROUP
-                            });
-                        right
-                            && pair
-                                .find_deepest_contact()
-                                .is_some_and(|(_, p)| p.dist <= 0.0)
-                    })
-                })
+        self.robot.left_shank_colliders.iter().any(|&c| {
+            self.physics.narrow_phase.contact_pairs_with(c).any(|pair| {
+                let other = if pair.collider1 == c {
+                    pair.collider2
+                } else {
+                    pair.collider1
+                };
+                let right = self
+                    .physics
+                    .colliders
+                    .get(other)
+                    .is_some_and(|o| o.collision_groups().memberships == RIGHT_SHANK_GROUP);
+                right
+                    && pair
+                        .find_deepest_contact()
+                        .is_some_and(|(_, p)| p.dist <= 0.0)
+            })
         })
     }
 
