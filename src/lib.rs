@@ -4,3 +4,4 @@
 
 pub mod planning;
 pub mod scenario;
+pub mod trial;

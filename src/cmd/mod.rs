@@ -4,3 +4,4 @@ pub mod plan;
 pub mod robot;
 pub mod scenario;
 pub mod sim;
+pub mod walk;
