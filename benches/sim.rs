@@ -1,8 +1,18 @@
 //! One physics step of the standing Kuavo 4Pro (26 joints, 32-DoF multibody, two box feet on the
 //! ground, static feed-forward + implicit PD on every joint), at 1 ms and 2 ms steps.
 //!
-//! The real-time factor is `dt / (time per step)`: read it off the medians, e.g. a 250 us step at
-//! dt = 1 ms is 4x real time. `inspect sim stand` prints the same figure for a whole run.
+//! The real-time factor is `dt / (time per step)`. `inspect sim stand` prints the same figure for a
+//! whole run.
+//!
+//! Closing note, measured 2026-12-14 on the shared 2-core VM under load average 5.6-6.4 (other
+//! builds running; expect better on a quiet core), criterion medians:
+//! - dt 1 ms, 1 substep: 313 us per step, real-time factor 3.2
+//! - dt 2 ms, 1 substep: 239 us per step, real-time factor 8.4
+//! - dt 1 ms, 2 substeps: 408 us per step, real-time factor 2.5
+//!
+//! A perf profile of a stand puts 57 % of the time in Rapier's dense multibody mass matrix
+//! (`update_mass_matrix` and its `quadform`), 19 % in LU solves (one per motor, limit and contact
+//! row), and the simulator's own actuation and sensing below 1 %.
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use sim::stand::{HoldGains, hold_commands};
