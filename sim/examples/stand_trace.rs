@@ -1,10 +1,13 @@
-//! Prints a time trace of a stand (CoM, sole, base pitch, ankle PD torque).
-//! Usage: `stand_trace [seconds] [dt_s] [leg_kp]`.
+//! Prints a time trace of a stand (CoM, sole, base pitch, ankle PD torque), for tuning the gains.
+//! Usage: `stand_trace [seconds] [dt_s] [leg_kp] [mode] [leg_kd] [ankle_kp] [ankle_kd]`, where
+//! `mode` is `explicit` (PD computed from the measured state and sent as feed-forward torque) or
+//! anything else (Rapier's implicit motor). Defaults: 2 s, 1 ms, the `HoldGains` defaults.
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let args: Vec<String> = std::env::args().collect();
     let seconds: f64 = args.get(1).map_or(Ok(2.0), |s| s.parse())?;
     let dt: f64 = args.get(2).map_or(Ok(0.001), |s| s.parse())?;
-    let kp: f64 = args.get(3).map_or(Ok(400.0), |s| s.parse())?;
+    let d = sim::stand::HoldGains::default();
+    let kp: f64 = args.get(3).map_or(Ok(d.leg_kp_nm_per_rad), |s| s.parse())?;
     let model = robot::kuavo_4pro()?;
     let settings = sim::SimSettings {
         dt_s: dt,
@@ -21,9 +24,9 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let num = |i: usize, d: f64| args.get(i).and_then(|a| a.parse().ok()).unwrap_or(d);
     let gains = sim::stand::HoldGains {
         leg_kp_nm_per_rad: kp,
-        leg_kd_nm_s_per_rad: num(5, 10.0),
-        ankle_kp_nm_per_rad: num(6, kp),
-        ankle_kd_nm_s_per_rad: num(7, 5.0),
+        leg_kd_nm_s_per_rad: num(5, d.leg_kd_nm_s_per_rad),
+        ankle_kp_nm_per_rad: num(6, d.ankle_kp_nm_per_rad),
+        ankle_kd_nm_s_per_rad: num(7, d.ankle_kd_nm_s_per_rad),
         ..Default::default()
     };
     let cmds = sim::stand::hold_commands(&model, q.as_slice(), &st, &gains);
