@@ -82,7 +82,7 @@ struct Kinematics {
     world_from_base: Isometry3<f64>,
     com: Vector3<f64>,
     com_vel: Vector3<f64>,
-    h_ang: Vector3<f64>,
+    omega_world: Vector3<f64>,
     yaw: f64,
     roll: f64,
     pitch: f64,
@@ -212,7 +212,7 @@ impl WalkingController {
             world_from_base,
             com: self.data.com,
             com_vel: Vector3::new(hg[0], hg[1], hg[2]) / m,
-            h_ang: Vector3::new(hg[3], hg[4], hg[5]),
+            omega_world: world_from_base.rotation * Vector3::new(v[3], v[4], v[5]),
             yaw,
             roll,
             pitch,
@@ -244,7 +244,8 @@ impl WalkingController {
         } else {
             v_ref
         };
-        let base_td = Vector3::new(kin.com.x, kin.com.y, 0.0) + v_adv * dt.min(0.4);
+        let horizon = if immediate { dt.min(0.4) } else { dt };
+        let base_td = Vector3::new(kin.com.x, kin.com.y, 0.0) + v_adv * horizon;
         let other = s.foot.other();
         let other_m = if immediate {
             kin.soles[other.index()].translation.vector
@@ -312,13 +313,18 @@ impl WalkingController {
         let rz = rot_z(kin.yaw);
         let inertia_in_heading = rz.transpose() * inertia_world * rz;
         let yaw_state = yaw_ref + wrap_angle_rad(kin.yaw - yaw_ref);
+        // The single rigid body's angular momentum: the locked inertia times the base's angular
+        // velocity. The true centroidal momentum (`kin.h_ang`) also holds the swing leg's motion,
+        // which the rigid-body model would read as a torso rotation and fight with the feet.
+        // (`hg[3..6]`, the true one, is not used.)
+        let h_body = inertia_world * kin.omega_world;
         let mut x0 = [0.0; NX];
         x0[layout::THETA] = kin.roll;
         x0[layout::THETA + 1] = kin.pitch;
         x0[layout::THETA + 2] = yaw_state;
         for i in 0..3 {
             x0[layout::POS + i] = kin.com[i];
-            x0[layout::H + i] = kin.h_ang[i];
+            x0[layout::H + i] = h_body[i];
             x0[layout::VEL + i] = kin.com_vel[i];
         }
         let n = self.mpc_settings.horizon_nodes;
