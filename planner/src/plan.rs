@@ -257,13 +257,18 @@ pub fn plan_with_model(
                 return (4 + t, facing, r2);
             }
             let p = target.scanner_pose_in_world.translation.vector;
-            match travel.facing_footprint_rad([p.x, p.y]) {
-                Some(y3) => {
-                    let r3 = sampler.sample_region(&env, target, y3, &lattice, &effort, seed);
-                    (4 + t, y3, r3)
+            // Last resort: that heading turned by up to 60 degrees either way.
+            let y3 = travel.facing_footprint_rad([p.x, p.y]).unwrap_or(facing);
+            let mut last = (4 + t, facing, r2);
+            for off in [0.0, 1.0, -1.0, 2.0, -2.0] {
+                let y = y3 + off * std::f64::consts::FRAC_PI_6;
+                let r3 = sampler.sample_region(&env, target, y, &lattice, &effort, seed);
+                if !r3.mask.is_empty() {
+                    return (4 + t, y, r3);
                 }
-                None => (4 + t, facing, r2),
+                last = (4 + t, y, r3);
             }
+            last
         })
         .collect();
     let mut regions = Vec::with_capacity(n);
@@ -345,7 +350,7 @@ pub fn plan_with_model(
         }
     }
     // The naive baseline's circles: each target's whole region.
-    let naive_circles: Vec<([f64; 2], f64)> = regions
+    let mut naive_circles: Vec<([f64; 2], f64)> = regions
         .par_iter()
         .zip(polygons.par_iter())
         .map(|(r, poly)| {
@@ -451,6 +456,51 @@ pub fn plan_with_model(
         };
         if origin == CandidateOrigin::Region && candidates[idx].targets.contains(&label[0]) {
             naive_candidate[label[0]] = Some(idx);
+        }
+    }
+    // A target whose own circle failed the exact check falls back on its sampled cells, deepest
+    // first: each cell centre was solved while sampling, so one of them verifies.
+    for t in 0..n {
+        if naive_candidate[t].is_some() {
+            continue;
+        }
+        let poly = &polygons[t];
+        let mut cells: Vec<((i32, i32), f64)> = regions[t]
+            .mask
+            .cells()
+            .map(|(i, j)| ((i, j), poly.boundary_distance(lattice.centre(i, j))))
+            .collect();
+        cells.sort_by(|a, b| b.1.total_cmp(&a.1).then(a.0.cmp(&b.0)));
+        for (k, &((i, j), d)) in cells.iter().take(16).enumerate() {
+            let c = lattice.centre(i, j);
+            let base = arm.world_from_base(c, regions[t].yaw_rad);
+            let warm = regions[t].solutions.get(&(i, j)).map(|q| q.as_slice());
+            let mut rng = ChaCha8Rng::seed_from_u64(mix(s.seed, 77 + k as u64, t as u64));
+            let mut counts = Default::default();
+            if let Some(sol) = arm.solve_at(
+                &env,
+                &problem.targets[t],
+                &base,
+                warm,
+                VERIFY_ATTEMPTS,
+                VERIFY_ITERATIONS,
+                &mut rng,
+                &mut counts,
+            ) {
+                candidates.push(Candidate {
+                    centre_m: c,
+                    yaw_rad: regions[t].yaw_rad,
+                    radius_m: (d - half_cell).max(0.0),
+                    group: regions[t].group,
+                    targets: vec![t],
+                    arm_q_rad: vec![sol.q_rad],
+                    in_overlap: false,
+                    origin: CandidateOrigin::Region,
+                });
+                naive_candidate[t] = Some(candidates.len() - 1);
+                naive_circles[t] = (c, d);
+                break;
+            }
         }
     }
     stats.circles_s = t_c.elapsed().as_secs_f64();

@@ -83,15 +83,30 @@ pub fn vehicle_footprint(vehicle: &[PlacedShape]) -> Vec<[f64; 2]> {
             Geometry::Cylinder {
                 radius,
                 half_length,
+            } => {
+                // The rims of both end disks (circles about the shape's z axis), projected.
+                for sz in [-1.0, 1.0] {
+                    for k in 0..32 {
+                        let a = std::f64::consts::TAU * k as f64 / 32.0;
+                        // Circumscribed 32-gon so the hull contains the true rim.
+                        let r = radius / (std::f64::consts::PI / 32.0).cos();
+                        pts.push(p(Vector3::new(r * a.cos(), r * a.sin(), sz * half_length)));
+                    }
+                }
             }
-            | Geometry::Capsule {
+            Geometry::Capsule {
                 radius,
                 half_length,
             } => {
+                // The end spheres project to disks.
                 for sz in [-1.0, 1.0] {
                     let c = p(Vector3::new(0.0, 0.0, sz * half_length));
-                    // A circle of `radius` about each end bounds the projection of both shapes.
-                    circle_points(c, *radius, 32, &mut pts);
+                    circle_points(
+                        c,
+                        *radius / (std::f64::consts::PI / 32.0).cos(),
+                        32,
+                        &mut pts,
+                    );
                 }
             }
             Geometry::TriMesh { vertices, .. } => {

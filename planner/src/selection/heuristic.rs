@@ -99,6 +99,36 @@ pub fn improve(inst: &SelectionInstance, mut route: Vec<usize>) -> Vec<usize> {
                 improved = true;
             }
         }
+        // Or-opt: move a run of two or three stops elsewhere, either way round.
+        for len in 2..=3usize {
+            let mut p = 0;
+            while p + len <= route.len() {
+                let seg: Vec<usize> = route[p..p + len].to_vec();
+                let mut rest = route.clone();
+                rest.drain(p..p + len);
+                let mut best: Option<(f64, Vec<usize>)> = None;
+                for pos in 0..=rest.len() {
+                    for rev in [false, true] {
+                        let mut r = rest.clone();
+                        let mut s = seg.clone();
+                        if rev {
+                            s.reverse();
+                        }
+                        r.splice(pos..pos, s);
+                        let c = inst.objective(&r);
+                        if better(c, best.as_ref().map_or(cost, |b| b.0)) {
+                            best = Some((c, r));
+                        }
+                    }
+                }
+                if let Some((c, r)) = best {
+                    route = r;
+                    cost = c;
+                    improved = true;
+                }
+                p += 1;
+            }
+        }
         // Swap a stop for an unused candidate at its cheapest position.
         'swap: for p in 0..route.len() {
             for k in 0..inst.m() {
@@ -126,10 +156,37 @@ pub fn improve(inst: &SelectionInstance, mut route: Vec<usize>) -> Vec<usize> {
     }
 }
 
-/// Greedy cover + local search. The bound is the trivial one (no proof of optimality).
+/// The same stops reordered by nearest neighbour from the start.
+fn nearest_neighbour_order(inst: &SelectionInstance, stops: &[usize]) -> Vec<usize> {
+    let mut left: Vec<usize> = stops.to_vec();
+    let mut out = Vec::with_capacity(left.len());
+    let mut at = 0;
+    while !left.is_empty() {
+        let (p, _) = left
+            .iter()
+            .enumerate()
+            .map(|(p, &k)| (p, inst.dist_m[at][k + 1]))
+            .min_by(|a, b| a.1.total_cmp(&b.1))
+            .expect("non-empty");
+        let k = left.remove(p);
+        out.push(k);
+        at = k + 1;
+    }
+    out
+}
+
+/// Greedy cover + local search, from the greedy insertion order and from the nearest-neighbour
+/// order of the same stops; the better one. The bound is the trivial one (no proof).
 pub fn solve(inst: &SelectionInstance) -> Result<Selection, Error> {
     inst.validate()?;
-    let route = improve(inst, greedy(inst));
+    let g = greedy(inst);
+    let a = improve(inst, g.clone());
+    let b = improve(inst, nearest_neighbour_order(inst, &g));
+    let route = if inst.objective(&b) < inst.objective(&a) {
+        b
+    } else {
+        a
+    };
     if !inst.covers_all(&route) {
         return Err(Error::Instance("greedy cover failed".into()));
     }

@@ -74,7 +74,25 @@ pub fn solve(
     let m = inst.m();
     let end = m + 1;
     let t0 = Instant::now();
+    // Sub-tours in the relaxation are mostly short loops of close stances: seed the cut pool
+    // with the triangles of every candidate and its three nearest candidates.
     let mut cuts: Vec<Vec<usize>> = Vec::new();
+    if formulation == Formulation::CutLoop && m >= 3 {
+        let mut tri = std::collections::BTreeSet::new();
+        for i in 1..=m {
+            let mut near: Vec<usize> = (1..=m).filter(|&j| j != i).collect();
+            near.sort_by(|&a, &b| inst.dist_m[i][a].total_cmp(&inst.dist_m[i][b]));
+            near.truncate(3);
+            for x in 0..near.len() {
+                for y in x + 1..near.len() {
+                    let mut t = [i, near[x], near[y]];
+                    t.sort_unstable();
+                    tri.insert(t);
+                }
+            }
+        }
+        cuts.extend(tri.into_iter().map(|t| t.to_vec()));
+    }
     let mut rounds = 0;
     // The start route's objective, used as CBC's cutoff.
     let start = start.filter(|r| inst.covers_all(r) && r.iter().all(|&k| k < m));
