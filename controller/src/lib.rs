@@ -7,9 +7,11 @@
 //! - [`foothold`] and [`swing`]: Raibert / capture-point footholds and cubic swing trajectories;
 //! - [`mpc`]: the convex centroidal MPC on Clarabel (50 Hz, 20 x 0.05 s);
 //! - [`wbc`]: the 1 kHz low level (stance torques `-J^T W` + RNEA feed-forward + joint PD);
-//! - [`walking`]: [`WalkingController`], which runs them all from a [`StateEstimate`].
+//! - [`walking`]: [`WalkingController`], which runs them all from a [`StateEstimate`];
+//! - [`arm`]: arm reaching at a stance (IK from the measured base, min-jerk move, hold, return).
 #![warn(missing_docs)]
 
+pub mod arm;
 pub mod error;
 pub mod foothold;
 pub mod gait;
@@ -22,6 +24,9 @@ pub mod velocity_planner;
 pub mod walking;
 pub mod wbc;
 
+pub use arm::{
+    ArmCommander, ArmError, ArmPhase, ArmReach, ArmReachSettings, ArmTrajectory, ScanTarget,
+};
 pub use error::{Error, Result};
 pub use settings::ControllerSettings;
 pub use types::{Foot, PlanarPose, StateEstimate, VelocityCommand};

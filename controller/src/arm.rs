@@ -1,0 +1,970 @@
+//! Arm reaching at a stance (paper section IV; DESIGN.md section 5, "Arm reaching at a stance").
+//!
+//! Once the robot stands inside a stance's tolerance circle, each of the stance's targets is
+//! scanned in three phases:
+//! 1. **Reach**: IK of the 7-DoF scanner arm (`base_link` -> hand frame) for the scanner pose seen
+//!    from the *measured* base pose, then a min-jerk (quintic) joint trajectory from the carry
+//!    pose to that solution. The legs and torso are not part of the chain: the balance controller
+//!    keeps them.
+//! 2. **Hold** for the target's dwell time while the body balances.
+//! 3. **Return** to the carry pose along the same path, reversed.
+//!
+//! Every IK solution and every sampled configuration of the path must keep clear of the vehicle
+//! body (an [`ArmClearance`] supplied by the caller), eqs. (cons6) and (cons7); the joint rates
+//! respect the velocity limits, eq. (cons3); the path starts and ends at rest at its end
+//! configurations, eq. (cons5).
+//!
+//! Per control tick, [`ArmCommander`] turns a trajectory sample into joint commands for the arm:
+//! position and velocity references, joint PD gains (Kuavo's arm joints are position-controlled)
+//! and an inverse-dynamics feed-forward `tau = M(q) qdd_ref + h(q, v)` (RNEA on the measured
+//! state) of a model that carries the scanner's mass ([`with_payload`]).
+
+use crate::settings::ControllerSettings;
+use rand::Rng;
+use robot::math::{DVector, Isometry3, Unit, Vector3};
+use robot::{Data, IkChain, IkSettings, IkTarget, JointCommand, Model, OrientationTarget};
+
+/// Errors of arm reaching.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum ArmError {
+    /// No IK solution within tolerance (and clear of the vehicle) from this base pose.
+    #[error(
+        "target `{target}` is unreachable from the measured base pose: best IK error {position_error_m:.4} m, {orientation_error_rad:.4} rad after {attempts} attempts ({blocked} solutions collided)"
+    )]
+    Unreachable {
+        /// Target id.
+        target: String,
+        /// Best position error found, m.
+        position_error_m: f64,
+        /// Best orientation error found, rad.
+        orientation_error_rad: f64,
+        /// IK attempts made.
+        attempts: usize,
+        /// Solutions within tolerance rejected because they or their path collided.
+        blocked: usize,
+    },
+    /// A setting is out of range.
+    #[error("invalid arm setting `{field}`: {problem}")]
+    Settings {
+        /// Offending field.
+        field: &'static str,
+        /// What is wrong with it.
+        problem: String,
+    },
+    /// A vector has the wrong size.
+    #[error("{what}: expected size {expected}, got {got}")]
+    DimensionMismatch {
+        /// What was checked.
+        what: &'static str,
+        /// Expected size.
+        expected: usize,
+        /// Actual size.
+        got: usize,
+    },
+    /// The robot model lacks something or a robot algorithm failed.
+    #[error("robot model: {0}")]
+    Robot(#[from] robot::Error),
+}
+
+/// Result alias of this module.
+pub type ArmResult<T> = std::result::Result<T, ArmError>;
+
+/// Arm reaching settings. Public fields with units and defaults.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ArmReachSettings {
+    /// Duration of one move (carry -> scan pose, and back), s. Default 2.0
+    /// (`ControllerSettings::arm_move_duration_s`); stretched when a joint would exceed
+    /// `velocity_fraction` of its velocity limit.
+    pub move_duration_s: f64,
+    /// Largest fraction of a joint's velocity limit a move may use. Default 0.5.
+    pub velocity_fraction: f64,
+    /// Arm joint position gain, N m / rad. Default 400.
+    pub kp_nm_per_rad: f64,
+    /// Arm joint velocity gain, N m s / rad. Default 8.
+    pub kd_nm_s_per_rad: f64,
+    /// IK settings of one attempt (`max_restarts` is ignored: attempts are counted by
+    /// `ik_attempts`). Default: 150 iterations, 2e-5 m, 2e-4 rad.
+    pub ik: IkSettings,
+    /// IK attempts: the first from the current arm angles, then from random angles. Default 40.
+    pub ik_attempts: usize,
+    /// Configurations checked for clearance along a move (end points included). Default 24.
+    pub path_check_samples: usize,
+}
+
+impl Default for ArmReachSettings {
+    fn default() -> Self {
+        Self {
+            move_duration_s: 2.0,
+            velocity_fraction: 0.5,
+            kp_nm_per_rad: 400.0,
+            kd_nm_s_per_rad: 8.0,
+            ik: IkSettings {
+                max_iterations: 150,
+                max_restarts: 0,
+                position_tolerance_m: 2e-5,
+                orientation_tolerance_rad: 2e-4,
+                ..IkSettings::default()
+            },
+            ik_attempts: 40,
+            path_check_samples: 24,
+        }
+    }
+}
+
+impl ArmReachSettings {
+    /// Defaults with the move duration of the controller settings.
+    pub fn from_controller(c: &ControllerSettings) -> Self {
+        Self {
+            move_duration_s: c.arm_move_duration_s,
+            ..Self::default()
+        }
+    }
+
+    /// Checks every value's range.
+    pub fn validate(&self) -> ArmResult<()> {
+        let positive = [
+            ("move_duration_s", self.move_duration_s),
+            ("velocity_fraction", self.velocity_fraction),
+            ("kp_nm_per_rad", self.kp_nm_per_rad),
+            ("ik.position_tolerance_m", self.ik.position_tolerance_m),
+            (
+                "ik.orientation_tolerance_rad",
+                self.ik.orientation_tolerance_rad,
+            ),
+        ];
+        for (field, v) in positive {
+            if !(v.is_finite() && v > 0.0) {
+                return Err(ArmError::Settings {
+                    field,
+                    problem: format!("must be a positive number, got {v}"),
+                });
+            }
+        }
+        if !(self.kd_nm_s_per_rad.is_finite() && self.kd_nm_s_per_rad >= 0.0) {
+            return Err(ArmError::Settings {
+                field: "kd_nm_s_per_rad",
+                problem: format!("must be >= 0, got {}", self.kd_nm_s_per_rad),
+            });
+        }
+        if self.velocity_fraction > 1.0 {
+            return Err(ArmError::Settings {
+                field: "velocity_fraction",
+                problem: format!("must be <= 1, got {}", self.velocity_fraction),
+            });
+        }
+        if self.ik_attempts == 0 || self.ik.max_iterations == 0 {
+            return Err(ArmError::Settings {
+                field: "ik_attempts",
+                problem: "attempts and iterations must be >= 1".into(),
+            });
+        }
+        if self.path_check_samples < 2 {
+            return Err(ArmError::Settings {
+                field: "path_check_samples",
+                problem: format!("must be >= 2, got {}", self.path_check_samples),
+            });
+        }
+        Ok(())
+    }
+}
+
+/// One target to scan: where the scanner tool frame must be, for how long.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ScanTarget {
+    /// Target id (named in errors and reports).
+    pub id: String,
+    /// World pose of the scanner tool frame.
+    pub world_from_tool: Isometry3<f64>,
+    /// Whether the roll about the optical axis (tool +z) is free.
+    pub roll_free: bool,
+    /// Scan (dwell) time, s.
+    pub dwell_s: f64,
+}
+
+/// Decides whether the robot with given arm angles keeps clear of the environment (the vehicle
+/// body), eqs. (cons6), (cons7). The caller implements it (the planner's collision model, for
+/// example); the controller knows no geometry library.
+pub trait ArmClearance {
+    /// True when the robot, its chain root frame (`base_link`) at `world_from_root` and its arm at
+    /// `q_arm_rad` (chain order), keeps the required clearance.
+    fn is_clear(&self, world_from_root: &Isometry3<f64>, q_arm_rad: &[f64]) -> bool;
+}
+
+/// An IK solution for a scan target.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ArmSolution {
+    /// Arm joint angles, chain order, rad.
+    pub q_rad: Vec<f64>,
+    /// Position error of the hand frame, m.
+    pub position_error_m: f64,
+    /// Orientation error of the hand frame (or of the optical axis when roll is free), rad.
+    pub orientation_error_rad: f64,
+    /// IK attempts used.
+    pub attempts: usize,
+}
+
+/// The min-jerk (quintic) time scaling `s(tau) = 10 tau^3 - 15 tau^4 + 6 tau^5` on `tau in [0, 1]`,
+/// clamped outside: returns `(s, ds/dtau, d2s/dtau2)`. Zero velocity and acceleration at both
+/// ends, eq. (cons5).
+pub fn min_jerk(tau: f64) -> (f64, f64, f64) {
+    if tau <= 0.0 {
+        return (0.0, 0.0, 0.0);
+    }
+    if tau >= 1.0 {
+        return (1.0, 0.0, 0.0);
+    }
+    let t2 = tau * tau;
+    let t3 = t2 * tau;
+    (
+        t3 * (10.0 - 15.0 * tau + 6.0 * t2),
+        30.0 * t2 * (1.0 - 2.0 * tau + t2),
+        60.0 * tau * (1.0 - 3.0 * tau + 2.0 * t2),
+    )
+}
+
+/// Peak of `ds/dtau` of [`min_jerk`] (at `tau = 0.5`).
+pub const MIN_JERK_PEAK_RATE: f64 = 1.875;
+
+/// Phase of a scan.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ArmPhase {
+    /// Moving from the carry pose to the scan pose.
+    Reach,
+    /// Holding the scan pose (the scan runs).
+    Hold,
+    /// Moving back to the carry pose.
+    Return,
+    /// Back at the carry pose.
+    Done,
+}
+
+/// Arm references at one instant.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ArmSample {
+    /// Phase.
+    pub phase: ArmPhase,
+    /// Joint angles, chain order, rad.
+    pub q_rad: Vec<f64>,
+    /// Joint rates, rad/s.
+    pub qd_radps: Vec<f64>,
+    /// Joint accelerations, rad/s^2.
+    pub qdd_radps2: Vec<f64>,
+}
+
+/// Carry -> scan pose (min-jerk over `move_s`), hold for `dwell_s`, scan pose -> carry.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ArmTrajectory {
+    /// Target id.
+    pub target: String,
+    /// Carry pose, chain order, rad.
+    pub q_carry_rad: Vec<f64>,
+    /// Scan pose, chain order, rad.
+    pub q_scan_rad: Vec<f64>,
+    /// Duration of each move, s.
+    pub move_s: f64,
+    /// Hold duration, s.
+    pub dwell_s: f64,
+}
+
+impl ArmTrajectory {
+    /// Total duration (two moves and the hold), s.
+    pub fn duration_s(&self) -> f64 {
+        2.0 * self.move_s + self.dwell_s
+    }
+
+    /// The hold interval `[start, end)` in trajectory time, s.
+    pub fn hold_interval_s(&self) -> (f64, f64) {
+        (self.move_s, self.move_s + self.dwell_s)
+    }
+
+    /// References at trajectory time `t_s` (0 = start of the reach). Before 0 the carry pose,
+    /// after the end the carry pose with phase [`ArmPhase::Done`].
+    pub fn sample(&self, t_s: f64) -> ArmSample {
+        let n = self.q_carry_rad.len();
+        let (phase, from, to, tau) = if t_s < self.move_s {
+            (
+                ArmPhase::Reach,
+                &self.q_carry_rad,
+                &self.q_scan_rad,
+                t_s / self.move_s,
+            )
+        } else if t_s < self.move_s + self.dwell_s {
+            (ArmPhase::Hold, &self.q_scan_rad, &self.q_scan_rad, 1.0)
+        } else if t_s < self.duration_s() {
+            (
+                ArmPhase::Return,
+                &self.q_scan_rad,
+                &self.q_carry_rad,
+                (t_s - self.move_s - self.dwell_s) / self.move_s,
+            )
+        } else {
+            (ArmPhase::Done, &self.q_carry_rad, &self.q_carry_rad, 1.0)
+        };
+        let (s, ds, dds) = min_jerk(tau);
+        let mut out = ArmSample {
+            phase,
+            q_rad: vec![0.0; n],
+            qd_radps: vec![0.0; n],
+            qdd_radps2: vec![0.0; n],
+        };
+        for k in 0..n {
+            let d = to[k] - from[k];
+            out.q_rad[k] = from[k] + s * d;
+            out.qd_radps[k] = ds * d / self.move_s;
+            out.qdd_radps2[k] = dds * d / (self.move_s * self.move_s);
+        }
+        out
+    }
+}
+
+/// The scanner arm: its IK chain, the tool offset and the reaching settings.
+#[derive(Clone, Debug)]
+pub struct ArmReach {
+    chain: IkChain,
+    /// Pose of the chain root frame in the floating-base body frame.
+    base_from_root: Isometry3<f64>,
+    hand_from_tool: Isometry3<f64>,
+    velocity_limits_radps: Vec<f64>,
+    idx_q: Vec<usize>,
+    settings: ArmReachSettings,
+}
+
+/// Name of the chain root frame (on the floating base).
+pub const ARM_CHAIN_ROOT: &str = "base_link";
+
+impl ArmReach {
+    /// The arm from `base_link` to `hand_frame` (e.g. `zarm_r7_end_effector`) with the scanner
+    /// tool at `hand_from_tool` (its +z the optical axis).
+    pub fn new(
+        model: &Model,
+        hand_frame: &str,
+        hand_from_tool: Isometry3<f64>,
+        settings: ArmReachSettings,
+    ) -> ArmResult<Self> {
+        settings.validate()?;
+        let chain = IkChain::new(model, ARM_CHAIN_ROOT, hand_frame)?;
+        let root = &model.frames[model.frame_id(ARM_CHAIN_ROOT)?];
+        if root.body != 0 {
+            return Err(ArmError::Settings {
+                field: "chain root",
+                problem: format!("frame {ARM_CHAIN_ROOT} is not on the floating base"),
+            });
+        }
+        let velocity_limits_radps = chain
+            .joints
+            .iter()
+            .map(|&j| {
+                let v = model.joints[j].velocity_radps;
+                if v.is_finite() && v > 0.0 { v } else { 3.0 }
+            })
+            .collect();
+        let idx_q = chain
+            .joints
+            .iter()
+            .map(|&j| model.joints[j].idx_q)
+            .collect();
+        Ok(Self {
+            base_from_root: root.body_from_frame,
+            chain,
+            hand_from_tool,
+            velocity_limits_radps,
+            idx_q,
+            settings,
+        })
+    }
+
+    /// The IK chain (chain order = the arm's joints from the shoulder).
+    pub fn chain(&self) -> &IkChain {
+        &self.chain
+    }
+
+    /// Model joint index of each arm joint, chain order.
+    pub fn joints(&self) -> &[usize] {
+        &self.chain.joints
+    }
+
+    /// The settings.
+    pub fn settings(&self) -> &ArmReachSettings {
+        &self.settings
+    }
+
+    /// The arm's angles in a full configuration `q` (size `nq`), chain order.
+    pub fn arm_angles(&self, q: &[f64]) -> ArmResult<Vec<f64>> {
+        let need = self.idx_q.iter().copied().max().unwrap_or(0) + 1;
+        if q.len() < need {
+            return Err(ArmError::DimensionMismatch {
+                what: "q",
+                expected: need,
+                got: q.len(),
+            });
+        }
+        Ok(self.idx_q.iter().map(|&i| q[i]).collect())
+    }
+
+    /// World pose of the chain root frame for a floating-base pose.
+    pub fn world_from_root(&self, world_from_base: &Isometry3<f64>) -> Isometry3<f64> {
+        world_from_base * self.base_from_root
+    }
+
+    /// World pose of the scanner tool frame for a base pose and arm angles.
+    pub fn world_from_tool(
+        &self,
+        world_from_base: &Isometry3<f64>,
+        q_arm: &[f64],
+    ) -> Isometry3<f64> {
+        self.world_from_root(world_from_base) * self.chain.forward(q_arm) * self.hand_from_tool
+    }
+
+    /// The IK target of the hand frame, in the chain root frame: `root_from_world * target *
+    /// tool_from_hand`. With roll free only the optical axis direction is constrained
+    /// (`OrientationTarget::Axis`); the hand position is then taken at the nominal roll, exact when
+    /// the tool offset lies on the optical axis (the default scanner mount).
+    pub fn ik_target(&self, world_from_base: &Isometry3<f64>, target: &ScanTarget) -> IkTarget {
+        let root_from_tool =
+            self.world_from_root(world_from_base).inverse() * target.world_from_tool;
+        let root_from_hand = root_from_tool * self.hand_from_tool.inverse();
+        if target.roll_free {
+            IkTarget {
+                position_in_root: root_from_hand.translation.vector,
+                orientation: OrientationTarget::Axis {
+                    axis_in_tip: Unit::new_normalize(self.hand_from_tool.rotation * Vector3::z()),
+                    direction_in_root: Unit::new_normalize(root_from_tool.rotation * Vector3::z()),
+                },
+            }
+        } else {
+            IkTarget::pose(&root_from_hand)
+        }
+    }
+
+    /// Scanner errors `(position_m, orientation_rad)` of a measured hand pose against a target:
+    /// the distance between the tool origins, and the rotation angle between the tool frames
+    /// (between the optical axes when roll is free).
+    pub fn scanner_error(
+        &self,
+        world_from_hand: &Isometry3<f64>,
+        target: &ScanTarget,
+    ) -> (f64, f64) {
+        let tool = world_from_hand * self.hand_from_tool;
+        let p = (tool.translation.vector - target.world_from_tool.translation.vector).norm();
+        let o = if target.roll_free {
+            (tool.rotation * Vector3::z()).angle(&(target.world_from_tool.rotation * Vector3::z()))
+        } else {
+            tool.rotation.angle_to(&target.world_from_tool.rotation)
+        };
+        (p, o)
+    }
+
+    /// Solves the arm IK for `target` from the measured base pose: the first attempt from
+    /// `q_arm_init`, later ones from random angles drawn from `rng`; a solution within tolerance
+    /// that `clearance` rejects is skipped. Errors with [`ArmError::Unreachable`] naming the target.
+    pub fn solve(
+        &self,
+        world_from_base: &Isometry3<f64>,
+        target: &ScanTarget,
+        q_arm_init: &[f64],
+        clearance: Option<&dyn ArmClearance>,
+        rng: &mut impl Rng,
+    ) -> ArmResult<ArmSolution> {
+        self.solve_filtered(world_from_base, target, q_arm_init, rng, |q| {
+            clearance.is_none_or(|c| c.is_clear(&self.world_from_root(world_from_base), q))
+        })
+    }
+
+    fn solve_filtered(
+        &self,
+        world_from_base: &Isometry3<f64>,
+        target: &ScanTarget,
+        q_arm_init: &[f64],
+        rng: &mut impl Rng,
+        mut accept: impl FnMut(&[f64]) -> bool,
+    ) -> ArmResult<ArmSolution> {
+        let n = self.chain.len();
+        if q_arm_init.len() != n {
+            return Err(ArmError::DimensionMismatch {
+                what: "q_arm_init",
+                expected: n,
+                got: q_arm_init.len(),
+            });
+        }
+        let ik_target = self.ik_target(world_from_base, target);
+        let one = IkSettings {
+            max_restarts: 0,
+            ..self.settings.ik
+        };
+        let (mut best_p, mut best_o) = (f64::INFINITY, f64::INFINITY);
+        let mut blocked = 0;
+        for attempt in 0..self.settings.ik_attempts {
+            let init: Vec<f64> = if attempt == 0 {
+                q_arm_init.to_vec()
+            } else {
+                (0..n)
+                    .map(|k| rng.gen_range(self.chain.lower_rad[k]..=self.chain.upper_rad[k]))
+                    .collect()
+            };
+            let r = self.chain.solve(&ik_target, &init, None, &one, rng)?;
+            if r.position_error_m + 0.3 * r.orientation_error_rad < best_p + 0.3 * best_o {
+                best_p = r.position_error_m;
+                best_o = r.orientation_error_rad;
+            }
+            if !r.success {
+                continue;
+            }
+            if !accept(&r.q) {
+                blocked += 1;
+                continue;
+            }
+            return Ok(ArmSolution {
+                q_rad: r.q,
+                position_error_m: r.position_error_m,
+                orientation_error_rad: r.orientation_error_rad,
+                attempts: attempt + 1,
+            });
+        }
+        Err(ArmError::Unreachable {
+            target: target.id.clone(),
+            position_error_m: best_p,
+            orientation_error_rad: best_o,
+            attempts: self.settings.ik_attempts,
+            blocked,
+        })
+    }
+
+    /// Move duration from `a` to `b`: the settings' duration, stretched so that no joint's peak
+    /// rate exceeds `velocity_fraction` of its limit, eq. (cons3).
+    pub fn move_duration_s(&self, a: &[f64], b: &[f64]) -> f64 {
+        let mut t = self.settings.move_duration_s;
+        for k in 0..a.len().min(b.len()) {
+            let vmax = self.settings.velocity_fraction * self.velocity_limits_radps[k];
+            t = t.max(MIN_JERK_PEAK_RATE * (b[k] - a[k]).abs() / vmax);
+        }
+        t
+    }
+
+    /// Plans a scan: IK from the measured base pose (first attempt warm-started from the carry
+    /// pose), accepted only if the scan pose and every one of `path_check_samples` configurations
+    /// of the min-jerk move from `q_carry` keep clear; then the trajectory carry -> scan -> hold ->
+    /// carry.
+    pub fn plan(
+        &self,
+        world_from_base: &Isometry3<f64>,
+        target: &ScanTarget,
+        q_carry: &[f64],
+        clearance: Option<&dyn ArmClearance>,
+        rng: &mut impl Rng,
+    ) -> ArmResult<ArmTrajectory> {
+        if !(target.dwell_s.is_finite() && target.dwell_s >= 0.0) {
+            return Err(ArmError::Settings {
+                field: "dwell_s",
+                problem: format!(
+                    "target `{}`: must be >= 0, got {}",
+                    target.id, target.dwell_s
+                ),
+            });
+        }
+        let world_from_root = self.world_from_root(world_from_base);
+        let samples = self.settings.path_check_samples;
+        let sol = self.solve_filtered(world_from_base, target, q_carry, rng, |q| {
+            let Some(c) = clearance else { return true };
+            (0..samples).all(|i| {
+                let (s, _, _) = min_jerk(i as f64 / (samples - 1) as f64);
+                let qi: Vec<f64> = q_carry
+                    .iter()
+                    .zip(q)
+                    .map(|(a, b)| a + s * (b - a))
+                    .collect();
+                c.is_clear(&world_from_root, &qi)
+            })
+        })?;
+        Ok(ArmTrajectory {
+            target: target.id.clone(),
+            move_s: self.move_duration_s(q_carry, &sol.q_rad),
+            q_carry_rad: q_carry.to_vec(),
+            q_scan_rad: sol.q_rad,
+            dwell_s: target.dwell_s,
+        })
+    }
+}
+
+/// A copy of `model` carrying a point mass `mass_kg` at `offset_in_frame_m` of `frame` (the
+/// scanner on the hand), merged into the inertia of the frame's body, so that RNEA and the
+/// static standing torques account for it.
+pub fn with_payload(
+    model: &Model,
+    frame: &str,
+    mass_kg: f64,
+    offset_in_frame_m: Vector3<f64>,
+) -> ArmResult<Model> {
+    if !(mass_kg.is_finite() && mass_kg >= 0.0) || !offset_in_frame_m.iter().all(|x| x.is_finite())
+    {
+        return Err(ArmError::Settings {
+            field: "payload",
+            problem: format!(
+                "mass {mass_kg} kg and offset {offset_in_frame_m:?} must be finite, mass >= 0"
+            ),
+        });
+    }
+    let f = &model.frames[model.frame_id(frame)?];
+    let point = robot::Inertia {
+        mass_kg,
+        com_in_body: f
+            .body_from_frame
+            .transform_point(&offset_in_frame_m.into())
+            .coords,
+        inertia_about_com: robot::math::Matrix3::zeros(),
+    };
+    let mut out = model.clone();
+    let body = f.body;
+    out.bodies[body].inertia = out.bodies[body].inertia.combined(&point);
+    Ok(out)
+}
+
+/// Per-tick joint commands of the scanner arm: references from an [`ArmSample`], joint PD and the
+/// inverse-dynamics feed-forward on the measured state.
+#[derive(Clone, Debug)]
+pub struct ArmCommander {
+    model: Model,
+    data: Data,
+    joints: Vec<usize>,
+    kp_nm_per_rad: f64,
+    kd_nm_s_per_rad: f64,
+    a: DVector<f64>,
+}
+
+impl ArmCommander {
+    /// A commander for the arm joints `joints` (model indices, chain order) of `model` (use
+    /// [`with_payload`] so the feed-forward carries the scanner) with the gains of `settings`.
+    pub fn new(model: Model, joints: &[usize], settings: &ArmReachSettings) -> ArmResult<Self> {
+        settings.validate()?;
+        if let Some(&bad) = joints.iter().find(|&&j| j >= model.n_joints()) {
+            return Err(ArmError::DimensionMismatch {
+                what: "arm joint index",
+                expected: model.n_joints(),
+                got: bad,
+            });
+        }
+        Ok(Self {
+            data: Data::new(&model),
+            a: DVector::zeros(model.nv),
+            joints: joints.to_vec(),
+            kp_nm_per_rad: settings.kp_nm_per_rad,
+            kd_nm_s_per_rad: settings.kd_nm_s_per_rad,
+            model,
+        })
+    }
+
+    /// Writes the arm joints' entries of `commands` (one per model joint): `q_ref`, `qd_ref` from
+    /// `sample`, the PD gains, and `tau_ff = [M(q) a + h(q, v)]_arm` with `a` the sample's joint
+    /// accelerations on the arm and zero elsewhere (RNEA on the measured `q`, `v`). Other joints'
+    /// entries are left as they are.
+    pub fn write_commands(
+        &mut self,
+        q: &[f64],
+        v: &[f64],
+        sample: &ArmSample,
+        commands: &mut [JointCommand],
+    ) -> ArmResult<()> {
+        let m = &self.model;
+        if commands.len() != m.n_joints() {
+            return Err(ArmError::DimensionMismatch {
+                what: "commands",
+                expected: m.n_joints(),
+                got: commands.len(),
+            });
+        }
+        if sample.q_rad.len() != self.joints.len() {
+            return Err(ArmError::DimensionMismatch {
+                what: "arm sample",
+                expected: self.joints.len(),
+                got: sample.q_rad.len(),
+            });
+        }
+        self.a.fill(0.0);
+        for (k, &j) in self.joints.iter().enumerate() {
+            self.a[m.joints[j].idx_v] = sample.qdd_radps2[k];
+        }
+        let tau = robot::rnea(m, &mut self.data, q, v, self.a.as_slice())?;
+        for (k, &j) in self.joints.iter().enumerate() {
+            commands[j] = JointCommand {
+                tau_ff_nm: tau[m.joints[j].idx_v],
+                q_ref_rad: sample.q_rad[k],
+                qd_ref_radps: sample.qd_radps[k],
+                kp_nm_per_rad: self.kp_nm_per_rad,
+                kd_nm_s_per_rad: self.kd_nm_s_per_rad,
+            };
+        }
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::SeedableRng;
+    use rand_chacha::ChaCha8Rng;
+    use robot::math::UnitQuaternion;
+
+    fn model() -> Model {
+        robot::kuavo_4pro().unwrap()
+    }
+
+    fn tool() -> Isometry3<f64> {
+        Isometry3::from_parts(
+            robot::math::Translation3::new(0.0, 0.0, -0.05),
+            UnitQuaternion::from_euler_angles(std::f64::consts::PI, 0.0, 0.0),
+        )
+    }
+
+    #[test]
+    fn min_jerk_hits_its_ends_at_rest() {
+        assert_eq!(min_jerk(0.0), (0.0, 0.0, 0.0));
+        assert_eq!(min_jerk(1.0), (1.0, 0.0, 0.0));
+        let (s, ds, _) = min_jerk(0.5);
+        assert!((s - 0.5).abs() < 1e-12);
+        assert!((ds - MIN_JERK_PEAK_RATE).abs() < 1e-12);
+        // Derivatives match finite differences.
+        for i in 1..20 {
+            let t = i as f64 / 20.0;
+            let h = 1e-6;
+            let (a, da, dda) = min_jerk(t);
+            let (b, db, _) = min_jerk(t + h);
+            assert!(((b - a) / h - da).abs() < 1e-4, "ds at {t}");
+            assert!(((db - da) / h - dda).abs() < 1e-3, "dds at {t}");
+        }
+    }
+
+    #[test]
+    fn trajectory_ends_and_hold_are_at_rest() {
+        let tr = ArmTrajectory {
+            target: "t".into(),
+            q_carry_rad: vec![0.0, 0.1, -0.2],
+            q_scan_rad: vec![1.0, -0.5, 0.3],
+            move_s: 1.5,
+            dwell_s: 2.0,
+        };
+        let s0 = tr.sample(0.0);
+        assert_eq!(s0.phase, ArmPhase::Reach);
+        assert_eq!(s0.q_rad, tr.q_carry_rad);
+        assert!(s0.qd_radps.iter().all(|&v| v == 0.0));
+        let h = tr.sample(2.5);
+        assert_eq!(h.phase, ArmPhase::Hold);
+        assert_eq!(h.q_rad, tr.q_scan_rad);
+        assert!(h.qd_radps.iter().chain(&h.qdd_radps2).all(|&v| v == 0.0));
+        let mid = tr.sample(0.75);
+        assert!(mid.qd_radps[0] > 0.0 && mid.qd_radps[1] < 0.0);
+        assert!((mid.qd_radps[0] - MIN_JERK_PEAK_RATE / 1.5).abs() < 1e-12);
+        let r = tr.sample(tr.duration_s() - 1e-9);
+        assert_eq!(r.phase, ArmPhase::Return);
+        for (a, b) in r.q_rad.iter().zip(&tr.q_carry_rad) {
+            assert!((a - b).abs() < 1e-9);
+        }
+        assert!(r.qd_radps.iter().all(|v| v.abs() < 1e-6));
+        let d = tr.sample(tr.duration_s() + 1.0);
+        assert_eq!(d.phase, ArmPhase::Done);
+        assert_eq!(d.q_rad, tr.q_carry_rad);
+        // The rate integrates to the position (trapezoid over the reach).
+        let n = 2000;
+        let dt = tr.move_s / n as f64;
+        let mut q = tr.q_carry_rad[2];
+        for i in 0..n {
+            let a = tr.sample(i as f64 * dt).qd_radps[2];
+            let b = tr.sample((i + 1) as f64 * dt).qd_radps[2];
+            q += 0.5 * (a + b) * dt;
+        }
+        assert!((q - tr.q_scan_rad[2]).abs() < 1e-6);
+    }
+
+    /// A target the arm reaches: the tool pose of a known configuration, seen from a base pose.
+    fn reachable_target(arm: &ArmReach, base: &Isometry3<f64>, roll_free: bool) -> ScanTarget {
+        let q = [-0.6, -0.2, 0.1, -1.2, 0.2, 0.1, 0.0];
+        ScanTarget {
+            id: "probe".into(),
+            world_from_tool: arm.world_from_tool(base, &q),
+            roll_free,
+            dwell_s: 1.0,
+        }
+    }
+
+    fn base() -> Isometry3<f64> {
+        Isometry3::from_parts(
+            robot::math::Translation3::new(1.0, 2.0, 0.78),
+            UnitQuaternion::from_euler_angles(0.02, -0.01, 0.7),
+        )
+    }
+
+    #[test]
+    fn ik_solution_reaches_the_scanner_pose_from_the_base_pose() {
+        let m = model();
+        let arm = ArmReach::new(
+            &m,
+            "zarm_r7_end_effector",
+            tool(),
+            ArmReachSettings::default(),
+        )
+        .unwrap();
+        let mut rng = ChaCha8Rng::seed_from_u64(7);
+        for roll_free in [false, true] {
+            let t = reachable_target(&arm, &base(), roll_free);
+            let sol = arm.solve(&base(), &t, &[0.0; 7], None, &mut rng).unwrap();
+            // Check with the full model's forward kinematics, not the chain.
+            let mut q = robot::neutral(&m);
+            robot::configuration::set_base_pose(q.as_mut_slice(), &base());
+            for (k, &j) in arm.joints().iter().enumerate() {
+                q[m.joints[j].idx_q] = sol.q_rad[k];
+            }
+            let mut d = Data::new(&m);
+            robot::forward_kinematics(&m, &mut d, q.as_slice()).unwrap();
+            let hand = d.world_from_frame[m.frame_id("zarm_r7_end_effector").unwrap()];
+            let (pe, oe) = arm.scanner_error(&hand, &t);
+            assert!(pe < 5e-5, "roll_free {roll_free}: {pe} m");
+            assert!(oe < 5e-4, "roll_free {roll_free}: {oe} rad");
+            for (k, qk) in sol.q_rad.iter().enumerate() {
+                assert!(*qk >= arm.chain().lower_rad[k] && *qk <= arm.chain().upper_rad[k]);
+            }
+        }
+    }
+
+    #[test]
+    fn same_seed_same_solution_and_unreachable_names_the_target() {
+        let m = model();
+        let arm = ArmReach::new(
+            &m,
+            "zarm_r7_end_effector",
+            tool(),
+            ArmReachSettings::default(),
+        )
+        .unwrap();
+        let t = reachable_target(&arm, &base(), false);
+        let a = arm
+            .plan(
+                &base(),
+                &t,
+                &[0.3; 7],
+                None,
+                &mut ChaCha8Rng::seed_from_u64(3),
+            )
+            .unwrap();
+        let b = arm
+            .plan(
+                &base(),
+                &t,
+                &[0.3; 7],
+                None,
+                &mut ChaCha8Rng::seed_from_u64(3),
+            )
+            .unwrap();
+        assert_eq!(a, b);
+        let far = ScanTarget {
+            id: "far_away".into(),
+            world_from_tool: Isometry3::translation(5.0, 2.0, 0.8),
+            ..t.clone()
+        };
+        let e = arm
+            .solve(
+                &base(),
+                &far,
+                &[0.0; 7],
+                None,
+                &mut ChaCha8Rng::seed_from_u64(3),
+            )
+            .unwrap_err();
+        assert!(
+            matches!(&e, ArmError::Unreachable { target, .. } if target == "far_away"),
+            "{e}"
+        );
+        // A clearance that rejects everything turns a reachable target into a blocked one.
+        struct Never;
+        impl ArmClearance for Never {
+            fn is_clear(&self, _: &Isometry3<f64>, _: &[f64]) -> bool {
+                false
+            }
+        }
+        let e = arm
+            .plan(
+                &base(),
+                &t,
+                &[0.0; 7],
+                Some(&Never),
+                &mut ChaCha8Rng::seed_from_u64(3),
+            )
+            .unwrap_err();
+        assert!(matches!(e, ArmError::Unreachable { blocked, .. } if blocked > 0));
+    }
+
+    #[test]
+    fn moves_respect_the_velocity_limit() {
+        let m = model();
+        let settings = ArmReachSettings {
+            move_duration_s: 0.1,
+            ..Default::default()
+        };
+        let arm = ArmReach::new(&m, "zarm_r7_end_effector", tool(), settings).unwrap();
+        let a = [0.0; 7];
+        let b = [1.5, -1.0, 0.5, -1.5, 0.0, 0.3, 0.2];
+        let t = arm.move_duration_s(&a, &b);
+        assert!(t > 0.1);
+        for (k, &j) in arm.joints().iter().enumerate() {
+            let peak = MIN_JERK_PEAK_RATE * (b[k] - a[k]).abs() / t;
+            assert!(peak <= 0.5 * m.joints[j].velocity_radps + 1e-9);
+        }
+    }
+
+    #[test]
+    fn payload_feed_forward_matches_the_gravity_of_the_point_mass() {
+        let m = model();
+        let offset = Vector3::new(0.0, 0.0, -0.05);
+        let heavy = with_payload(&m, "zarm_r7_end_effector", 1.0, offset).unwrap();
+        assert!((heavy.total_mass_kg() - m.total_mass_kg() - 1.0).abs() < 1e-12);
+        let arm = ArmReach::new(
+            &m,
+            "zarm_r7_end_effector",
+            tool(),
+            ArmReachSettings::default(),
+        )
+        .unwrap();
+        let mut q = robot::neutral(&m);
+        q[2] = 0.78;
+        let qa = [-0.6, -0.2, 0.1, -1.2, 0.2, 0.1, 0.0];
+        for (k, &j) in arm.joints().iter().enumerate() {
+            q[m.joints[j].idx_q] = qa[k];
+        }
+        let v = vec![0.0; m.nv];
+        let sample = ArmSample {
+            phase: ArmPhase::Hold,
+            q_rad: qa.to_vec(),
+            qd_radps: vec![0.0; 7],
+            qdd_radps2: vec![0.0; 7],
+        };
+        let run = |model: Model| {
+            let mut c =
+                ArmCommander::new(model, arm.joints(), &ArmReachSettings::default()).unwrap();
+            let mut cmds = vec![JointCommand::default(); m.n_joints()];
+            c.write_commands(q.as_slice(), &v, &sample, &mut cmds)
+                .unwrap();
+            cmds
+        };
+        let (light, loaded) = (run(m.clone()), run(heavy));
+        // Expected difference: J_p^T (m g) for the payload point, world-aligned.
+        let mut d = Data::new(&m);
+        robot::forward_kinematics(&m, &mut d, q.as_slice()).unwrap();
+        let fid = m.frame_id("zarm_r7_end_effector").unwrap();
+        let jac =
+            robot::frame_jacobian(&m, &d, fid, robot::ReferenceFrame::LocalWorldAligned).unwrap();
+        let r = d.world_from_frame[fid].rotation * offset;
+        for &j in arm.joints() {
+            let col = jac.column(m.joints[j].idx_v);
+            let lin = Vector3::new(col[0], col[1], col[2]);
+            let ang = Vector3::new(col[3], col[4], col[5]);
+            let vp = lin + ang.cross(&r);
+            let expect = vp.dot(&-m.gravity);
+            let got = loaded[j].tau_ff_nm - light[j].tau_ff_nm;
+            assert!((got - expect).abs() < 1e-6, "joint {j}: {got} vs {expect}");
+            assert_eq!(
+                loaded[j].q_ref_rad,
+                sample.q_rad[arm.joints().iter().position(|&x| x == j).unwrap()]
+            );
+        }
+        // Legs untouched.
+        assert_eq!(loaded[0], JointCommand::default());
+    }
+}
