@@ -247,7 +247,18 @@ pub fn plan_with_model(
             let (side, yaw) = side_of(facing, axis);
             let seed = mix(s.seed, t as u64, 1);
             let r = sampler.sample_region(&env, target, yaw, &lattice, &effort, seed);
-            if !r.mask.is_empty() || (yaw - facing).abs() < 1e-9 {
+            if !r.mask.is_empty() {
+                return (side, yaw, r);
+            }
+            // A small region can fall between the seed cells: seed densely before giving up on
+            // the side's heading.
+            let dense = SamplingEffort {
+                seed_spacing_m: 2.0 * s.grid_cell_m,
+                seed_attempts: 4,
+                ..effort
+            };
+            let r = sampler.sample_region(&env, target, yaw, &lattice, &dense, seed);
+            if !r.mask.is_empty() {
                 return (side, yaw, r);
             }
             // Nothing at the side's heading: face this target squarely, in a group of its own;
@@ -262,7 +273,7 @@ pub fn plan_with_model(
             let mut last = (4 + t, facing, r2);
             for off in [0.0, 1.0, -1.0, 2.0, -2.0] {
                 let y = y3 + off * std::f64::consts::FRAC_PI_6;
-                let r3 = sampler.sample_region(&env, target, y, &lattice, &effort, seed);
+                let r3 = sampler.sample_region(&env, target, y, &lattice, &dense, seed);
                 if !r3.mask.is_empty() {
                     return (4 + t, y, r3);
                 }
