@@ -2,8 +2,8 @@
 //! goals and tracks a velocity, within the friction cone and the torque limits.
 //!
 //! Status: standing balance passes. The walking acceptance tests are `#[ignore]`d because the robot
-//! does not walk yet: it falls within 2-3 steps (lateral sway from the first single support and a
-//! backward drift at the start of walking, see the controller's closing note). Run them with
+//! does not walk yet: toward (0.5, 0) it takes about 12 steps and falls after about 7 s, with a
+//! lateral drift and a yaw drift it does not correct. Run them with
 //! `cargo test --release --test walk_trials -- --ignored`.
 
 use controller::{PlanarPose, VelocityCommand};

@@ -16,7 +16,7 @@ pub struct FootholdSettings {
     /// Forward offset of the sole centre from the base at rest, m. Default 0.046 (sole centre ahead
     /// of the ankle).
     pub nominal_forward_m: f64,
-    /// Velocity feedback gain `k_v`, s. Default 0.25 (close to `sqrt(z / g)` = 0.28 s).
+    /// Velocity feedback gain `k_v`, s. Default 0.15 (about half of `sqrt(z / g)` = 0.28 s).
     pub velocity_gain_s: f64,
     /// Largest forward / backward offset of the foothold from its nominal point, m. Default 0.28.
     pub max_stride_m: f64,
@@ -32,7 +32,7 @@ impl Default for FootholdSettings {
         Self {
             nominal_half_width_m: 0.087,
             nominal_forward_m: 0.046,
-            velocity_gain_s: 0.25,
+            velocity_gain_s: 0.15,
             max_stride_m: 0.28,
             max_lateral_m: 0.15,
             min_separation_m: 0.14,

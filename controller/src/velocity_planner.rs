@@ -40,7 +40,7 @@ impl Default for VelocityPlannerSettings {
             kd: 0.0,
             v_max: [0.4, 0.2, 0.4],
             error_horizon_s: 1.0,
-            max_accel: [0.5, 0.5, 0.8],
+            max_accel: [0.25, 0.25, 0.8],
             goal_tolerance_m: 0.03,
             goal_tolerance_rad: 0.03,
             deadband: 0.02,
@@ -178,7 +178,7 @@ mod tests {
     fn slew_limit_bounds_the_change() {
         let mut p = VelocityPlanner::new(VelocityPlannerSettings::default());
         let c = p.update(&pose(0.0, 0.0, 0.0), &pose(3.0, 0.0, 0.0), 0.02);
-        assert!((c.vx_mps - 0.5 * 0.02).abs() < 1e-12);
+        assert!((c.vx_mps - 0.25 * 0.02).abs() < 1e-12);
     }
 
     #[test]

@@ -75,6 +75,7 @@ pub struct WalkingController {
     yaw_ref_rad: Option<f64>,
     arm_q_ref: Vec<f64>,
     stats: WalkingStats,
+    last_problem: Option<CentroidalProblem>,
 }
 
 /// What the controller sees of the robot at one tick (after forward kinematics).
@@ -154,6 +155,7 @@ impl WalkingController {
             yaw_ref_rad: None,
             arm_q_ref: vec![0.0; 14],
             stats: WalkingStats::default(),
+            last_problem: None,
         })
     }
 
@@ -194,6 +196,11 @@ impl WalkingController {
     /// The last MPC solution.
     pub fn last_solution(&self) -> Option<&MpcSolution> {
         self.solution.as_ref()
+    }
+
+    /// The problem of the last MPC solve.
+    pub fn last_problem(&self) -> Option<&CentroidalProblem> {
+        self.last_problem.as_ref()
     }
 
     /// The MPC settings in use.
@@ -332,14 +339,13 @@ impl WalkingController {
         let mut nodes = Vec::with_capacity(n);
         let mut pos = Vector3::new(kin.com.x, kin.com.y, com_z_ref);
         let mut yaw = yaw_ref;
-        let next_swings: Vec<SwingPhase> = Foot::BOTH
-            .iter()
-            .filter_map(|f| {
-                self.gait
-                    .swings_between(t, t + n as f64 * dt + 1.0)
-                    .into_iter()
-                    .find(|s| s.foot == *f)
-            })
+        // Only the swing in progress (or the next one) is placed from the measured state; later
+        // footholds follow the reference path.
+        let next_swings: Vec<SwingPhase> = self
+            .gait
+            .swings_between(t, t + n as f64 * dt + 1.0)
+            .into_iter()
+            .take(1)
             .collect();
         for k in 0..n {
             let ta = t + k as f64 * dt;
@@ -353,11 +359,11 @@ impl WalkingController {
                     .gait
                     .swings_between(t, tb)
                     .into_iter()
-                    .filter(|s| s.foot == foot && s.liftoff_s < tb)
-                    .last();
+                    .rev()
+                    .find(|s| s.foot == foot && s.liftoff_s < tb);
                 let (p, y) = match planned {
                     Some(s) => {
-                        let immediate = next_swings.iter().any(|x| *x == s);
+                        let immediate = next_swings.contains(&s);
                         self.foothold_for(&s, t, kin, immediate)
                     }
                     None => {
@@ -414,6 +420,7 @@ impl WalkingController {
             gravity_mps2: self.model.gravity,
         };
         let sol = self.mpc.solve(&problem)?;
+        self.last_problem = Some(problem);
         self.solution = Some(sol);
         self.last_mpc_t_s = Some(t);
         Ok(())

@@ -89,7 +89,7 @@ impl GaitSchedule {
     }
 
     fn swing_foot_of_step(&self, k: usize) -> Foot {
-        if k % 2 == 0 {
+        if k.is_multiple_of(2) {
             self.first_swing
         } else {
             self.first_swing.other()
@@ -175,8 +175,8 @@ impl GaitSchedule {
     pub fn last_touchdown_before(&self, foot: Foot, t_now_s: f64, t_s: f64) -> Option<SwingPhase> {
         self.swings_between(t_now_s, t_s)
             .into_iter()
-            .filter(|s| s.foot == foot && s.touchdown_s <= t_s)
-            .last()
+            .rev()
+            .find(|s| s.foot == foot && s.touchdown_s <= t_s)
     }
 }
 

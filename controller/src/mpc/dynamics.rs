@@ -102,14 +102,11 @@ mod tests {
         u[layout::force(1) + 2] = m * 9.81 / 2.0;
         let mut x = [0.0; NX];
         x[layout::POS + 2] = 0.8;
-        let mut xn = [0.0; NX];
         for i in 0..NX {
-            xn[i] = dynm.d[i]
+            let xn = dynm.d[i]
                 + (0..NX).map(|j| dynm.a[i][j] * x[j]).sum::<f64>()
                 + (0..NU).map(|j| dynm.b[i][j] * u[j]).sum::<f64>();
-        }
-        for i in 0..NX {
-            assert!((xn[i] - x[i]).abs() < 1e-12, "{i}: {}", xn[i]);
+            assert!((xn - x[i]).abs() < 1e-12, "{i}: {xn}");
         }
     }
 

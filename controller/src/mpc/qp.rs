@@ -78,12 +78,10 @@ pub fn assemble(problem: &CentroidalProblem, settings: &MpcSettings) -> crate::R
     let nz = n * NZ_NODE;
     let w = &settings.weights;
     let mut qdiag = [0.0; NX];
-    for i in 0..3 {
-        qdiag[layout::THETA + i] = w.theta[i];
-        qdiag[layout::POS + i] = w.position[i];
-        qdiag[layout::H + i] = w.angular_momentum[i];
-        qdiag[layout::VEL + i] = w.velocity[i];
-    }
+    qdiag[layout::THETA..layout::THETA + 3].copy_from_slice(&w.theta);
+    qdiag[layout::POS..layout::POS + 3].copy_from_slice(&w.position);
+    qdiag[layout::H..layout::H + 3].copy_from_slice(&w.angular_momentum);
+    qdiag[layout::VEL..layout::VEL + 3].copy_from_slice(&w.velocity);
     let mut rdiag = [0.0; NU];
     for foot in 0..2 {
         for i in 0..3 {
@@ -193,7 +191,7 @@ fn structural_a(i: usize, j: usize) -> bool {
     i == j
         || ((layout::THETA..layout::THETA + 3).contains(&i)
             && (layout::H..layout::H + 3).contains(&j))
-        || (i >= layout::POS && i < layout::POS + 3 && j == i + 6)
+        || ((layout::POS..layout::POS + 3).contains(&i) && j == i + 6)
 }
 
 /// Whether `B[i][j]` is part of the fixed pattern (moment arms and torques into `h`, forces into
