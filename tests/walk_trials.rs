@@ -2,8 +2,9 @@
 //! goals and tracks a velocity, within the friction cone and the torque limits.
 //!
 //! Status: standing balance passes. The walking acceptance tests are `#[ignore]`d because the robot
-//! does not walk yet: toward (0.5, 0) it takes about 12 steps and falls after about 7 s, with a
-//! lateral drift and a yaw drift it does not correct. Run them with
+//! does not walk yet. Toward (0.5, 0) it steps in place with a bounded lateral sway (+-6 cm) for
+//! about 5 s (10 steps), but barely progresses (0.2 m in 4 s against a 0.4 m/s command), then a
+//! lateral sway grows and it falls after about 6.5 s. Run them with
 //! `cargo test --release --test walk_trials -- --ignored`.
 
 use controller::{PlanarPose, VelocityCommand};
