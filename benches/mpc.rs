@@ -1,6 +1,18 @@
 //! One centroidal-MPC solve at the walking horizon (20 x 0.05 s, Kuavo walk gait, 0.3 m/s), with the
 //! persistent Clarabel instance updated in place, as the controller runs it at 50 Hz. Also a solve
 //! that rebuilds the solver each time, and the standing case.
+//!
+//! Closing note (2-core machine shared with other builds, load average about 5, release):
+//! - walking, N = 20 (480 variables, 640 rows), in place: criterion mean 5.8 ms; over the 1055
+//!   solves of the run the solver's own wall times give median 4.7 ms, p99 12.1 ms, no failure;
+//!   about 10 interior-point iterations per solve;
+//! - walking, rebuilt each solve: 5.9 ms (setup costs little next to the factorisations);
+//! - standing: 4.4 ms.
+//!
+//! The aim of a 2 ms median is not met on this loaded machine. In the closed loop
+//! (`inspect walk`, 155 solves) the median was 4.0 ms and p99 11.9 ms, and the whole loop ran at
+//! 1.7x real time, bounded by the simulator step (about 0.4 s of wall time per simulated second)
+//! rather than by the MPC (about 0.2 s per simulated second at 50 Hz); the 10x aim is not met.
 
 use controller::mpc::problem::fixture;
 use controller::mpc::{MpcSettings, MpcSolver};
