@@ -74,21 +74,27 @@ fn random_target_sets_are_planned_exactly() {
     }
 }
 
-/// The shipped sedan: its gap targets fix the scanner's roll (laser line across the seam), and
-/// at the file's poses the Kuavo arm reaches none of the low door seams from any heading
-/// (measured: 0 of ~2000 cells at 12 headings, 20 restarts each), so the planner reports the
-/// first unreachable target. With the roll left free every target is planned and checked.
+/// The shipped sedan leaves the scanner's roll free (a 3D area scanner), and every target is
+/// planned and checked. Fixing the roll of its gap targets (laser line across the seam) makes the
+/// low door seams unreachable for the Kuavo arm from any heading (measured: 0 of ~2000 cells at
+/// 12 headings, 20 restarts each), which the planner reports as the first unreachable target.
 #[test]
 fn sedan_is_planned_with_free_roll_and_reports_unreachable_fixed_roll_targets() {
     let scenario = Scenario::load(sedan_dts14_path()).unwrap();
     let model = robot::Model::from_urdf_file(&scenario.robot.urdf_path).unwrap();
-    let mut problem = planning_problem(&scenario);
-    let fixed = plan_with_model(&problem, &model, Method::Mip, &|_| {});
-    if let Err(e) = &fixed {
-        assert!(matches!(e, planner::Error::NoFeasibleStance { .. }), "{e}");
+    let problem = planning_problem(&scenario);
+    assert!(
+        problem.targets.iter().all(|t| t.roll_free),
+        "the sedan's scanner roll is free"
+    );
+    let mut fixed_roll = problem.clone();
+    for (t, st) in fixed_roll.targets.iter_mut().zip(&scenario.targets) {
+        t.roll_free = !st.id.ends_with("_gap");
     }
-    for t in &mut problem.targets {
-        t.roll_free = true;
+    let fixed = plan_with_model(&fixed_roll, &model, Method::Mip, &|_| {});
+    match &fixed {
+        Err(e) => assert!(matches!(e, planner::Error::NoFeasibleStance { .. }), "{e}"),
+        Ok(_) => panic!("fixed-roll door seams were expected to be unreachable"),
     }
     let plan = plan_with_model(&problem, &model, Method::Mip, &|_| {}).unwrap();
     assert!(plan.proven_optimal && plan.gap <= 1e-3);
