@@ -595,8 +595,7 @@ pub fn with_payload(
     mass_kg: f64,
     offset_in_frame_m: Vector3<f64>,
 ) -> ArmResult<Model> {
-    if !(mass_kg.is_finite() && mass_kg >= 0.0) || !offset_in_frame_m.iter().all(|x| x.is_finite())
-    {
+    if !(mass_kg.is_finite() && mass_kg >= 0.0 && offset_in_frame_m.iter().all(|x| x.is_finite())) {
         return Err(ArmError::Settings {
             field: "payload",
             problem: format!(

@@ -58,6 +58,12 @@ pub struct WalkingController {
     /// Fraction of the way from the commanded path to the centre of the feet in contact that the
     /// MPC's lateral CoM reference takes at each node (0 = pure velocity reference). Default 0.6.
     pub lateral_support_tracking: f64,
+    /// Time constant of the MPC's velocity reference from the measured CoM velocity to the
+    /// command, s. Default 0.3.
+    pub reference_ramp_s: f64,
+    /// Share of the measured lateral velocity the ramp starts from (0: the lateral reference is
+    /// the command). Default 1.
+    pub reference_ramp_lateral: f64,
     gait: GaitSchedule,
     planner: VelocityPlanner,
     mpc: MpcSolver,
@@ -136,6 +142,8 @@ impl WalkingController {
             foothold: FootholdSettings::default(),
             gains: LowLevelGains::default(),
             lateral_support_tracking: 0.6,
+            reference_ramp_s: 0.3,
+            reference_ramp_lateral: 1.0,
             gait: {
                 let mut g = GaitSchedule::new(timing);
                 g.start_delay_s = 0.4;
@@ -377,7 +385,18 @@ impl WalkingController {
                 foot_yaw[i] = y;
             }
             yaw += self.cmd.yaw_rate_radps * dt;
-            let v = self.cmd.linear_in_world(yaw);
+            // Velocity reference: from the measured CoM velocity toward the command with the
+            // time constant `reference_ramp_s`, so the plan starts from the current state and
+            // the forward push is not put off to the end of the horizon.
+            let v_cmd = self.cmd.linear_in_world(yaw);
+            let blend = 1.0 - (-(k as f64 + 1.0) * dt / self.reference_ramp_s).exp();
+            // In the heading frame; the lateral component starts from `reference_ramp_lateral`
+            // of the measured sway velocity (1 measured better than 0 in trials).
+            let rzk = rot_z(yaw);
+            let mut v_meas = rzk.transpose() * Vector3::new(kin.com_vel.x, kin.com_vel.y, 0.0);
+            let v_cmd_h = rzk.transpose() * v_cmd;
+            v_meas.y = v_cmd_h.y + (v_meas.y - v_cmd_h.y) * self.reference_ramp_lateral;
+            let v = rzk * (v_meas + (v_cmd_h - v_meas) * blend);
             pos += v * dt;
             // Lateral reference: toward the centre of the feet in contact at this node (the CoM
             // sways over the stance foot), longitudinal: the integrated command.
