@@ -144,7 +144,7 @@ fn scan(target_id: &str, seed: u64) -> ScanReport {
     // Plan from the measured base pose.
     let s0 = world.state().clone();
     let base0 = s0.world_from_base();
-    let traj = arm
+    let mut traj = arm
         .plan(&base0, &target, &q_carry, Some(&clearance), &mut rng)
         .unwrap();
     let (hold_from, hold_to) = traj.hold_interval_s();
@@ -153,6 +153,16 @@ fn scan(target_id: &str, seed: u64) -> ScanReport {
     let (mut fell, mut contacts, mut drift) = (false, 0usize, 0.0f64);
     for i in 0..steps {
         let tt = i as f64 * dt;
+        // During the hold, re-solve the scan pose from the measured base every 10 ms.
+        if i % 10 == 0 && traj.sample(tt).phase == ArmPhase::Hold {
+            let base = world.state().world_from_base();
+            if let Some(q) = arm
+                .retarget(&base, &target, &traj.q_scan_rad, &mut rng)
+                .unwrap()
+            {
+                traj.q_scan_rad = q;
+            }
+        }
         let sample = traj.sample(tt);
         for (k, &j) in arm.joints().iter().enumerate() {
             q_ref[model.joints[j].idx_q] = sample.q_rad[k];
@@ -212,7 +222,12 @@ fn check(r: &ScanReport) {
     assert!(!r.fell, "the robot fell");
     assert_eq!(r.vehicle_contact_steps, 0, "the robot touched the car");
     assert!(r.hold_samples > 1000, "hold too short: {}", r.hold_samples);
-    // The floor; the aim is 2 mm.
+    // The floor on the worst sample; the aim (2 mm) on the mean.
+    assert!(
+        r.mean_position_error_m <= 2e-3,
+        "mean scanner position error {} m",
+        r.mean_position_error_m
+    );
     assert!(
         r.max_position_error_m <= 5e-3,
         "scanner position error {} m",

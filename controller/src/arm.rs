@@ -530,6 +530,38 @@ impl ArmReach {
         })
     }
 
+    /// Re-solves the scan pose from a newly measured base pose, warm-started from `q_arm` (one
+    /// attempt, no restarts): during the hold this closes the loop on the body's sway, which
+    /// otherwise moves the scanner with the base. `None` when the warm start does not converge
+    /// within tolerance (keep the previous reference then).
+    pub fn retarget(
+        &self,
+        world_from_base: &Isometry3<f64>,
+        target: &ScanTarget,
+        q_arm: &[f64],
+        rng: &mut impl Rng,
+    ) -> ArmResult<Option<Vec<f64>>> {
+        if q_arm.len() != self.chain.len() {
+            return Err(ArmError::DimensionMismatch {
+                what: "q_arm",
+                expected: self.chain.len(),
+                got: q_arm.len(),
+            });
+        }
+        let one = IkSettings {
+            max_restarts: 0,
+            ..self.settings.ik
+        };
+        let r = self.chain.solve(
+            &self.ik_target(world_from_base, target),
+            q_arm,
+            None,
+            &one,
+            rng,
+        )?;
+        Ok(r.success.then_some(r.q))
+    }
+
     /// Move duration from `a` to `b`: the settings' duration, stretched so that no joint's peak
     /// rate exceeds `velocity_fraction` of its limit, eq. (cons3).
     pub fn move_duration_s(&self, a: &[f64], b: &[f64]) -> f64 {
@@ -820,6 +852,17 @@ mod tests {
             for (k, qk) in sol.q_rad.iter().enumerate() {
                 assert!(*qk >= arm.chain().lower_rad[k] && *qk <= arm.chain().upper_rad[k]);
             }
+            // A base that swayed by 3 mm: the warm re-solve puts the scanner back on target.
+            let swayed = Isometry3::translation(0.003, -0.002, 0.001) * base();
+            let q2 = arm
+                .retarget(&swayed, &t, &sol.q_rad, &mut rng)
+                .unwrap()
+                .expect("warm re-solve converges");
+            let (pe, oe) = arm.scanner_error(
+                &(arm.world_from_root(&swayed) * arm.chain().forward(&q2)),
+                &t,
+            );
+            assert!(pe < 5e-5 && oe < 5e-4, "after sway: {pe} m, {oe} rad");
         }
     }
 
