@@ -56,7 +56,8 @@ pub struct WalkingController {
     /// Joint gains of the low level.
     pub gains: LowLevelGains,
     /// Fraction of the way from the commanded path to the centre of the feet in contact that the
-    /// MPC's lateral CoM reference takes at each node (0 = pure velocity reference). Default 0.6.
+    /// MPC's lateral CoM reference takes at each node (0 = pure velocity reference). Default 0.3
+    /// (0.6 fell sooner in trials once the velocity reference starts from the measurement).
     pub lateral_support_tracking: f64,
     /// Time constant of the MPC's velocity reference from the measured CoM velocity to the
     /// command, s. Default 0.3.
@@ -141,7 +142,7 @@ impl WalkingController {
             mpc_settings,
             foothold: FootholdSettings::default(),
             gains: LowLevelGains::default(),
-            lateral_support_tracking: 0.6,
+            lateral_support_tracking: 0.3,
             reference_ramp_s: 0.3,
             reference_ramp_lateral: 1.0,
             gait: {
