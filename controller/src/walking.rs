@@ -14,7 +14,9 @@ use crate::gait::{GaitSchedule, GaitTiming, SwingPhase};
 use crate::leg_ik::{LegIk, SOLE_FRAMES};
 use crate::mpc::dynamics::locked_inertia_about;
 use crate::mpc::problem::layout;
-use crate::mpc::{CentroidalProblem, MpcNode, MpcSettings, MpcSolution, MpcSolver, MpcStats, NX};
+use crate::mpc::{
+    CentroidalProblem, MpcNode, MpcSettings, MpcSolution, MpcSolver, MpcStats, MpcWeights, NX,
+};
 use crate::settings::ControllerSettings;
 use crate::swing::SwingTrajectory;
 use crate::types::{Foot, PlanarPose, StateEstimate, VelocityCommand, wrap_angle_rad};
@@ -111,6 +113,12 @@ impl WalkingController {
             horizon_nodes: settings.mpc_horizon_nodes,
             dt_s: settings.mpc_dt_s,
             mu: settings.friction_mu,
+            weights: MpcWeights {
+                // A heavier terminal cost: walking trials went further and fell later with 10
+                // than with the default 2 (the plan commits to the commanded velocity).
+                terminal_scale: 10.0,
+                ..MpcWeights::default()
+            },
             ..MpcSettings::default()
         };
         let mpc = MpcSolver::new(mpc_settings.clone())?;
