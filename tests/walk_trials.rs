@@ -2,9 +2,11 @@
 //! goals and tracks a velocity, within the friction cone and the torque limits.
 //!
 //! Status: standing balance passes. The walking acceptance tests are `#[ignore]`d because the robot
-//! does not walk yet. Toward (0.5, 0) it steps in place with a bounded lateral sway (+-6 cm) for
-//! about 5 s (10 steps), but barely progresses (0.2 m in 4 s against a 0.4 m/s command), then a
-//! lateral sway grows and it falls after about 6.5 s. Run them with
+//! still falls. With the MPC's velocity reference ramped from the measured CoM velocity and a
+//! terminal cost of 10x (seed 1): toward (3, 0) it takes 30 steps and covers about 2.4 m in 16 s,
+//! then its heading drifts (about 1 rad) and it falls; under a 0.3 m/s command it walks the 7 s
+//! without falling (0.9 m, mean speed error -0.16 m/s) but a contact slips (|f_t|/f_n = 1 > mu);
+//! sideways and turning in place fall after 5-6 steps (about 3.5 s). Run them with
 //! `cargo test --release --test walk_trials -- --ignored`.
 
 use controller::{PlanarPose, VelocityCommand};
