@@ -154,21 +154,32 @@ fn closest_on_triangle(
     a + ab * (vb * denom) + ac * (vc * denom)
 }
 
-/// Axis-aligned bounds `(min, max)` of one shape in the world, m (conservative for rotated
-/// cylinders and capsules: the bounds of their rotated bounding box).
-pub fn shape_bounds(shape: &PlacedShape) -> (Vector3<f64>, Vector3<f64>) {
-    let local_half = match &shape.geometry {
-        Geometry::Box { half_extents } => *half_extents,
-        Geometry::Sphere { radius } => Vector3::repeat(*radius),
+/// Half extents of a primitive's bounding box in its own frame, m; `None` for a triangle mesh.
+pub fn primitive_half_extents(geometry: &Geometry) -> Option<Vector3<f64>> {
+    match geometry {
+        Geometry::Box { half_extents } => Some(*half_extents),
+        Geometry::Sphere { radius } => Some(Vector3::repeat(*radius)),
         Geometry::Cylinder {
             radius,
             half_length,
-        } => Vector3::new(*radius, *radius, *half_length),
+        } => Some(Vector3::new(*radius, *radius, *half_length)),
         Geometry::Capsule {
             radius,
             half_length,
-        } => Vector3::new(*radius, *radius, half_length + radius),
-        Geometry::TriMesh { vertices, .. } => {
+        } => Some(Vector3::new(*radius, *radius, half_length + radius)),
+        Geometry::TriMesh { .. } => None,
+    }
+}
+
+/// Axis-aligned bounds `(min, max)` of one shape in the world, m (conservative for rotated
+/// cylinders and capsules: the bounds of their rotated bounding box).
+pub fn shape_bounds(shape: &PlacedShape) -> (Vector3<f64>, Vector3<f64>) {
+    let local_half = match primitive_half_extents(&shape.geometry) {
+        Some(half) => half,
+        None => {
+            let Geometry::TriMesh { vertices, .. } = &shape.geometry else {
+                unreachable!("only meshes have no primitive half extents")
+            };
             let mut lo = Vector3::repeat(f64::INFINITY);
             let mut hi = Vector3::repeat(f64::NEG_INFINITY);
             for v in vertices {

@@ -224,23 +224,14 @@ pub fn generate_with(
 
 /// Corners and centre of a collision primitive's local bounding box, in its own frame.
 fn sample_points(geometry: &Geometry) -> Vec<Vector3<f64>> {
-    let half = match geometry {
-        Geometry::Box { half_extents } => *half_extents,
-        Geometry::Sphere { radius } => Vector3::repeat(*radius),
-        Geometry::Cylinder {
-            radius,
-            half_length,
-        } => Vector3::new(*radius, *radius, *half_length),
-        Geometry::Capsule {
-            radius,
-            half_length,
-        } => Vector3::new(*radius, *radius, half_length + radius),
-        Geometry::TriMesh { vertices, .. } => {
-            return vertices
-                .iter()
-                .map(|v| Vector3::new(v[0], v[1], v[2]))
-                .collect();
-        }
+    let Some(half) = super::geometry::primitive_half_extents(geometry) else {
+        let Geometry::TriMesh { vertices, .. } = geometry else {
+            unreachable!("only meshes have no primitive half extents")
+        };
+        return vertices
+            .iter()
+            .map(|v| Vector3::new(v[0], v[1], v[2]))
+            .collect();
     };
     let mut out = vec![Vector3::zeros()];
     for i in 0..8 {
