@@ -1,9 +1,11 @@
-//! Foothold planner for velocity mode: the Raibert heuristic with a capture-point feedback term,
-//! clipped to the leg's reach and kept clear of the other foot.
+//! Foothold planner for velocity mode: the linear-inverted-pendulum neutral point with a
+//! velocity feedback term, clipped to the leg's reach and kept clear of the other foot.
 //!
-//! `p = hip(t_td) + v T_st / 2 + k_v (v - v_ref)`: the hip's predicted position at touch-down
-//! plus half the distance the body travels over the coming stance, plus a correction that steps
-//! toward the side the body is drifting to (`k_v ~ sqrt(z / g)`, the capture-point time constant).
+//! `p = com(t_td) + v tanh(w T / 2) / w + k_v (v - v_ref)`, `w = sqrt(g / z)`, `T` the time
+//! between touch-downs: the first term is where a pendulum walking at a steady `v` puts its foot
+//! (the periodic LIPM gait); the second steps toward the side the body is drifting to. Raibert's
+//! `v T_st / 2` with the foot's whole stance time put the foot 60 % too far ahead for Kuavo's
+//! 0.51 s step and held the walk at half the commanded speed.
 
 use crate::types::Foot;
 use robot::math::{Matrix3, Vector3};
@@ -16,7 +18,8 @@ pub struct FootholdSettings {
     /// Forward offset of the sole centre from the base at rest, m. Default 0.046 (sole centre ahead
     /// of the ankle).
     pub nominal_forward_m: f64,
-    /// Velocity feedback gain `k_v`, s. Default 0.15 (about half of `sqrt(z / g)` = 0.28 s).
+    /// Velocity feedback gain `k_v`, s. Default 0.1 (the LIPM's one-step deadbeat gain for a
+    /// 0.51 s step at 0.78 m is 0.095 s).
     pub velocity_gain_s: f64,
     /// Largest forward / backward offset of the foothold from its nominal point, m. Default 0.28.
     pub max_stride_m: f64,
@@ -32,7 +35,7 @@ impl Default for FootholdSettings {
         Self {
             nominal_half_width_m: 0.087,
             nominal_forward_m: 0.046,
-            velocity_gain_s: 0.15,
+            velocity_gain_s: 0.1,
             max_stride_m: 0.28,
             max_lateral_m: 0.15,
             min_separation_m: 0.14,
@@ -59,8 +62,10 @@ pub struct FootholdQuery {
     pub velocity_ref_mps: Vector3<f64>,
     /// Measured base velocity, world, m/s (equal to the reference for footholds beyond the next).
     pub velocity_mps: Vector3<f64>,
-    /// Time the foot will stay on the ground after touch-down, s.
-    pub stance_s: f64,
+    /// Time from this touch-down to the next one (one step), s.
+    pub step_s: f64,
+    /// Height of the centre of mass above the ground, m (the pendulum length).
+    pub com_height_m: f64,
     /// Position of the other sole at that time, world, m.
     pub other_foot_m: Vector3<f64>,
     /// Ground height, m.
@@ -83,7 +88,9 @@ pub fn plan_foothold(settings: &FootholdSettings, query: &FootholdQuery) -> (Vec
     vel.z = 0.0;
     // Offset from the nominal point, heading frame: the neutral point of the measured velocity
     // (the CoM passes over the foot at mid-stance) plus the feedback toward the reference.
-    let shift_world = vel * (0.5 * query.stance_s) + dv * settings.velocity_gain_s;
+    let omega = (robot::math::GRAVITY_MPS2 / query.com_height_m.max(0.1)).sqrt();
+    let neutral_s = (0.5 * omega * query.step_s).tanh() / omega;
+    let shift_world = vel * neutral_s + dv * settings.velocity_gain_s;
     let mut shift = r.transpose() * shift_world;
     shift.x = shift.x.clamp(-settings.max_stride_m, settings.max_stride_m);
     // Lateral: outward up to max_lateral, inward no further than the centreline allows.
@@ -119,7 +126,8 @@ mod tests {
             yaw_at_touchdown_rad: 0.0,
             velocity_ref_mps: v,
             velocity_mps: v,
-            stance_s: 0.67,
+            step_s: 0.51,
+            com_height_m: 0.78,
             other_foot_m: Vector3::new(1.0, -foot.side_sign() * 0.087, 0.0),
             ground_z_m: 0.0,
         }
@@ -134,11 +142,14 @@ mod tests {
     }
 
     #[test]
-    fn forward_velocity_moves_the_foothold_ahead_by_half_the_stance_travel() {
+    fn forward_velocity_moves_the_foothold_to_the_pendulum_neutral_point() {
         let s = FootholdSettings::default();
         let v = Vector3::new(0.3, 0.0, 0.0);
         let (p, _) = plan_foothold(&s, &query(Foot::Right, v));
-        assert!((p.x - (1.046 + 0.3 * 0.335)).abs() < 1e-12);
+        let w = (robot::math::GRAVITY_MPS2 / 0.78f64).sqrt();
+        let neutral = (0.5 * w * 0.51f64).tanh() / w;
+        assert!((neutral - 0.202).abs() < 1e-3);
+        assert!((p.x - (1.046 + 0.3 * neutral)).abs() < 1e-12);
         assert!((p.y + 0.087).abs() < 1e-12);
     }
 

@@ -293,7 +293,8 @@ impl WalkingController {
             yaw_at_touchdown_rad: yaw_td,
             velocity_ref_mps: v_ref,
             velocity_mps: v_meas,
-            stance_s: self.gait.timing.stance_s(),
+            step_s: self.gait.timing.step_s,
+            com_height_m: kin.com.z,
             other_foot_m: other_m,
             ground_z_m: 0.0,
         };

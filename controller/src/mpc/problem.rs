@@ -23,7 +23,8 @@ pub struct MpcWeights {
     pub velocity: [f64; 3],
     /// Contact force deviation from the reference, 1/N^2.
     pub force: f64,
-    /// Contact torque, 1/(N m)^2.
+    /// Contact torque, 1/(N m)^2. Default 2e-3 (1e-2 kept the centre of pressure under the sole
+    /// centre at the cost of the velocity: the walk stalled at half the command).
     pub torque: f64,
     /// Terminal weight `P = terminal_scale Q`.
     pub terminal_scale: f64,
@@ -37,7 +38,7 @@ impl Default for MpcWeights {
             angular_momentum: [0.5, 0.5, 0.5],
             velocity: [10.0, 10.0, 20.0],
             force: 1e-4,
-            torque: 1e-2,
+            torque: 2e-3,
             terminal_scale: 2.0,
         }
     }
