@@ -41,6 +41,10 @@ pub struct ControllerSettings {
     pub velocity_ki: f64,
     /// Velocity planner derivative gain. Default 0.0.
     pub velocity_kd: f64,
+    /// Finish each walk to a goal with single steps (the paper's hybrid switch); `false` walks in
+    /// velocity mode only and stops wherever the gait comes to rest (the ablation's baseline).
+    /// Default true.
+    pub single_step_enabled: bool,
     /// Distance to the stance goal below which single-step mode takes over, m. Default 0.15.
     pub single_step_switch_distance_m: f64,
     /// Yaw error below which single-step mode may take over, rad. Default 0.14 (8 deg).
@@ -76,6 +80,7 @@ impl Default for ControllerSettings {
             velocity_kp: 1.0,
             velocity_ki: 0.0,
             velocity_kd: 0.0,
+            single_step_enabled: true,
             single_step_switch_distance_m: 0.15,
             single_step_switch_angle_rad: 8f64.to_radians(),
             single_step_duration_s: 0.4,
