@@ -2,6 +2,7 @@
 //! the controller and the simulator together, and reports.
 #![warn(missing_docs)]
 
+pub mod ablation;
 pub mod planning;
 pub mod scenario;
 pub mod trial;

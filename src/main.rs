@@ -25,6 +25,8 @@ enum Command {
     Sim(cmd::sim::Args),
     /// Walk to a goal in velocity mode in the simulator (headless trial).
     Walk(cmd::walk::Args),
+    /// Single-step ablation: random starts walked with and without single-step control.
+    Ablate(cmd::ablate::Args),
 }
 
 fn main() -> ExitCode {
@@ -41,6 +43,7 @@ fn main() -> ExitCode {
         Command::Plan(a) => cmd::plan::run(a),
         Command::Sim(a) => cmd::sim::run(a),
         Command::Walk(a) => cmd::walk::run(a),
+        Command::Ablate(a) => cmd::ablate::run(a),
     };
     match result {
         Ok(code) => code,

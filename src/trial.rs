@@ -30,6 +30,9 @@ pub enum WalkTask {
 pub struct WalkTrialConfig {
     /// The task.
     pub task: WalkTask,
+    /// Explicit start pose of the base in the world (x, y, yaw). `None` (the default): the standing
+    /// start at the origin with the seeded jitter below; `Some(pose)`: exactly this pose, no jitter.
+    pub start: Option<PlanarPose>,
     /// Seed of the start-pose jitter.
     pub seed: u64,
     /// Start-pose jitter: uniform in +-this in x and y, m. Default 0.005.
@@ -53,6 +56,7 @@ impl WalkTrialConfig {
     pub fn new(task: WalkTask) -> Self {
         Self {
             task,
+            start: None,
             seed: 0,
             start_jitter_m: 0.005,
             start_jitter_rad: 0.01,
@@ -155,10 +159,16 @@ pub fn run_walk_trial(cfg: &WalkTrialConfig) -> anyhow::Result<WalkTrialReport> 
     let mut world = SimWorld::new(&model, &cfg.sim).context("building the simulator")?;
     let mut q = sim::standing_configuration(&model, cfg.controller.base_height_m)
         .context("standing configuration")?;
-    let mut rng = ChaCha8Rng::seed_from_u64(cfg.seed);
-    let dx = rng.gen_range(-1.0..=1.0) * cfg.start_jitter_m;
-    let dy = rng.gen_range(-1.0..=1.0) * cfg.start_jitter_m;
-    let dyaw = rng.gen_range(-1.0..=1.0) * cfg.start_jitter_rad;
+    let (dx, dy, dyaw) = match cfg.start {
+        Some(p) => (p.x_m, p.y_m, p.yaw_rad),
+        None => {
+            let mut rng = ChaCha8Rng::seed_from_u64(cfg.seed);
+            let dx = rng.gen_range(-1.0..=1.0) * cfg.start_jitter_m;
+            let dy = rng.gen_range(-1.0..=1.0) * cfg.start_jitter_m;
+            let dyaw = rng.gen_range(-1.0..=1.0) * cfg.start_jitter_rad;
+            (dx, dy, dyaw)
+        }
+    };
     let base = robot::kinematics::base_pose(q.as_slice());
     let jitter = Isometry3::from_parts(
         Translation3::new(dx, dy, 0.0),

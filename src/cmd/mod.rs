@@ -1,5 +1,6 @@
 //! One module per subcommand group; each has `Args` (clap) and `run(Args) -> anyhow::Result<ExitCode>`.
 
+pub mod ablate;
 pub mod plan;
 pub mod robot;
 pub mod scenario;

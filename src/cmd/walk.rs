@@ -1,5 +1,6 @@
-//! `inspect walk --to X,Y[,YAW] [--seed S] [--json]`: a headless walking trial from the standing
-//! start to a goal, in velocity mode only.
+//! `inspect walk --to X,Y[,YAW] [--seed S] [--json] [--single-step | --no-single-step]`: a headless
+//! walking trial from the standing start to a goal, in velocity mode with (by default) the
+//! single-step planner near the goal.
 
 use anyhow::{Context, bail};
 use controller::PlanarPose;
@@ -24,6 +25,12 @@ pub struct Args {
     /// With --json, include a trace sample every N control ticks (0 = none).
     #[arg(long, default_value_t = 0)]
     pub trace_every: usize,
+    /// Hand over to the single-step planner near the goal (the default).
+    #[arg(long, overrides_with = "no_single_step")]
+    pub single_step: bool,
+    /// Velocity mode only: stop wherever the gait comes to rest (the ablation's baseline).
+    #[arg(long, overrides_with = "single_step")]
+    pub no_single_step: bool,
 }
 
 fn parse_goal(s: &str) -> anyhow::Result<PlanarPose> {
@@ -57,6 +64,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     cfg.seed = args.seed;
     cfg.max_time_s = args.max_time;
     cfg.trace_every = args.trace_every;
+    cfg.controller.single_step_enabled = !args.no_single_step;
     let r = run_walk_trial(&cfg)?;
     if args.json {
         println!("{}", serde_json::to_string_pretty(&r)?);
