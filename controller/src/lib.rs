@@ -6,6 +6,7 @@
 //! - [`gait`]: Kuavo's walk timing and the stance gait, the contact plan over the horizon;
 //! - [`foothold`] and [`swing`]: Raibert / capture-point footholds and cubic swing trajectories;
 //! - [`mpc`]: the convex centroidal MPC on Clarabel (50 Hz, 20 x 0.05 s);
+//! - [`single_step`]: the single-step planner near a stance goal (footholds onto the exact pose);
 //! - [`wbc`]: the 1 kHz low level (stance torques `-J^T W` + RNEA feed-forward + joint PD);
 //! - [`walking`]: [`WalkingController`], which runs them all from a [`StateEstimate`];
 //! - [`arm`]: arm reaching at a stance (IK from the measured base, min-jerk move, hold, return).
@@ -18,6 +19,7 @@ pub mod gait;
 pub mod leg_ik;
 pub mod mpc;
 pub mod settings;
+pub mod single_step;
 pub mod swing;
 pub mod types;
 pub mod velocity_planner;

@@ -18,11 +18,13 @@ use crate::mpc::{
     CentroidalProblem, MpcNode, MpcSettings, MpcSolution, MpcSolver, MpcStats, MpcWeights, NX,
 };
 use crate::settings::ControllerSettings;
+use crate::single_step::{Footstep, SingleStepPlanner, SingleStepSettings, StandingFeet};
 use crate::swing::SwingTrajectory;
 use crate::types::{Foot, PlanarPose, StateEstimate, VelocityCommand, wrap_angle_rad};
 use crate::velocity_planner::{VelocityPlanner, VelocityPlannerSettings};
 use crate::wbc::{LowLevelGains, LowLevelInput, TorqueReport, joint_commands};
 use robot::math::{Isometry3, Translation3, UnitQuaternion, Vector3, Vector6};
+use robot::na::Vector2;
 use robot::{Data, JointCommand, Model, ReferenceFrame};
 
 /// Counters of a run.
@@ -38,6 +40,31 @@ pub struct WalkingStats {
     pub max_effort_ratio: f64,
     /// Steps (swings) completed.
     pub steps: usize,
+}
+
+/// Where the walk to a goal stands (the paper's hybrid switch between velocity and single-step
+/// mode).
+#[derive(Clone, Debug, PartialEq)]
+pub enum GoalMode {
+    /// Velocity mode: the velocity planner drives the gait toward the goal.
+    Velocity,
+    /// Near the goal: the command is zero and the gait comes to rest before single steps are
+    /// planned from where the feet stand.
+    Settling {
+        /// When settling began, s.
+        since_s: f64,
+        /// Single-step rounds run so far.
+        rounds: usize,
+    },
+    /// Single steps onto the goal pose.
+    Stepping {
+        /// The footsteps, one per gait step.
+        plan: Vec<Footstep>,
+        /// Single-step rounds run so far, this one included.
+        rounds: usize,
+    },
+    /// Standing at the goal.
+    Done,
 }
 
 #[derive(Clone, Debug)]
@@ -64,6 +91,8 @@ pub struct WalkingController {
     /// Time constant of the MPC's velocity reference from the measured CoM velocity to the
     /// command, s. Default 0.3.
     pub reference_ramp_s: f64,
+    /// Factor on the MPC's horizontal CoM position weights in single-step mode. Default 10.
+    pub single_step_position_gain: f64,
     /// Share of the measured lateral velocity the ramp starts from (0: the lateral reference is
     /// the command). Default 1.
     pub reference_ramp_lateral: f64,
@@ -85,6 +114,10 @@ pub struct WalkingController {
     arm_q_ref: Vec<f64>,
     stats: WalkingStats,
     last_problem: Option<CentroidalProblem>,
+    mode: GoalMode,
+    single_step: Option<SingleStepPlanner>,
+    /// The CoM's standing offset from the base, heading frame, m (captured on the first tick).
+    com_in_base_m: Vector2<f64>,
 }
 
 /// What the controller sees of the robot at one tick (after forward kinematics).
@@ -153,6 +186,7 @@ impl WalkingController {
             lateral_support_tracking: 0.3,
             reference_ramp_s: 0.3,
             reference_ramp_lateral: 1.0,
+            single_step_position_gain: 10.0,
             gait: {
                 let mut g = GaitSchedule::new(timing);
                 g.start_delay_s = 0.4;
@@ -173,19 +207,31 @@ impl WalkingController {
             arm_q_ref: vec![0.0; 14],
             stats: WalkingStats::default(),
             last_problem: None,
+            mode: GoalMode::Velocity,
+            single_step: None,
+            com_in_base_m: Vector2::zeros(),
         })
     }
 
     /// Walk toward `goal` in velocity mode (the velocity planner sets the command).
     pub fn set_goal(&mut self, goal: PlanarPose) {
+        if self.goal != Some(goal) {
+            self.mode = GoalMode::Velocity;
+        }
         self.goal = Some(goal);
         self.manual = None;
+    }
+
+    /// The hybrid mode of the walk to the goal.
+    pub fn goal_mode(&self) -> &GoalMode {
+        &self.mode
     }
 
     /// Follow a fixed velocity command instead of a goal (a zero command stands).
     pub fn set_velocity_command(&mut self, cmd: VelocityCommand) {
         self.manual = Some(cmd);
         self.goal = None;
+        self.mode = GoalMode::Velocity;
     }
 
     /// The command in force (from the planner or the manual one).
@@ -200,7 +246,12 @@ impl WalkingController {
 
     /// Whether a goal is set, reached, and the robot stands.
     pub fn goal_reached(&self, est_t_s: f64) -> bool {
-        self.goal.is_some() && self.cmd.is_zero() && !self.gait.is_walking(est_t_s)
+        let settled = if self.settings.single_step_enabled {
+            self.mode == GoalMode::Done
+        } else {
+            self.cmd.is_zero()
+        };
+        self.goal.is_some() && settled && !self.gait.is_walking(est_t_s)
     }
 
     /// Statistics so far.
@@ -255,6 +306,14 @@ impl WalkingController {
         kin: &Kinematics,
         immediate: bool,
     ) -> (Vector3<f64>, f64) {
+        if let GoalMode::Stepping { plan, .. } = &self.mode
+            && let Some(st) = plan.get(s.step_index)
+        {
+            return (
+                Vector3::new(st.position_m.x, st.position_m.y, 0.0),
+                st.yaw_rad,
+            );
+        }
         let yaw_ref = self.yaw_ref_rad.unwrap_or(kin.yaw);
         let dt = (s.touchdown_s - t_s).max(0.0);
         let yaw_td = yaw_ref + self.cmd.yaw_rate_radps * dt;
@@ -301,6 +360,100 @@ impl WalkingController {
         plan_foothold(&self.foothold, &q)
     }
 
+    /// The hybrid switch (paper section IV): velocity mode far from the goal; near it (within
+    /// the switch distance and angle) stop, let the gait come to rest, then single steps onto the
+    /// goal; back to velocity mode only if the base ends up beyond twice the switch distance.
+    fn goal_command(
+        &mut self,
+        t: f64,
+        base: &PlanarPose,
+        goal: &PlanarPose,
+        kin: &Kinematics,
+        dt_mpc: f64,
+    ) -> VelocityCommand {
+        let dist = ((goal.x_m - base.x_m).powi(2) + (goal.y_m - base.y_m).powi(2)).sqrt();
+        let dyaw = wrap_angle_rad(goal.yaw_rad - base.yaw_rad).abs();
+        let sw_d = self.settings.single_step_switch_distance_m;
+        let sw_a = self.settings.single_step_switch_angle_rad;
+        if !self.settings.single_step_enabled {
+            return self.planner.update(base, goal, dt_mpc);
+        }
+        let soles = [0, 1].map(|i| {
+            let p = kin.soles[i].translation.vector;
+            (Vector2::new(p.x, p.y), yaw_of(&kin.soles[i].rotation))
+        });
+        let speed = Vector2::new(kin.com_vel.x, kin.com_vel.y).norm();
+        match self.mode.clone() {
+            GoalMode::Velocity => {
+                if dist < sw_d && dyaw < sw_a {
+                    self.mode = GoalMode::Settling {
+                        since_s: t,
+                        rounds: 0,
+                    };
+                    return VelocityCommand::default();
+                }
+                self.planner.update(base, goal, dt_mpc)
+            }
+            GoalMode::Settling { since_s, rounds } => {
+                let rested = !self.gait.is_walking(t)
+                    && t - since_s >= 0.3
+                    && (speed < 0.03 || t - since_s > 2.5);
+                if rested && let Some(planner) = &self.single_step {
+                    let plan = planner.plan(soles, goal);
+                    if plan.is_empty() {
+                        self.mode = GoalMode::Done;
+                    } else {
+                        self.gait.start_fixed_steps(t, plan[0].foot, plan.len());
+                        self.mode = GoalMode::Stepping {
+                            plan,
+                            rounds: rounds + 1,
+                        };
+                    }
+                }
+                VelocityCommand::default()
+            }
+            GoalMode::Stepping { rounds, .. } => {
+                if !self.gait.is_walking(t) {
+                    // Another round if the feet did not land where planned (a slip, a short
+                    // step); Leju's routine likewise re-plans from the measured pose.
+                    let again = self
+                        .single_step
+                        .as_ref()
+                        .is_some_and(|p| !p.plan(soles, goal).is_empty());
+                    let err_feet = self.single_step.as_ref().map_or(0.0, |p| {
+                        let b = p.feet.base_from_soles(soles);
+                        ((b.x_m - goal.x_m).powi(2) + (b.y_m - goal.y_m).powi(2)).sqrt()
+                    });
+                    self.mode = if again && rounds < 3 && err_feet > 0.005 {
+                        GoalMode::Settling { since_s: t, rounds }
+                    } else {
+                        GoalMode::Done
+                    };
+                }
+                VelocityCommand::default()
+            }
+            GoalMode::Done => {
+                if dist > 2.0 * sw_d || dyaw > 2.0 * sw_a {
+                    self.mode = GoalMode::Velocity;
+                    return self.planner.update(base, goal, dt_mpc);
+                }
+                VelocityCommand::default()
+            }
+        }
+    }
+
+    /// The MPC's CoM reference (x, y) and heading for standing on `soles`: the base pose the
+    /// feet imply, composed with the CoM's standing offset.
+    fn standing_com_ref(&self, soles: [(Vector2<f64>, f64); 2]) -> Option<(Vector2<f64>, f64)> {
+        let p = self.single_step.as_ref()?.feet.base_from_soles(soles);
+        let (s, c) = p.yaw_rad.sin_cos();
+        let o = self.com_in_base_m;
+        Some((
+            Vector2::new(p.x_m + c * o.x - s * o.y, p.y_m + s * o.x + c * o.y),
+            p.yaw_rad,
+        ))
+    }
+
     fn run_mpc(&mut self, est: &StateEstimate, kin: &Kinematics) -> crate::Result<()> {
         let t = est.t_s;
         let dt_mpc = 1.0 / self.settings.mpc_rate_hz;
@@ -310,9 +463,9 @@ impl WalkingController {
             y_m: kin.world_from_base.translation.y,
             yaw_rad: kin.yaw,
         };
-        self.cmd = match (&self.manual, &self.goal) {
+        self.cmd = match (&self.manual, self.goal) {
             (Some(c), _) => *c,
-            (None, Some(g)) => self.planner.update(&base2, g, dt_mpc),
+            (None, Some(g)) => self.goal_command(t, &base2, &g, kin, dt_mpc),
             (None, None) => VelocityCommand::default(),
         };
         // Reference heading: integrate the commanded yaw rate, never far from the measurement.
@@ -330,7 +483,9 @@ impl WalkingController {
         } else {
             Foot::Left
         };
-        self.gait.request_walk(!self.cmd.is_zero(), t, first);
+        if matches!(self.mode, GoalMode::Velocity | GoalMode::Settling { .. }) {
+            self.gait.request_walk(!self.cmd.is_zero(), t, first);
+        }
 
         let com_z_ref = *self.com_height_ref_m.get_or_insert(kin.com.z);
         let m = self.model.total_mass_kg();
@@ -355,6 +510,11 @@ impl WalkingController {
         let n = self.mpc_settings.horizon_nodes;
         let dt = self.mpc_settings.dt_s;
         let mut nodes = Vec::with_capacity(n);
+        let stepping_ref = self.goal.is_some()
+            && self.manual.is_none()
+            && self.settings.single_step_enabled
+            && self.mode != GoalMode::Velocity;
+        let mut first_node_yaw = None;
         let mut pos = Vector3::new(kin.com.x, kin.com.y, com_z_ref);
         let mut yaw = yaw_ref;
         // Only the swing in progress (or the next one) is placed from the measured state; later
@@ -430,6 +590,34 @@ impl WalkingController {
                 x_ref[layout::POS + i] = pos_ref[i];
                 x_ref[layout::VEL + i] = v[i];
             }
+            // Near the goal the feet decide the pose: the CoM goes where standing on this node's
+            // footholds puts it (swaying toward the support like the walk), at zero velocity.
+            if stepping_ref
+                && let Some((c, y)) =
+                    self.standing_com_ref([0, 1].map(|i| (foot_m[i].xy(), foot_yaw[i])))
+            {
+                let mut d = Vector3::zeros();
+                if n_contact > 0 {
+                    let centre = (0..2)
+                        .filter(|i| contact[*i])
+                        .map(|i| foot_m[i])
+                        .sum::<Vector3<f64>>()
+                        / n_contact as f64;
+                    let rzk = rot_z(y);
+                    d = rzk.transpose() * (centre - Vector3::new(c.x, c.y, 0.0));
+                    d.x = 0.0;
+                    d.z = 0.0;
+                    d = rzk * d * self.lateral_support_tracking;
+                }
+                x_ref[layout::POS] = c.x + d.x;
+                x_ref[layout::POS + 1] = c.y + d.y;
+                x_ref[layout::VEL] = 0.0;
+                x_ref[layout::VEL + 1] = 0.0;
+                x_ref[layout::THETA + 2] = yaw_state + wrap_angle_rad(y - yaw_state);
+                if k == 0 {
+                    first_node_yaw = Some(x_ref[layout::THETA + 2]);
+                }
+            }
             let wz = inertia_world * Vector3::new(0.0, 0.0, self.cmd.yaw_rate_radps);
             for i in 0..3 {
                 x_ref[layout::H + i] = wz[i];
@@ -448,6 +636,18 @@ impl WalkingController {
             nodes,
             gravity_mps2: self.model.gravity,
         };
+        // Single steps start from rest, so nothing but the position error moves the CoM onto the
+        // next support: track the feet-derived position harder than the walk does.
+        let mut w = self.mpc_settings.weights.clone();
+        if stepping_ref {
+            w.position[0] *= self.single_step_position_gain;
+            w.position[1] *= self.single_step_position_gain;
+        }
+        self.mpc.set_weights(w);
+        if let Some(y) = first_node_yaw {
+            // The torso's heading reference follows the feet in single-step mode.
+            self.yaw_ref_rad = Some(y);
+        }
         let sol = self.mpc.solve(&problem)?;
         self.last_problem = Some(problem);
         self.solution = Some(sol);
@@ -461,6 +661,25 @@ impl WalkingController {
         let t = est.t_s;
         let kin = self.kinematics(est)?;
         if self.stats.ticks == 0 {
+            let (s, c) = kin.yaw.sin_cos();
+            let base = kin.world_from_base.translation.vector;
+            let in_heading = |p: &Vector3<f64>| {
+                let d = p - base;
+                Vector2::new(c * d.x + s * d.y, -s * d.x + c * d.y)
+            };
+            let feet = StandingFeet {
+                sole_in_base_m: [0, 1].map(|i| in_heading(&kin.soles[i].translation.vector)),
+            };
+            self.com_in_base_m = in_heading(&kin.com);
+            self.single_step = Some(SingleStepPlanner::new(
+                SingleStepSettings {
+                    max_dx_m: self.settings.single_step_max_dx_m,
+                    max_dy_m: self.settings.single_step_max_dy_m,
+                    max_dyaw_rad: self.settings.single_step_max_dyaw_rad,
+                    ..SingleStepSettings::default()
+                },
+                feet,
+            ));
             for foot in Foot::BOTH {
                 for k in 0..6 {
                     self.leg_q_ref[foot.index()][k] = est.q[self.leg_ik.idx_q[foot.index()][k]];

@@ -84,6 +84,18 @@ impl GaitSchedule {
         }
     }
 
+    /// Starts a walk of exactly `steps` steps at `t_s` (after [`Self::start_delay_s`]), lifting
+    /// `first_swing` first and alternating: the single-step mode's fixed footstep sequence.
+    /// Nothing happens for zero steps.
+    pub fn start_fixed_steps(&mut self, t_s: f64, first_swing: Foot, steps: usize) {
+        if steps == 0 {
+            return;
+        }
+        self.walk_start_s = Some(t_s + self.start_delay_s);
+        self.first_swing = first_swing;
+        self.last_step = Some(steps - 1);
+    }
+
     fn step_index(&self, t0: f64, t_s: f64) -> usize {
         ((t_s - t0) / self.timing.step_s).floor().max(0.0) as usize
     }
@@ -232,6 +244,21 @@ mod tests {
         // A new walk request after the stop starts over with step 0.
         g.request_walk(true, 3.0, Foot::Left);
         assert_eq!(g.contact_at(3.3), [false, true]);
+    }
+
+    #[test]
+    fn fixed_steps_run_exactly_that_many() {
+        let mut g = GaitSchedule::new(GaitTiming::default());
+        g.start_fixed_steps(1.0, Foot::Right, 3);
+        let swings = g.swings_between(0.0, 10.0);
+        assert_eq!(swings.len(), 3);
+        assert_eq!(
+            swings.iter().map(|s| s.foot).collect::<Vec<_>>(),
+            [Foot::Right, Foot::Left, Foot::Right]
+        );
+        assert!(g.is_walking(2.5) && !g.is_walking(1.0 + 3.0 * 0.51 + 1e-9));
+        g.start_fixed_steps(5.0, Foot::Left, 0);
+        assert!(!g.is_walking(5.1));
     }
 
     #[test]

@@ -60,6 +60,12 @@ impl MpcSolver {
         &self.settings
     }
 
+    /// Replaces the objective weights from the next solve on (the sparsity of the cost does not
+    /// change, so the persistent solver is updated in place).
+    pub fn set_weights(&mut self, weights: crate::mpc::MpcWeights) {
+        self.settings.weights = weights;
+    }
+
     /// The last solution returned.
     pub fn last_solution(&self) -> Option<&MpcSolution> {
         self.last.as_ref()
