@@ -6,8 +6,9 @@
 //!
 //! # Start distribution
 //!
-//! The paper does not give its start distribution; its figure shows starts scattered around the
-//! origin, about 1 m short of the target. We use, for each trial independently:
+//! The paper only says "randomized starting positions" with the target at `(1 m, 0)`; it gives no
+//! distribution. We start around the origin, about 1 m short of the target, drawing each trial
+//! independently:
 //!
 //! - position uniform in the disc of radius [`AblationConfig::start_radius_m`] (default 0.3 m)
 //!   around the origin (area-uniform: `r = R sqrt(u)`, angle uniform in `[0, 2 pi)`),

@@ -330,7 +330,6 @@ proptest! {
     /// (c) With single-step control, a random start in the ablation's distribution ends within
     /// 2 cm and 2 deg of the target, without a fall.
     #[test]
-    #[ignore = "pending the single-step planner: see the report"]
     fn single_step_reaches_the_target_from_random_starts(
         u in 0.0f64..1.0,
         phi_rad in 0.0f64..std::f64::consts::TAU,
