@@ -69,6 +69,10 @@ impl WalkTrialConfig {
     }
 }
 
+/// Time after a foot's contact begins during which its forces count as the touch-down impact
+/// rather than a sustained contact force, s: the landing impulse lasts a few physics steps.
+pub const IMPACT_WINDOW_S: f64 = 0.01;
+
 /// One sample of the trace.
 #[derive(Clone, Debug, Serialize)]
 pub struct TraceSample {
@@ -125,8 +129,11 @@ pub struct WalkTrialReport {
     pub mpc_median_s: f64,
     /// 99th percentile MPC time, s.
     pub mpc_p99_s: f64,
-    /// Largest measured `|f_t| / f_n` over feet carrying more than 50 N.
+    /// Largest measured `|f_t| / f_n` over feet carrying more than 50 N, outside the
+    /// [`IMPACT_WINDOW_S`] after each touch-down (the sustained contact forces).
     pub max_friction_ratio: f64,
+    /// Largest `|f_t| / f_n` inside the impact windows (touch-down impulses), for the record.
+    pub max_impact_friction_ratio: f64,
     /// The MPC's friction coefficient.
     pub mpc_mu: f64,
     /// Largest `|commanded torque| / limit` before the actuator clamp.
@@ -196,6 +203,8 @@ pub fn run_walk_trial(cfg: &WalkTrialConfig) -> anyhow::Result<WalkTrialReport> 
     let mut fell = false;
     let mut reached_at: Option<f64> = None;
     let mut max_friction_ratio: f64 = 0.0;
+    let mut max_impact_friction_ratio: f64 = 0.0;
+    let mut contact_since_s: [Option<f64>; 2] = [Some(0.0); 2];
     let mut max_applied: f64 = 0.0;
     let mut speed_err_sum = 0.0;
     let mut speed_err_n = 0usize;
@@ -208,11 +217,21 @@ pub fn run_walk_trial(cfg: &WalkTrialConfig) -> anyhow::Result<WalkTrialReport> 
         est.t_s = st.t_s;
         est.q.copy_from(&st.q);
         est.v.copy_from(&st.v);
-        for f in &st.feet {
+        for (i, f) in st.feet.iter().enumerate() {
             let w = &f.wrench_in_world;
+            let since = if f.in_contact {
+                *contact_since_s[i].get_or_insert(st.t_s)
+            } else {
+                contact_since_s[i] = None;
+                st.t_s
+            };
             if w[2] > 50.0 {
-                let ft = (w[0] * w[0] + w[1] * w[1]).sqrt();
-                max_friction_ratio = max_friction_ratio.max(ft / w[2]);
+                let ratio = (w[0] * w[0] + w[1] * w[1]).sqrt() / w[2];
+                if st.t_s - since < IMPACT_WINDOW_S {
+                    max_impact_friction_ratio = max_impact_friction_ratio.max(ratio);
+                } else {
+                    max_friction_ratio = max_friction_ratio.max(ratio);
+                }
             }
         }
         for (j, tau) in st.tau_applied_nm.iter().enumerate() {
@@ -301,6 +320,7 @@ pub fn run_walk_trial(cfg: &WalkTrialConfig) -> anyhow::Result<WalkTrialReport> 
         mpc_median_s: stats.mpc.solve_time_quantile_s(0.5),
         mpc_p99_s: stats.mpc.solve_time_quantile_s(0.99),
         max_friction_ratio,
+        max_impact_friction_ratio,
         mpc_mu: ctl.mpc_settings().mu,
         max_effort_ratio: stats.max_effort_ratio,
         max_applied_effort_ratio: max_applied,

@@ -1,6 +1,11 @@
 //! Swing-foot trajectories: a cubic Hermite in the horizontal plane (zero velocity at lift-off and
-//! touch-down) and a vertical profile of two cubics through the apex, so the foot touches down with
-//! zero velocity. The foot yaw is interpolated with the same cubic.
+//! at its end) that arrives over the foothold at [`HORIZONTAL_END`] of the swing, and a vertical
+//! profile of two cubics through the apex, so the foot comes straight down over its foothold and
+//! touches down with zero velocity. The foot yaw is interpolated with the horizontal cubic.
+//!
+//! Why the horizontal motion ends early: a foot that meets the ground a few milliseconds before its
+//! planned touch-down (the stance leg sags, the ground is a little high) would otherwise still be
+//! moving at ~0.4 m/s along the ground, and the impact saturated the friction cone.
 
 use robot::math::Vector3;
 
@@ -34,6 +39,9 @@ pub struct SwingSample {
     pub yaw_rate_radps: f64,
 }
 
+/// Fraction of the swing by which the horizontal motion (and the yaw) is complete.
+pub const HORIZONTAL_END: f64 = 0.8;
+
 /// Cubic `h(s) = 3 s^2 - 2 s^3` from 0 to 1 with zero end slopes, and its derivative in `s`.
 fn smoothstep(s: f64) -> (f64, f64) {
     let s = s.clamp(0.0, 1.0);
@@ -45,7 +53,12 @@ impl SwingTrajectory {
     pub fn sample(&self, tau_s: f64) -> SwingSample {
         let t = self.duration_s.max(1e-9);
         let s = (tau_s / t).clamp(0.0, 1.0);
-        let (h, dh) = smoothstep(s);
+        let (h, dh) = smoothstep(s / HORIZONTAL_END);
+        let dh = if s < HORIZONTAL_END {
+            dh / HORIZONTAL_END
+        } else {
+            0.0
+        };
         let d = self.end_m - self.start_m;
         let mut p = self.start_m + d * h;
         let mut v = d * (dh / t);

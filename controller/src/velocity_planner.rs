@@ -30,6 +30,18 @@ pub struct VelocityPlannerSettings {
     pub goal_tolerance_rad: f64,
     /// Commands below this magnitude (m/s, rad/s) are zeroed once the goal is near.
     pub deadband: f64,
+    /// Velocity mode stops commanding inside this distance of the goal, m (with
+    /// [`Self::stop_angle_rad`]): the gait then finishes its steps and stands wherever that
+    /// leaves it. Default 0.05.
+    pub stop_radius_m: f64,
+    /// ... and this yaw error, rad. Default 0.05.
+    pub stop_angle_rad: f64,
+    /// Once stopped at the goal, the command stays zero until the base is this far away, m
+    /// (hysteresis: stepping in place to chase centimetres is what velocity mode cannot do).
+    /// Default 0.2.
+    pub restart_radius_m: f64,
+    /// ... or its yaw error exceeds this, rad. Default 0.3.
+    pub restart_angle_rad: f64,
 }
 
 impl Default for VelocityPlannerSettings {
@@ -44,6 +56,10 @@ impl Default for VelocityPlannerSettings {
             goal_tolerance_m: 0.03,
             goal_tolerance_rad: 0.03,
             deadband: 0.02,
+            stop_radius_m: 0.05,
+            stop_angle_rad: 0.05,
+            restart_radius_m: 0.2,
+            restart_angle_rad: 0.3,
         }
     }
 }
@@ -56,6 +72,7 @@ pub struct VelocityPlanner {
     integral: Vector3<f64>,
     prev_error: Option<Vector3<f64>>,
     last: VelocityCommand,
+    holding: bool,
 }
 
 impl VelocityPlanner {
@@ -66,7 +83,13 @@ impl VelocityPlanner {
             integral: Vector3::zeros(),
             prev_error: None,
             last: VelocityCommand::default(),
+            holding: false,
         }
+    }
+
+    /// Whether the planner has stopped at the goal (and holds until the base is pushed away).
+    pub fn is_holding(&self) -> bool {
+        self.holding
     }
 
     /// The last command returned.
@@ -113,8 +136,16 @@ impl VelocityPlanner {
             (-sn * pid.x + cs * pid.y).clamp(-s.v_max[1], s.v_max[1]),
             pid.z.clamp(-s.v_max[2], s.v_max[2]),
         ];
+        let yaw_err = dyaw.abs();
+        if self.holding && (dist > s.restart_radius_m || yaw_err > s.restart_angle_rad) {
+            self.holding = false;
+        }
+        if !self.holding && dist < s.stop_radius_m && yaw_err < s.stop_angle_rad {
+            self.holding = true;
+        }
         let near = self.at_goal(base, goal);
         if near
+            || self.holding
             || (dist < 4.0 * s.goal_tolerance_m.max(0.05)
                 && cmd.iter().all(|c| c.abs() < s.deadband))
         {
@@ -187,6 +218,26 @@ mod tests {
         let c = p.update(&pose(1.0, 0.0, 0.0), &pose(1.01, 0.0, 0.01), 0.02);
         assert!(c.is_zero());
         assert!(p.at_goal(&pose(1.0, 0.0, 0.0), &pose(1.01, 0.0, 0.01)));
+    }
+
+    #[test]
+    fn stops_inside_the_stop_radius_and_holds_until_pushed_away() {
+        let mut p = VelocityPlanner::new(VelocityPlannerSettings::default());
+        let goal = pose(1.0, 0.0, 0.0);
+        // Far: it commands; 4 cm away: it stops and holds.
+        assert!(!p.update(&pose(0.5, 0.0, 0.0), &goal, 0.02).is_zero());
+        for _ in 0..200 {
+            p.update(&pose(0.96, 0.0, 0.0), &goal, 0.02);
+        }
+        assert!(p.is_holding());
+        assert!(p.last_command().is_zero());
+        // 12 cm away (inside the restart radius): still holding.
+        for _ in 0..10 {
+            assert!(p.update(&pose(0.88, 0.0, 0.0), &goal, 0.02).is_zero());
+        }
+        // 25 cm away: walks again.
+        assert!(!p.update(&pose(0.75, 0.0, 0.0), &goal, 0.02).is_zero());
+        assert!(!p.is_holding());
     }
 
     #[test]

@@ -71,7 +71,14 @@ pub enum GoalMode {
 struct ActiveSwing {
     phase: SwingPhase,
     traj: SwingTrajectory,
+    /// Where the sole met the ground if it did before the planned touch-down (flat, world).
+    landed: Option<Isometry3<f64>>,
 }
+
+/// A swing foot this close to the ground late in its swing has landed, m.
+const EARLY_TOUCHDOWN_HEIGHT_M: f64 = 0.003;
+/// ... if at least this far through its swing.
+const EARLY_TOUCHDOWN_PROGRESS: f64 = 0.75;
 
 /// The walking controller.
 #[derive(Debug)]
@@ -719,7 +726,22 @@ impl WalkingController {
                                 apex_height_m: self.settings.swing_height_m,
                                 duration_s: s.touchdown_s - s.liftoff_s,
                             },
+                            landed: None,
                         });
+                    } else if s.progress(t) >= EARLY_TOUCHDOWN_PROGRESS
+                        && kin.soles[i].translation.z < EARLY_TOUCHDOWN_HEIGHT_M
+                    {
+                        // An early touch-down: hold the foot where it landed instead of
+                        // dragging it along the ground to the rest of its trajectory (that
+                        // saturated the friction cone for ~20 ms after each impact).
+                        let a = self.swing[i].as_mut().expect("present");
+                        if a.landed.is_none() {
+                            let sole = &kin.soles[i];
+                            a.landed = Some(Isometry3::from_parts(
+                                Translation3::new(sole.translation.x, sole.translation.y, 0.0),
+                                UnitQuaternion::from_euler_angles(0.0, 0.0, yaw_of(&sole.rotation)),
+                            ));
+                        }
                     } else if due && s.progress(t) < 0.7 {
                         let a = self.swing[i].as_mut().expect("present");
                         a.traj.end_m = target;
@@ -768,7 +790,12 @@ impl WalkingController {
                 jl.set_column(c, &jac.column(iv));
             }
             let jb = jac.fixed_columns::<6>(0).into_owned();
-            let (base_from_sole, foot_vel_world) = if let Some(a) = &self.swing[i] {
+            let (base_from_sole, foot_vel_world) = if let Some(a) = &self.swing[i]
+                && let Some(landed) = &a.landed
+            {
+                swing_flags[i] = true;
+                (kin.world_from_base.inverse() * landed, Vector6::zeros())
+            } else if let Some(a) = &self.swing[i] {
                 swing_flags[i] = true;
                 let smp = a.traj.sample(t - a.phase.liftoff_s);
                 let world_sole = Isometry3::from_parts(

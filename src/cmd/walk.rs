@@ -89,8 +89,8 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
             r.mpc_p99_s * 1e3
         );
         println!(
-            "contact         max |f_t|/f_n {:.3} (MPC mu {})",
-            r.max_friction_ratio, r.mpc_mu
+            "contact         max |f_t|/f_n {:.3} sustained, {:.3} in touch-down impacts (MPC mu {})",
+            r.max_friction_ratio, r.max_impact_friction_ratio, r.mpc_mu
         );
         println!(
             "torque          max |tau|/limit commanded {:.2}, applied {:.2}",
