@@ -25,6 +25,10 @@ enum Command {
     Sim(cmd::sim::Args),
     /// Walk to a goal in velocity mode in the simulator (headless trial).
     Walk(cmd::walk::Args),
+    /// Run the full inspection trial (plan, walk, scan every target) in the simulator.
+    Run(cmd::run::Args),
+    /// Run the inspection trial with the MIP and the naive plan side by side.
+    Compare(cmd::compare::Args),
     /// Single-step ablation: random starts walked with and without single-step control.
     Ablate(cmd::ablate::Args),
 }
@@ -43,6 +47,8 @@ fn main() -> ExitCode {
         Command::Plan(a) => cmd::plan::run(a),
         Command::Sim(a) => cmd::sim::run(a),
         Command::Walk(a) => cmd::walk::run(a),
+        Command::Run(a) => cmd::run::run(a),
+        Command::Compare(a) => cmd::compare::run(a),
         Command::Ablate(a) => cmd::ablate::run(a),
     };
     match result {

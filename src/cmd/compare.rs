@@ -1,0 +1,231 @@
+//! `inspect compare SCENARIO [--seed S] [--max-time S] --out DIR`: the paper's car-inspection
+//! experiment (section V.C.3): the same trial with the MIP plan and with the naive plan, run in
+//! parallel (one thread each). Writes `DIR/mip/`, `DIR/naive/` (as `inspect run`) and
+//! `DIR/compare.json`, and prints the side-by-side table. Exit code 0 when both trials
+//! completed, 1 otherwise.
+
+use super::run::{
+    check_max_time, load_scenario, prepare_out_dir, stderr_progress, write_files_atomically,
+    write_report,
+};
+use anyhow::Context;
+use inspect::inspection::{InspectionReport, InspectionTrialConfig, run_inspection_trial};
+use planner::Method;
+use serde::Serialize;
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+/// Arguments of `inspect compare`.
+#[derive(clap::Args)]
+pub struct Args {
+    /// Scenario file (TOML).
+    pub scenario: PathBuf,
+    /// Seed of both trials.
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
+    /// Longest simulated time of each trial, s.
+    #[arg(long, default_value_t = 600.0)]
+    pub max_time: f64,
+    /// Output directory.
+    #[arg(long)]
+    pub out: PathBuf,
+}
+
+/// One column of the comparison.
+#[derive(Clone, Debug, Serialize)]
+pub struct Column {
+    /// Stances of the plan.
+    pub stances: usize,
+    /// Planned walking distance, m.
+    pub planned_walk_m: f64,
+    /// The planner's objective, s.
+    pub planned_objective_s: f64,
+    /// Measured task time, s.
+    pub task_time_s: f64,
+    /// Whether the trial completed.
+    pub completed: bool,
+    /// Falls (0 or 1: a fall ends the trial).
+    pub falls: usize,
+    /// Simulated time of the fall, s.
+    pub fall_t_s: Option<f64>,
+    /// Stance of the fall (1-based, n + 1 = the walk to the end).
+    pub fall_stance: Option<usize>,
+    /// Targets scanned.
+    pub targets_scanned: usize,
+    /// Targets.
+    pub targets: usize,
+    /// Mean scanner position error over scanned targets, m.
+    pub mean_scanner_error_m: f64,
+    /// Largest scanner position error, m.
+    pub max_scanner_error_m: f64,
+    /// Ticks with a body contact.
+    pub body_contact_ticks: usize,
+    /// Real-time factor of the loop.
+    pub real_time_factor: f64,
+    /// Wall time, s.
+    pub wall_s: f64,
+}
+
+impl Column {
+    fn of(r: &InspectionReport) -> Self {
+        Self {
+            stances: r.plan.stances.len(),
+            planned_walk_m: r.plan.path_length_m,
+            planned_objective_s: r.plan.objective_s,
+            task_time_s: r.task_time_s,
+            completed: r.completed,
+            falls: usize::from(r.fell),
+            fall_t_s: r.fall.as_ref().map(|f| f.t_s),
+            fall_stance: r.fall.as_ref().map(|f| f.stance),
+            targets_scanned: r.targets_scanned,
+            targets: r.targets.len(),
+            mean_scanner_error_m: r.mean_position_error_m(),
+            max_scanner_error_m: r.max_position_error_m(),
+            body_contact_ticks: r.body_contacts.ticks,
+            real_time_factor: r.real_time_factor,
+            wall_s: r.wall_s,
+        }
+    }
+}
+
+/// `compare.json`.
+#[derive(Clone, Debug, Serialize)]
+pub struct Comparison {
+    /// Vehicle.
+    pub vehicle: String,
+    /// Seed.
+    pub seed: u64,
+    /// MIP plan.
+    pub mip: Column,
+    /// Naive plan.
+    pub naive: Column,
+    /// Reduction of the measured task time by the MIP plan, percent of the naive time
+    /// (meaningful only when both completed).
+    pub task_time_reduction_percent: f64,
+    /// Reduction of the planned walking distance, percent.
+    pub planned_walk_reduction_percent: f64,
+    /// The paper's figures (185 s vs 265 s, -30 %), for reference.
+    pub paper_task_time_s: [f64; 2],
+}
+
+fn reduction(a: f64, b: f64) -> f64 {
+    if b > 0.0 { 100.0 * (b - a) / b } else { 0.0 }
+}
+
+/// The side-by-side table.
+pub fn table(c: &Comparison) -> String {
+    let (m, n) = (&c.mip, &c.naive);
+    let row = |name: &str, a: String, b: String| format!("{name:<28} {a:>12} {b:>12}\n");
+    let fall = |x: &Column| match (x.fall_t_s, x.fall_stance) {
+        (Some(t), Some(s)) => format!("1 (t={t:.0}s,#{s})"),
+        _ => "0".to_string(),
+    };
+    let mut s = row("", "MIP".into(), "naive".into());
+    s += &row("stances", m.stances.to_string(), n.stances.to_string());
+    s += &row(
+        "walking distance, planned (m)",
+        format!("{:.2}", m.planned_walk_m),
+        format!("{:.2}", n.planned_walk_m),
+    );
+    s += &row(
+        "objective, planned (s)",
+        format!("{:.1}", m.planned_objective_s),
+        format!("{:.1}", n.planned_objective_s),
+    );
+    s += &row(
+        "task time, measured (s)",
+        format!("{:.1}", m.task_time_s),
+        format!("{:.1}", n.task_time_s),
+    );
+    s += &row(
+        "completed",
+        if m.completed { "yes" } else { "no" }.into(),
+        if n.completed { "yes" } else { "no" }.into(),
+    );
+    s += &row("falls", fall(m), fall(n));
+    s += &row(
+        "targets scanned",
+        format!("{}/{}", m.targets_scanned, m.targets),
+        format!("{}/{}", n.targets_scanned, n.targets),
+    );
+    s += &row(
+        "scanner error mean (mm)",
+        format!("{:.2}", m.mean_scanner_error_m * 1e3),
+        format!("{:.2}", n.mean_scanner_error_m * 1e3),
+    );
+    s += &row(
+        "scanner error max (mm)",
+        format!("{:.2}", m.max_scanner_error_m * 1e3),
+        format!("{:.2}", n.max_scanner_error_m * 1e3),
+    );
+    s += &row(
+        "body contact ticks",
+        m.body_contact_ticks.to_string(),
+        n.body_contact_ticks.to_string(),
+    );
+    s += &row(
+        "real-time factor",
+        format!("{:.2}x", m.real_time_factor),
+        format!("{:.2}x", n.real_time_factor),
+    );
+    s += &format!(
+        "task time reduction: {:.1} % measured (paper: 185 s vs 265 s, 30.2 %); planned walk {:.1} % shorter\n",
+        c.task_time_reduction_percent, c.planned_walk_reduction_percent
+    );
+    if !(m.completed && n.completed) {
+        s += "note: a trial did not complete, so its task time is the time it stopped\n";
+    }
+    s
+}
+
+/// Runs `inspect compare`.
+pub fn run(args: Args) -> anyhow::Result<ExitCode> {
+    check_max_time(args.max_time)?;
+    let scenario = load_scenario(&args.scenario)?;
+    let (dir_mip, dir_naive) = (args.out.join("mip"), args.out.join("naive"));
+    prepare_out_dir(&args.out)?;
+    prepare_out_dir(&dir_mip)?;
+    prepare_out_dir(&dir_naive)?;
+    let config = |method| {
+        let mut c = InspectionTrialConfig::new(scenario.clone(), method);
+        c.seed = args.seed;
+        c.max_time_s = args.max_time;
+        c
+    };
+    let (cfg_mip, cfg_naive) = (config(Method::Mip), config(Method::Naive));
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(2)
+        .build()
+        .context("starting the trial threads")?;
+    let (mip, naive) = pool.join(
+        || run_inspection_trial(&cfg_mip, &stderr_progress(Some("[mip]".into()), false)),
+        || run_inspection_trial(&cfg_naive, &stderr_progress(Some("[naive]".into()), false)),
+    );
+    let mip = mip.context("MIP trial")?;
+    let naive = naive.context("naive trial")?;
+    let c = Comparison {
+        vehicle: mip.vehicle.clone(),
+        seed: args.seed,
+        mip: Column::of(&mip),
+        naive: Column::of(&naive),
+        task_time_reduction_percent: reduction(mip.task_time_s, naive.task_time_s),
+        planned_walk_reduction_percent: reduction(mip.plan.path_length_m, naive.plan.path_length_m),
+        paper_task_time_s: [185.0, 265.0],
+    };
+    write_report(&dir_mip, &mip)?;
+    write_report(&dir_naive, &naive)?;
+    write_files_atomically(
+        &args.out,
+        &[(
+            "compare.json",
+            serde_json::to_string_pretty(&c).context("serialising the comparison")? + "\n",
+        )],
+    )?;
+    print!("{}", table(&c));
+    println!("wrote {}", args.out.display());
+    Ok(if mip.completed && naive.completed {
+        ExitCode::SUCCESS
+    } else {
+        ExitCode::from(1)
+    })
+}

@@ -1,0 +1,1431 @@
+//! The full inspection trial (paper section V.C.3): plan the stances of a scenario, then walk the
+//! Kuavo 4Pro to each of them in the Rapier simulator, scan every target with the arm, and walk
+//! to the end pose.
+//!
+//! One deterministic loop at the physics rate, wired like [`crate::trial::run_walk_trial`]: each
+//! tick the simulator's true state becomes the controller's [`StateEstimate`], the walking
+//! controller returns 26 joint commands, and the physics steps with them. The stages:
+//! 1. **Plan** with [`planner::plan_with_model`] (the chosen [`Method`]).
+//! 2. **Walk** to each stance in order. The goal handed to the controller is the stance centre and
+//!    heading; on the way it passes the corners of the planner's walk around the car
+//!    ([`planner::travel::TravelMap::path`]) as intermediate goals with the stance's heading, so the
+//!    straight line to a stance on another side does not run through the body. The controller
+//!    decides between velocity and single-step mode. A stance not reached within its timeout is
+//!    reported and the robot scans from where it stopped.
+//! 3. **Reach** each of the stance's targets in order: once the robot stands, the controller gets a
+//!    zero velocity command (it balances in place, so the body's sway under the moving arm cannot
+//!    restart the gait), the arm IK is solved from the *measured* base pose
+//!    ([`controller::arm::ArmReach::plan`], clear of the car by the planner's collision model), the
+//!    min-jerk move runs, the scan pose is held for the target's dwell time (re-solved from the
+//!    measured base every `retarget_every` ticks), and the arm returns to the carry pose. The 7
+//!    right-arm joint commands of the controller are replaced by the [`ArmCommander`]'s. Controller
+//!    and commander use the model with the scanner's mass ([`with_payload`]); the payload is also
+//!    attached in the simulator.
+//! 4. **Walk** to the end pose. The trial stops on a fall or at the time limit.
+
+use crate::planning::planning_problem;
+use crate::scenario::Scenario;
+use controller::arm::{
+    ArmClearance, ArmError, ArmReach, ArmReachSettings, ArmSample, ScanTarget, min_jerk,
+    with_payload,
+};
+use controller::{
+    ArmCommander, ArmPhase, PlanarPose, StateEstimate, VelocityCommand, WalkingController,
+};
+use planner::collision::ParryVehicle;
+use planner::ik_sampling::ArmModel;
+use planner::travel::TravelMap;
+use planner::{Method, Plan};
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use robot::JointCommand;
+use robot::math::{DVector, Isometry3, Translation3, UnitQuaternion, Vector3};
+use serde::Serialize;
+use sim::{SimSettings, SimWorld};
+use std::fmt::Write as _;
+use std::time::Instant;
+
+/// Errors of an inspection trial (bad input or a failing component; a fall is a result, not an
+/// error).
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum InspectionError {
+    /// A setting is out of range.
+    #[error("invalid trial setting `{field}`: {problem}")]
+    Settings {
+        /// Offending field.
+        field: &'static str,
+        /// What is wrong with it.
+        problem: String,
+    },
+    /// The robot model could not be loaded or evaluated.
+    #[error("robot model: {0}")]
+    Robot(#[from] robot::Error),
+    /// The planner failed.
+    #[error("planning: {0}")]
+    Planner(#[from] planner::Error),
+    /// The simulator failed.
+    #[error("simulator: {0}")]
+    Sim(#[from] sim::Error),
+    /// The walking controller failed.
+    #[error("controller: {0}")]
+    Controller(#[from] controller::Error),
+    /// Arm reaching failed for a reason other than an unreachable target.
+    #[error("arm: {0}")]
+    Arm(#[from] ArmError),
+}
+
+/// Result alias of this module.
+pub type InspectionResult<T> = std::result::Result<T, InspectionError>;
+
+/// Settings of the trial runner (the scenario's `[controller]` section configures the walking
+/// controller itself).
+#[derive(Clone, Debug)]
+pub struct InspectionSettings {
+    /// Simulator settings. Default: [`SimSettings::default`] (1 ms steps).
+    pub sim: SimSettings,
+    /// Start-pose jitter: uniform in +-this in x and y around the scenario's start, m. Default
+    /// 0.005.
+    pub start_jitter_m: f64,
+    /// Start heading jitter: uniform in +-this, rad. Default 0.01.
+    pub start_jitter_rad: f64,
+    /// Per-stance walking timeout: this much, s ... Default 20.
+    pub stance_timeout_base_s: f64,
+    /// ... plus this much per metre of the planned walk to the stance, s/m. Default 10.
+    pub stance_timeout_per_m_s: f64,
+    /// Intermediate waypoints of the walk around the car count as passed inside this distance, m.
+    /// Default 0.25 (above the controller's single-step switch distance, so a waypoint never
+    /// triggers the final approach).
+    pub waypoint_pass_radius_m: f64,
+    /// After the goal is reached, stand this long before the arm moves, s. Default 0.3.
+    pub settle_s: f64,
+    /// After a timeout, wait at most this long for the gait to stop, s. Default 3.
+    pub stop_wait_s: f64,
+    /// During the hold, re-solve the scan pose from the measured base every this many ticks.
+    /// Default 10.
+    pub retarget_every: usize,
+    /// The scanner error is measured from this long after the hold starts, s. Default 0.1.
+    pub scan_settle_s: f64,
+    /// Record a trace sample every this many ticks (0 = none). Default 100 (10 Hz at 1 ms).
+    pub trace_every: usize,
+    /// Follow the planner's walk around the car (true) or go straight to each stance. Default true.
+    pub follow_travel_path: bool,
+    /// Extra clearance of that walk beyond the planner's inflated footprint, m. Default 0.15
+    /// (the walking controller's lateral tracking error on sideways walks is about 0.1 m).
+    pub travel_extra_margin_m: f64,
+    /// Fall: base height below this, m. Default 0.55.
+    pub fall_height_m: f64,
+    /// Fall: |roll| or |pitch| above this, rad. Default 0.6.
+    pub fall_tilt_rad: f64,
+}
+
+impl Default for InspectionSettings {
+    fn default() -> Self {
+        Self {
+            sim: SimSettings::default(),
+            start_jitter_m: 0.005,
+            start_jitter_rad: 0.01,
+            stance_timeout_base_s: 20.0,
+            stance_timeout_per_m_s: 10.0,
+            waypoint_pass_radius_m: 0.25,
+            settle_s: 0.3,
+            stop_wait_s: 3.0,
+            retarget_every: 10,
+            scan_settle_s: 0.1,
+            trace_every: 100,
+            follow_travel_path: true,
+            travel_extra_margin_m: 0.15,
+            fall_height_m: 0.55,
+            fall_tilt_rad: 0.6,
+        }
+    }
+}
+
+impl InspectionSettings {
+    /// Checks every value's range.
+    pub fn validate(&self) -> InspectionResult<()> {
+        let non_negative = [
+            ("start_jitter_m", self.start_jitter_m),
+            ("start_jitter_rad", self.start_jitter_rad),
+            ("stance_timeout_base_s", self.stance_timeout_base_s),
+            ("stance_timeout_per_m_s", self.stance_timeout_per_m_s),
+            ("waypoint_pass_radius_m", self.waypoint_pass_radius_m),
+            ("settle_s", self.settle_s),
+            ("stop_wait_s", self.stop_wait_s),
+            ("scan_settle_s", self.scan_settle_s),
+            ("fall_height_m", self.fall_height_m),
+            ("fall_tilt_rad", self.fall_tilt_rad),
+            ("travel_extra_margin_m", self.travel_extra_margin_m),
+        ];
+        for (field, v) in non_negative {
+            if !(v.is_finite() && v >= 0.0) {
+                return Err(InspectionError::Settings {
+                    field,
+                    problem: format!("must be a finite number >= 0, got {v}"),
+                });
+            }
+        }
+        if self.retarget_every == 0 {
+            return Err(InspectionError::Settings {
+                field: "retarget_every",
+                problem: "must be >= 1".into(),
+            });
+        }
+        self.sim.validate()?;
+        Ok(())
+    }
+}
+
+/// What an inspection trial should do.
+#[derive(Clone, Debug)]
+pub struct InspectionTrialConfig {
+    /// The scenario (vehicle, targets, start and end, planner and controller settings).
+    pub scenario: Scenario,
+    /// How the stances are selected and ordered.
+    pub method: Method,
+    /// Seed of the start-pose jitter and of the arm IK's random restarts.
+    pub seed: u64,
+    /// Stop after this much simulated time, s. Default 600.
+    pub max_time_s: f64,
+    /// Runner settings.
+    pub settings: InspectionSettings,
+}
+
+impl InspectionTrialConfig {
+    /// Defaults for a scenario and method: seed 0, 600 s limit.
+    pub fn new(scenario: Scenario, method: Method) -> Self {
+        Self {
+            scenario,
+            method,
+            seed: 0,
+            max_time_s: 600.0,
+            settings: InspectionSettings::default(),
+        }
+    }
+}
+
+/// Phase of the trial, as seen by the progress callback.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum TrialPhase {
+    /// The planner runs.
+    Planning,
+    /// Walking to a stance (or to the end pose).
+    Walking,
+    /// Standing at a stance before or between scans.
+    Standing,
+    /// The arm reaches, holds or returns.
+    Reaching,
+    /// The trial is over.
+    Done,
+}
+
+impl TrialPhase {
+    /// Lower-case name.
+    pub fn name(self) -> &'static str {
+        match self {
+            TrialPhase::Planning => "planning",
+            TrialPhase::Walking => "walking",
+            TrialPhase::Standing => "standing",
+            TrialPhase::Reaching => "reaching",
+            TrialPhase::Done => "done",
+        }
+    }
+}
+
+/// A progress report: sent on every phase change and every simulated second.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct TrialProgress {
+    /// Current stance, 1-based (`n_stances + 1` while walking to the end pose, 0 while planning).
+    pub stance: usize,
+    /// Number of stances of the plan (0 while planning).
+    pub n_stances: usize,
+    /// Phase.
+    pub phase: TrialPhase,
+    /// Simulated time, s.
+    pub t_s: f64,
+}
+
+/// A planned stance as written to the report.
+#[derive(Clone, Debug, Serialize)]
+pub struct PlannedStance {
+    /// Base position, m.
+    pub centre_m: [f64; 2],
+    /// Base heading, rad.
+    pub yaw_rad: f64,
+    /// Tolerance radius, m.
+    pub tolerance_radius_m: f64,
+    /// Target ids served, in scan order.
+    pub target_ids: Vec<String>,
+}
+
+/// The plan the trial used.
+#[derive(Clone, Debug, Serialize)]
+pub struct PlanSummary {
+    /// Method.
+    pub method: Method,
+    /// Stances in visiting order.
+    pub stances: Vec<PlannedStance>,
+    /// Start pose `[x (m), y (m), yaw (rad)]`.
+    pub start: [f64; 3],
+    /// End pose.
+    pub end: [f64; 3],
+    /// Planned walk around the car, m.
+    pub path_m: Vec<[f64; 2]>,
+    /// Planned walking distance, m.
+    pub path_length_m: f64,
+    /// The planner's objective (walk time plus stops), s.
+    pub objective_s: f64,
+    /// Planning time, s (wall).
+    pub planning_s: f64,
+    /// Vehicle ground footprint, m.
+    pub footprint_m: Vec<[f64; 2]>,
+    /// Target positions (x, y), m, with their ids.
+    pub targets: Vec<(String, [f64; 2])>,
+}
+
+/// Outcome at one stance.
+#[derive(Clone, Debug, Serialize)]
+pub struct StanceReport {
+    /// Index in the plan (0-based).
+    pub index: usize,
+    /// Whether the controller reported the goal reached (false: timeout or fall).
+    pub reached: bool,
+    /// Whether the walk timed out.
+    pub timed_out: bool,
+    /// Final base position error against the stance centre when the arm started, m.
+    pub base_error_m: f64,
+    /// Final base heading error, rad.
+    pub base_error_rad: f64,
+    /// Whether the base stood inside the tolerance circle.
+    pub inside_tolerance: bool,
+    /// Time spent walking to the stance, s.
+    pub walking_s: f64,
+    /// Time spent standing (settling and scanning) at it, s.
+    pub standing_s: f64,
+    /// Simulated time of arrival, s.
+    pub arrival_t_s: f64,
+}
+
+/// Outcome of one target.
+#[derive(Clone, Debug, Serialize)]
+pub struct TargetReport {
+    /// Target id.
+    pub id: String,
+    /// Stance index it was scanned from.
+    pub stance: usize,
+    /// Whether the scan hold completed.
+    pub scanned: bool,
+    /// Why not, when not scanned.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub reason: Option<String>,
+    /// Samples measured during the hold.
+    pub hold_samples: usize,
+    /// Mean scanner position error during the hold, m.
+    pub position_error_mean_m: f64,
+    /// Largest scanner position error during the hold, m.
+    pub position_error_max_m: f64,
+    /// Largest scanner orientation error during the hold (optical axis when roll is free), rad.
+    pub orientation_error_max_rad: f64,
+    /// Simulated time the reach started, s.
+    pub start_t_s: f64,
+    /// Whether the arm went through a via pose (the direct path was blocked).
+    pub via_pose: bool,
+}
+
+/// Walk to the end pose.
+#[derive(Clone, Debug, Serialize)]
+pub struct EndReport {
+    /// Whether the end pose was reached.
+    pub reached: bool,
+    /// Final base position error, m.
+    pub base_error_m: f64,
+    /// Final heading error, rad.
+    pub base_error_rad: f64,
+    /// Time spent walking to it, s.
+    pub walking_s: f64,
+}
+
+/// A fall.
+#[derive(Clone, Debug, Serialize)]
+pub struct FallReport {
+    /// Simulated time, s.
+    pub t_s: f64,
+    /// Stance the robot was at or walking to (1-based, `n + 1` = end pose).
+    pub stance: usize,
+    /// Phase.
+    pub phase: TrialPhase,
+    /// Base pose `[x, y, yaw]` at the fall.
+    pub base: [f64; 3],
+}
+
+/// Robot-vehicle contacts.
+#[derive(Clone, Debug, Default, Serialize)]
+pub struct ContactReport {
+    /// Ticks with at least one robot-vehicle contact.
+    pub ticks: usize,
+    /// Simulated time of the first, s.
+    pub first_t_s: Option<f64>,
+    /// Robot body of the first contact.
+    pub first_body: Option<String>,
+    /// Vehicle shape (index into the scenario's vehicle body) of the first contact.
+    pub first_vehicle_shape: Option<usize>,
+    /// World point of the first contact, m.
+    pub first_point_m: Option<[f64; 3]>,
+    /// Stance (1-based, `n + 1` = end pose) of the first contact.
+    pub first_stance: Option<usize>,
+    /// Largest penetration seen, m.
+    pub max_penetration_m: f64,
+}
+
+/// MPC statistics of the trial.
+#[derive(Clone, Debug, Serialize)]
+pub struct MpcReport {
+    /// Solves.
+    pub solves: usize,
+    /// Failed solves (fallback used).
+    pub failures: usize,
+    /// Median solve time (assembly + solve), s.
+    pub median_s: f64,
+    /// 99th percentile, s.
+    pub p99_s: f64,
+}
+
+/// Mode of a trace sample.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum TraceMode {
+    /// The gait is walking.
+    Walking,
+    /// Standing, arm at the carry pose.
+    Standing,
+    /// Standing while the arm reaches, holds or returns.
+    Reaching,
+}
+
+impl TraceMode {
+    /// Lower-case name.
+    pub fn name(self) -> &'static str {
+        match self {
+            TraceMode::Walking => "walking",
+            TraceMode::Standing => "standing",
+            TraceMode::Reaching => "reaching",
+        }
+    }
+}
+
+/// One trace sample.
+#[derive(Clone, Debug, Serialize)]
+pub struct TraceSample {
+    /// Time, s.
+    pub t_s: f64,
+    /// Base x, m.
+    pub x_m: f64,
+    /// Base y, m.
+    pub y_m: f64,
+    /// Base heading, rad.
+    pub yaw_rad: f64,
+    /// Mode.
+    pub mode: TraceMode,
+    /// Stance (1-based; `n + 1` = end pose).
+    pub stance: usize,
+    /// Contact of the left and right foot.
+    pub contact: [bool; 2],
+}
+
+/// Outcome of an inspection trial.
+#[derive(Clone, Debug, Serialize)]
+pub struct InspectionReport {
+    /// Vehicle name.
+    pub vehicle: String,
+    /// Seed.
+    pub seed: u64,
+    /// The plan used.
+    pub plan: PlanSummary,
+    /// Whether every stance was visited, every target scanned and the end pose reached, without
+    /// a fall, within the time limit.
+    pub completed: bool,
+    /// Simulated task time: start to standing at the end pose (or to the stop), s.
+    pub task_time_s: f64,
+    /// Per stance, in visiting order.
+    pub stances: Vec<StanceReport>,
+    /// Per target, in scan order.
+    pub targets: Vec<TargetReport>,
+    /// Targets scanned.
+    pub targets_scanned: usize,
+    /// The walk to the end pose (absent when the trial stopped before).
+    pub end: Option<EndReport>,
+    /// Whether the robot fell.
+    pub fell: bool,
+    /// The fall, if any.
+    pub fall: Option<FallReport>,
+    /// Whether the time limit stopped the trial.
+    pub timed_out: bool,
+    /// Robot-vehicle contacts.
+    pub body_contacts: ContactReport,
+    /// MPC statistics.
+    pub mpc: MpcReport,
+    /// Steps taken.
+    pub steps: usize,
+    /// Simulated time, s.
+    pub sim_time_s: f64,
+    /// Simulated time over wall time of the loop (planning excluded).
+    pub real_time_factor: f64,
+    /// Wall time of the whole trial (planning included), s.
+    pub wall_s: f64,
+    /// Trace (every `trace_every` ticks); written as CSV, not in the JSON.
+    #[serde(skip)]
+    pub trace: Vec<TraceSample>,
+}
+
+impl InspectionReport {
+    /// Mean over scanned targets of the mean hold position error, m (0 when none).
+    pub fn mean_position_error_m(&self) -> f64 {
+        let s: Vec<f64> = self
+            .targets
+            .iter()
+            .filter(|t| t.scanned)
+            .map(|t| t.position_error_mean_m)
+            .collect();
+        if s.is_empty() {
+            0.0
+        } else {
+            s.iter().sum::<f64>() / s.len() as f64
+        }
+    }
+
+    /// Largest hold position error over scanned targets, m (0 when none).
+    pub fn max_position_error_m(&self) -> f64 {
+        self.targets
+            .iter()
+            .filter(|t| t.scanned)
+            .map(|t| t.position_error_max_m)
+            .fold(0.0, f64::max)
+    }
+
+    /// The trace as CSV: `t_s,x_m,y_m,yaw_rad,mode,stance,left_contact,right_contact`.
+    pub fn trace_csv(&self) -> String {
+        let mut s = String::from("t_s,x_m,y_m,yaw_rad,mode,stance,left_contact,right_contact\n");
+        for r in &self.trace {
+            let _ = writeln!(
+                s,
+                "{:.3},{:.5},{:.5},{:.5},{},{},{},{}",
+                r.t_s,
+                r.x_m,
+                r.y_m,
+                r.yaw_rad,
+                r.mode.name(),
+                r.stance,
+                u8::from(r.contact[0]),
+                u8::from(r.contact[1])
+            );
+        }
+        s
+    }
+
+    /// Plan view as SVG: the car footprint, the targets, the tolerance circles, the planned walk
+    /// (dashed), the stance sequence, the walked base path (solid), start and end.
+    pub fn svg(&self) -> String {
+        let p = &self.plan;
+        let mut pts: Vec<[f64; 2]> = p.footprint_m.clone();
+        pts.extend(p.path_m.iter().copied());
+        pts.extend(self.trace.iter().map(|t| [t.x_m, t.y_m]));
+        pts.extend(p.targets.iter().map(|t| t.1));
+        pts.push([p.start[0], p.start[1]]);
+        pts.push([p.end[0], p.end[1]]);
+        let (mut x0, mut x1, mut y0, mut y1) = (f64::MAX, f64::MIN, f64::MAX, f64::MIN);
+        for q in &pts {
+            x0 = x0.min(q[0]);
+            x1 = x1.max(q[0]);
+            y0 = y0.min(q[1]);
+            y1 = y1.max(q[1]);
+        }
+        if !(x0.is_finite() && x1 > x0 && y1 > y0) {
+            (x0, x1, y0, y1) = (-1.0, 1.0, -1.0, 1.0);
+        }
+        let margin = 0.5;
+        let scale = 100.0; // px per m
+        let w = (x1 - x0 + 2.0 * margin) * scale;
+        let h = (y1 - y0 + 2.0 * margin) * scale;
+        // World (x right, y up) -> SVG (y down).
+        let tx = |x: f64| (x - x0 + margin) * scale;
+        let ty = |y: f64| (y1 - y + margin) * scale;
+        let poly = |v: &[[f64; 2]]| {
+            v.iter()
+                .map(|q| format!("{:.1},{:.1}", tx(q[0]), ty(q[1])))
+                .collect::<Vec<_>>()
+                .join(" ")
+        };
+        let mut s = String::new();
+        let _ = writeln!(
+            s,
+            r#"<svg xmlns="http://www.w3.org/2000/svg" width="{w:.0}" height="{h:.0}" viewBox="0 0 {w:.0} {h:.0}" font-family="sans-serif" font-size="11">"#
+        );
+        let _ = writeln!(s, r#"<rect width="100%" height="100%" fill="white"/>"#);
+        if p.footprint_m.len() >= 3 {
+            let _ = writeln!(
+                s,
+                r##"<polygon points="{}" fill="#dddddd" stroke="#555555"/>"##,
+                poly(&p.footprint_m)
+            );
+        }
+        for (k, st) in p.stances.iter().enumerate() {
+            let (cx, cy) = (tx(st.centre_m[0]), ty(st.centre_m[1]));
+            let _ = writeln!(
+                s,
+                r##"<circle cx="{cx:.1}" cy="{cy:.1}" r="{:.1}" fill="#4a90d9" fill-opacity="0.2" stroke="#4a90d9"/>"##,
+                (st.tolerance_radius_m * scale).max(1.5)
+            );
+            // Heading tick.
+            let hx = tx(st.centre_m[0] + 0.2 * st.yaw_rad.cos());
+            let hy = ty(st.centre_m[1] + 0.2 * st.yaw_rad.sin());
+            let _ = writeln!(
+                s,
+                r##"<line x1="{cx:.1}" y1="{cy:.1}" x2="{hx:.1}" y2="{hy:.1}" stroke="#4a90d9"/>"##
+            );
+            let _ = writeln!(
+                s,
+                r##"<text x="{:.1}" y="{:.1}" fill="#1f4e89">{}</text>"##,
+                cx + 4.0,
+                cy - 4.0,
+                k + 1
+            );
+        }
+        for (id, t) in &p.targets {
+            let _ = writeln!(
+                s,
+                r##"<circle cx="{:.1}" cy="{:.1}" r="3" fill="#d0021b"><title>{id}</title></circle>"##,
+                tx(t[0]),
+                ty(t[1])
+            );
+        }
+        if p.path_m.len() >= 2 {
+            let _ = writeln!(
+                s,
+                r##"<polyline points="{}" fill="none" stroke="#4a90d9" stroke-width="1.5" stroke-dasharray="6,4"/>"##,
+                poly(&p.path_m)
+            );
+        }
+        let mut seq = vec![[p.start[0], p.start[1]]];
+        seq.extend(p.stances.iter().map(|s| s.centre_m));
+        seq.push([p.end[0], p.end[1]]);
+        let _ = writeln!(
+            s,
+            r##"<polyline points="{}" fill="none" stroke="#9b9b9b" stroke-width="0.8" stroke-dasharray="2,3"/>"##,
+            poly(&seq)
+        );
+        if self.trace.len() >= 2 {
+            let walked: Vec<[f64; 2]> = self.trace.iter().map(|t| [t.x_m, t.y_m]).collect();
+            let _ = writeln!(
+                s,
+                r##"<polyline points="{}" fill="none" stroke="#222222" stroke-width="1.5"/>"##,
+                poly(&walked)
+            );
+        }
+        for (label, q, colour) in [("start", p.start, "#417505"), ("end", p.end, "#bd10e0")] {
+            let _ = writeln!(
+                s,
+                r##"<rect x="{:.1}" y="{:.1}" width="8" height="8" fill="{colour}"/><text x="{:.1}" y="{:.1}">{label}</text>"##,
+                tx(q[0]) - 4.0,
+                ty(q[1]) - 4.0,
+                tx(q[0]) + 6.0,
+                ty(q[1]) + 12.0
+            );
+        }
+        if let Some(f) = &self.fall {
+            let _ = writeln!(
+                s,
+                r##"<text x="{:.1}" y="{:.1}" fill="#d0021b" font-weight="bold">X fall t={:.1} s</text>"##,
+                tx(f.base[0]),
+                ty(f.base[1]),
+                f.t_s
+            );
+        }
+        let _ = writeln!(
+            s,
+            r##"<text x="6" y="14">{} plan, {} stances; task time {:.1} s; {}/{} targets scanned{}</text>"##,
+            method_name(p.method),
+            p.stances.len(),
+            self.task_time_s,
+            self.targets_scanned,
+            self.targets.len(),
+            if self.fell { "; FELL" } else { "" }
+        );
+        s.push_str("</svg>\n");
+        s
+    }
+}
+
+/// Short name of a method (`mip`, `mip-mtz`, `heuristic`, `naive`).
+pub fn method_name(m: Method) -> &'static str {
+    match m {
+        Method::Mip => "mip",
+        Method::MipMtz => "mip-mtz",
+        Method::Heuristic => "heuristic",
+        Method::Naive => "naive",
+    }
+}
+
+/// The planner's collision model of robot and vehicle, as the arm's clearance check.
+struct PlannerClearance {
+    arm: ArmModel,
+    env: ParryVehicle,
+}
+
+impl ArmClearance for PlannerClearance {
+    fn is_clear(&self, world_from_root: &Isometry3<f64>, q_arm_rad: &[f64]) -> bool {
+        self.arm.is_clear(&self.env, world_from_root, q_arm_rad)
+    }
+}
+
+fn planar(q: &DVector<f64>) -> [f64; 3] {
+    let pose = robot::kinematics::base_pose(q.as_slice());
+    [
+        pose.translation.x,
+        pose.translation.y,
+        pose.rotation.euler_angles().2,
+    ]
+}
+
+fn dist2(a: [f64; 2], b: [f64; 2]) -> f64 {
+    (a[0] - b[0]).hypot(a[1] - b[1])
+}
+
+/// Via poses of the scanner arm (`zarm_r1..r7`, rad; mirrored in roll and yaw for the left arm),
+/// tried in order when the direct move from the hanging carry pose to a scan pose collides. From
+/// a stance beside the car the direct joint-space move swings the forearm forward through the
+/// body; these first take the upper arm back and out (shoulder pitch +, roll outward, elbow
+/// flexed) and reach the scan pose from there. The first one cleared 18 of the 20 blocked scans
+/// of the sedan's MIP and naive plans (measured at the stance centres); the other two are
+/// fallbacks that cleared 14.
+pub const VIA_POSES_RAD: [[f64; 7]; 3] = [
+    [0.9, -1.0, -1.5, -1.2, 0.0, 0.0, 0.0],
+    [0.3, 0.0, 0.8, -1.8, 0.0, 0.0, 0.0],
+    [0.6, -0.3, 0.0, -2.4, 0.0, 0.0, 0.0],
+];
+
+/// A scan: carry -> (via ->) scan pose, hold, scan -> (via ->) carry; each move min-jerk, so the
+/// arm starts and stops at rest at every pose, eq. (cons5).
+#[derive(Clone, Debug)]
+struct ScanMotion {
+    q_carry: Vec<f64>,
+    q_via: Option<Vec<f64>>,
+    q_scan: Vec<f64>,
+    move_via_s: f64,
+    move_scan_s: f64,
+    dwell_s: f64,
+}
+
+impl ScanMotion {
+    fn via_s(&self) -> f64 {
+        if self.q_via.is_some() {
+            self.move_via_s
+        } else {
+            0.0
+        }
+    }
+
+    fn duration_s(&self) -> f64 {
+        2.0 * (self.via_s() + self.move_scan_s) + self.dwell_s
+    }
+
+    fn hold_interval_s(&self) -> (f64, f64) {
+        let a = self.via_s() + self.move_scan_s;
+        (a, a + self.dwell_s)
+    }
+
+    fn sample(&self, t_s: f64) -> ArmSample {
+        let mid = self.q_via.as_ref().unwrap_or(&self.q_carry);
+        let t1 = self.via_s();
+        let t2 = t1 + self.move_scan_s;
+        let t3 = t2 + self.dwell_s;
+        let t4 = t3 + self.move_scan_s;
+        let t5 = t4 + self.via_s();
+        let (phase, from, to, tau, dur) = if t_s < t1 {
+            (ArmPhase::Reach, &self.q_carry, mid, t_s / t1, t1)
+        } else if t_s < t2 {
+            (
+                ArmPhase::Reach,
+                mid,
+                &self.q_scan,
+                (t_s - t1) / self.move_scan_s,
+                self.move_scan_s,
+            )
+        } else if t_s < t3 {
+            (ArmPhase::Hold, &self.q_scan, &self.q_scan, 1.0, 1.0)
+        } else if t_s < t4 {
+            (
+                ArmPhase::Return,
+                &self.q_scan,
+                mid,
+                (t_s - t3) / self.move_scan_s,
+                self.move_scan_s,
+            )
+        } else if t_s < t5 {
+            (ArmPhase::Return, mid, &self.q_carry, (t_s - t4) / t1, t1)
+        } else {
+            (ArmPhase::Done, &self.q_carry, &self.q_carry, 1.0, 1.0)
+        };
+        let (s, ds, dds) = min_jerk(tau);
+        let n = from.len();
+        let mut out = ArmSample {
+            phase,
+            q_rad: vec![0.0; n],
+            qd_radps: vec![0.0; n],
+            qdd_radps2: vec![0.0; n],
+        };
+        for k in 0..n {
+            let d = to[k] - from[k];
+            out.q_rad[k] = from[k] + s * d;
+            out.qd_radps[k] = ds * d / dur;
+            out.qdd_radps2[k] = dds * d / (dur * dur);
+        }
+        out
+    }
+}
+
+/// Why a stage ended early.
+enum Stop {
+    Fell,
+    TimeLimit,
+}
+
+/// The simulator, the controller and the arm in one loop, with the bookkeeping of the report.
+struct Runner<'a> {
+    cfg: &'a InspectionTrialConfig,
+    progress: &'a dyn Fn(TrialProgress),
+    world: SimWorld,
+    ctl: WalkingController,
+    commander: ArmCommander,
+    arm: ArmReach,
+    clearance: PlannerClearance,
+    q_carry: Vec<f64>,
+    rng: ChaCha8Rng,
+    est: StateEstimate,
+    tick: usize,
+    max_ticks: usize,
+    stance: usize,
+    n_stances: usize,
+    phase: TrialPhase,
+    last_progress_t_s: f64,
+    trace: Vec<TraceSample>,
+    contacts: ContactReport,
+    fall: Option<FallReport>,
+    reaching: bool,
+    mirror_via: bool,
+}
+
+impl Runner<'_> {
+    fn report_progress(&mut self, force: bool) {
+        if force || self.est.t_s - self.last_progress_t_s >= 1.0 {
+            self.last_progress_t_s = self.est.t_s;
+            (self.progress)(TrialProgress {
+                stance: self.stance,
+                n_stances: self.n_stances,
+                phase: self.phase,
+                t_s: self.est.t_s,
+            });
+        }
+    }
+
+    fn set_phase(&mut self, phase: TrialPhase) {
+        self.phase = phase;
+        self.report_progress(true);
+    }
+
+    /// One control tick and one physics step; the arm sample, when given, overrides the
+    /// controller's commands of the scanner arm.
+    fn step(
+        &mut self,
+        arm: Option<&controller::arm::ArmSample>,
+    ) -> InspectionResult<Result<(), Stop>> {
+        if self.tick >= self.max_ticks {
+            return Ok(Err(Stop::TimeLimit));
+        }
+        let mut cmds: Vec<JointCommand> = self.ctl.step(&self.est)?;
+        if let Some(sample) = arm {
+            self.commander.write_commands(
+                self.est.q.as_slice(),
+                self.est.v.as_slice(),
+                sample,
+                &mut cmds,
+            )?;
+        }
+        let st = self.world.step(&cmds)?;
+        self.tick += 1;
+        self.est.t_s = st.t_s;
+        self.est.q.copy_from(&st.q);
+        self.est.v.copy_from(&st.v);
+        if !st.vehicle_contacts.is_empty() {
+            self.contacts.ticks += 1;
+            if self.contacts.first_t_s.is_none() {
+                self.contacts.first_t_s = Some(st.t_s);
+                let c = &st.vehicle_contacts[0];
+                self.contacts.first_body = Some(c.body_name.clone());
+                self.contacts.first_vehicle_shape = Some(c.vehicle_shape);
+                self.contacts.first_point_m =
+                    Some([c.point_in_world.x, c.point_in_world.y, c.point_in_world.z]);
+                self.contacts.first_stance = Some(self.stance);
+            }
+            for c in &st.vehicle_contacts {
+                self.contacts.max_penetration_m =
+                    self.contacts.max_penetration_m.max(c.penetration_m);
+            }
+        }
+        let contact = [st.feet[0].in_contact, st.feet[1].in_contact];
+        let pose = st.world_from_base();
+        let (roll, pitch, _) = pose.rotation.euler_angles();
+        let s = &self.cfg.settings;
+        let fell = pose.translation.z < s.fall_height_m
+            || roll.abs() > s.fall_tilt_rad
+            || pitch.abs() > s.fall_tilt_rad;
+        let base = planar(&self.est.q);
+        if s.trace_every > 0 && (self.tick % s.trace_every == 0 || fell) {
+            let mode = if self.reaching {
+                TraceMode::Reaching
+            } else if self.ctl.is_walking(self.est.t_s) {
+                TraceMode::Walking
+            } else {
+                TraceMode::Standing
+            };
+            self.trace.push(TraceSample {
+                t_s: self.est.t_s,
+                x_m: base[0],
+                y_m: base[1],
+                yaw_rad: base[2],
+                mode,
+                stance: self.stance,
+                contact,
+            });
+        }
+        if fell {
+            self.fall = Some(FallReport {
+                t_s: self.est.t_s,
+                stance: self.stance,
+                phase: self.phase,
+                base,
+            });
+            return Ok(Err(Stop::Fell));
+        }
+        self.report_progress(false);
+        Ok(Ok(()))
+    }
+
+    /// Walks along `waypoints` (the last one is the goal, with heading `yaw_rad`) until the
+    /// controller stands at the goal or `timeout_s` passes. Returns whether it was reached.
+    fn walk(
+        &mut self,
+        waypoints: &[[f64; 2]],
+        yaw_rad: f64,
+        timeout_s: f64,
+    ) -> InspectionResult<Result<bool, Stop>> {
+        self.set_phase(TrialPhase::Walking);
+        let t0 = self.est.t_s;
+        let mut k = 0;
+        let goal_of = |p: [f64; 2]| PlanarPose {
+            x_m: p[0],
+            y_m: p[1],
+            yaw_rad,
+        };
+        let last = waypoints.len() - 1;
+        let pass = self.cfg.settings.waypoint_pass_radius_m;
+        let skip = |k: &mut usize, base: [f64; 3]| {
+            while *k < last && dist2(waypoints[*k], [base[0], base[1]]) < pass {
+                *k += 1;
+            }
+        };
+        skip(&mut k, planar(&self.est.q));
+        self.ctl.set_goal(goal_of(waypoints[k]));
+        loop {
+            if let Err(stop) = self.step(None)? {
+                return Ok(Err(stop));
+            }
+            if k < last {
+                let before = k;
+                skip(&mut k, planar(&self.est.q));
+                if k != before {
+                    self.ctl.set_goal(goal_of(waypoints[k]));
+                }
+            } else if self.ctl.goal_reached(self.est.t_s) {
+                return Ok(Ok(true));
+            }
+            if self.est.t_s - t0 >= timeout_s {
+                return Ok(Ok(false));
+            }
+        }
+    }
+
+    /// Stands in place for `duration_s` (zero velocity command); with `until_stopped`, returns as
+    /// soon as the gait stands, after at most `duration_s`.
+    fn stand(
+        &mut self,
+        duration_s: f64,
+        until_stopped: bool,
+    ) -> InspectionResult<Result<(), Stop>> {
+        self.ctl.set_velocity_command(VelocityCommand::default());
+        let t0 = self.est.t_s;
+        while self.est.t_s - t0 < duration_s {
+            if until_stopped && !self.ctl.is_walking(self.est.t_s) {
+                break;
+            }
+            if let Err(stop) = self.step(None)? {
+                return Ok(Err(stop));
+            }
+        }
+        Ok(Ok(()))
+    }
+
+    /// Plans the arm motion for `target` from the measured base pose: the direct min-jerk move
+    /// from the carry pose when its path keeps clear of the car, otherwise through the first of
+    /// [`VIA_POSES_RAD`] whose two moves keep clear (lift, then reach: the direct path from the
+    /// hanging arm to a low target sweeps the hand through the bumper). `Err(reason)` when no
+    /// motion is found.
+    fn plan_motion(
+        &mut self,
+        base: &Isometry3<f64>,
+        target: &ScanTarget,
+    ) -> InspectionResult<Result<ScanMotion, String>> {
+        let direct = match self.arm.plan(
+            base,
+            target,
+            &self.q_carry,
+            Some(&self.clearance),
+            &mut self.rng,
+        ) {
+            Ok(t) => {
+                return Ok(Ok(ScanMotion {
+                    q_carry: self.q_carry.clone(),
+                    q_via: None,
+                    q_scan: t.q_scan_rad,
+                    move_via_s: 0.0,
+                    move_scan_s: t.move_s,
+                    dwell_s: t.dwell_s,
+                }));
+            }
+            Err(e @ ArmError::Unreachable { .. }) => e.to_string(),
+            Err(e) => return Err(e.into()),
+        };
+        let chain = self.arm.chain();
+        let mirror = self.mirror_via;
+        let world_from_root = self.arm.world_from_root(base);
+        let samples = self.arm.settings().path_check_samples;
+        for via in VIA_POSES_RAD {
+            let q_via: Vec<f64> = via
+                .iter()
+                .enumerate()
+                .map(|(k, &a)| {
+                    let a = if mirror && (k == 1 || k == 2) { -a } else { a };
+                    a.clamp(chain.lower_rad[k], chain.upper_rad[k])
+                })
+                .collect();
+            let clear = (0..samples).all(|i| {
+                let (s, _, _) = min_jerk(i as f64 / (samples - 1) as f64);
+                let qi: Vec<f64> = self
+                    .q_carry
+                    .iter()
+                    .zip(&q_via)
+                    .map(|(a, b)| a + s * (b - a))
+                    .collect();
+                self.clearance.is_clear(&world_from_root, &qi)
+            });
+            if !clear {
+                continue;
+            }
+            match self
+                .arm
+                .plan(base, target, &q_via, Some(&self.clearance), &mut self.rng)
+            {
+                Ok(t) => {
+                    return Ok(Ok(ScanMotion {
+                        move_via_s: self.arm.move_duration_s(&self.q_carry, &q_via),
+                        q_carry: self.q_carry.clone(),
+                        q_via: Some(q_via),
+                        q_scan: t.q_scan_rad,
+                        move_scan_s: t.move_s,
+                        dwell_s: t.dwell_s,
+                    }));
+                }
+                Err(ArmError::Unreachable { .. }) => continue,
+                Err(e) => return Err(e.into()),
+            }
+        }
+        Ok(Err(format!(
+            "{direct}; no via pose gives a clear path either"
+        )))
+    }
+
+    /// Scans one target from where the robot stands.
+    fn scan(
+        &mut self,
+        target: &ScanTarget,
+        stance: usize,
+    ) -> InspectionResult<Result<TargetReport, (Stop, TargetReport)>> {
+        let mut rep = TargetReport {
+            id: target.id.clone(),
+            stance,
+            scanned: false,
+            reason: None,
+            hold_samples: 0,
+            position_error_mean_m: 0.0,
+            position_error_max_m: 0.0,
+            orientation_error_max_rad: 0.0,
+            start_t_s: self.est.t_s,
+            via_pose: false,
+        };
+        let base0 = self.world.state().world_from_base();
+        let mut motion = match self.plan_motion(&base0, target)? {
+            Ok(m) => m,
+            Err(reason) => {
+                rep.reason = Some(reason);
+                return Ok(Ok(rep));
+            }
+        };
+        rep.via_pose = motion.q_via.is_some();
+        self.set_phase(TrialPhase::Reaching);
+        self.reaching = true;
+        let dt = self.cfg.settings.sim.dt_s;
+        let (hold_from, hold_to) = motion.hold_interval_s();
+        let steps = (motion.duration_s() / dt).round() as usize;
+        let (mut sum_p, mut max_p, mut max_o, mut n) = (0.0, 0.0f64, 0.0f64, 0usize);
+        let every = self.cfg.settings.retarget_every;
+        let settle = self.cfg.settings.scan_settle_s;
+        for i in 0..steps {
+            let tt = i as f64 * dt;
+            if i % every == 0 && motion.sample(tt).phase == ArmPhase::Hold {
+                let base = self.world.state().world_from_base();
+                if let Some(q) = self
+                    .arm
+                    .retarget(&base, target, &motion.q_scan, &mut self.rng)?
+                {
+                    motion.q_scan = q;
+                }
+            }
+            let sample = motion.sample(tt);
+            if let Err(stop) = self.step(Some(&sample))? {
+                self.reaching = false;
+                rep.reason = Some(match stop {
+                    Stop::Fell => "the robot fell during the scan".into(),
+                    Stop::TimeLimit => "the time limit ended the scan".into(),
+                });
+                finish(&mut rep, sum_p, max_p, max_o, n);
+                return Ok(Err((stop, rep)));
+            }
+            let t_after = tt + dt;
+            if sample.phase == ArmPhase::Hold && t_after >= hold_from + settle && t_after < hold_to
+            {
+                let (pe, oe) = self
+                    .arm
+                    .scanner_error(&self.world.state().world_from_end_effector, target);
+                sum_p += pe;
+                max_p = max_p.max(pe);
+                max_o = max_o.max(oe);
+                n += 1;
+            }
+        }
+        self.reaching = false;
+        rep.scanned = true;
+        finish(&mut rep, sum_p, max_p, max_o, n);
+        self.set_phase(TrialPhase::Standing);
+        Ok(Ok(rep))
+    }
+}
+
+fn finish(rep: &mut TargetReport, sum_p: f64, max_p: f64, max_o: f64, n: usize) {
+    rep.hold_samples = n;
+    rep.position_error_mean_m = if n > 0 { sum_p / n as f64 } else { 0.0 };
+    rep.position_error_max_m = max_p;
+    rep.orientation_error_max_rad = max_o;
+}
+
+/// Runs one inspection trial: plan, walk, scan, walk to the end. `progress` receives the stance,
+/// phase and simulated time on every phase change and every simulated second (the library never
+/// prints). A fall or the time limit ends the trial early; the report says so.
+pub fn run_inspection_trial(
+    cfg: &InspectionTrialConfig,
+    progress: &dyn Fn(TrialProgress),
+) -> InspectionResult<InspectionReport> {
+    let wall = Instant::now();
+    cfg.settings.validate()?;
+    if !(cfg.max_time_s.is_finite() && cfg.max_time_s > 0.0) {
+        return Err(InspectionError::Settings {
+            field: "max_time_s",
+            problem: format!("must be a positive number, got {}", cfg.max_time_s),
+        });
+    }
+    let sc = &cfg.scenario;
+    progress(TrialProgress {
+        stance: 0,
+        n_stances: 0,
+        phase: TrialPhase::Planning,
+        t_s: 0.0,
+    });
+    let model = robot::Model::from_urdf_file(&sc.robot.urdf_path)?;
+    let problem = planning_problem(sc);
+    let t_plan = Instant::now();
+    let plan: Plan = planner::plan_with_model(&problem, &model, cfg.method, &|_| {})?;
+    let planning_s = t_plan.elapsed().as_secs_f64();
+    let ps = &problem.settings;
+    let travel = TravelMap::new(
+        &problem.vehicle,
+        ps.robot_half_width_m + ps.footprint_margin_m + cfg.settings.travel_extra_margin_m,
+        ps.travel_distance,
+    );
+
+    // Robot, payload, controller, arm.
+    let hand = sc.robot.hand_frame();
+    let hand_from_tool = sc.robot.hand_from_tool();
+    let payload_offset = hand_from_tool.translation.vector;
+    let mass = sc.robot.scanner_mass_kg;
+    let loaded = with_payload(&model, hand, mass, payload_offset)?;
+    let mut world = SimWorld::new(&model, &cfg.settings.sim)?;
+    world.add_vehicle(&sc.vehicle_body())?;
+    if mass > 0.0 {
+        world.attach_payload(hand, mass, payload_offset)?;
+    }
+    let ctl_settings = sc.controller.clone();
+    let mut q = sim::standing_configuration(&model, ctl_settings.base_height_m)?;
+    let mut rng = ChaCha8Rng::seed_from_u64(cfg.seed);
+    let s = &cfg.settings;
+    let dx = rng.gen_range(-1.0..=1.0) * s.start_jitter_m;
+    let dy = rng.gen_range(-1.0..=1.0) * s.start_jitter_m;
+    let dyaw = rng.gen_range(-1.0..=1.0) * s.start_jitter_rad;
+    let start = sc.robot.start;
+    let base = Isometry3::from_parts(
+        Translation3::new(start.x_m + dx, start.y_m + dy, q[2]),
+        UnitQuaternion::from_axis_angle(&Vector3::z_axis(), start.yaw_rad + dyaw),
+    );
+    robot::configuration::set_base_pose(q.as_mut_slice(), &base);
+    let v = DVector::zeros(model.nv);
+    world.set_configuration(q.as_slice(), v.as_slice())?;
+    let ctl = WalkingController::new(&loaded, ctl_settings.clone())?;
+    let arm_settings = ArmReachSettings::from_controller(&ctl_settings);
+    let arm = ArmReach::new(&model, hand, hand_from_tool, arm_settings.clone())?;
+    let commander = ArmCommander::new(loaded.clone(), arm.joints(), &arm_settings)?;
+    let clearance = PlannerClearance {
+        arm: ArmModel::new(&model, &problem)?,
+        env: ParryVehicle::new(&problem.vehicle)?,
+    };
+    let q_carry = arm.arm_angles(q.as_slice())?;
+    let n_stances = plan.stances.stances.len();
+    let mut r = Runner {
+        cfg,
+        progress,
+        max_ticks: (cfg.max_time_s / s.sim.dt_s).ceil() as usize,
+        world,
+        ctl,
+        commander,
+        arm,
+        clearance,
+        q_carry,
+        rng,
+        est: StateEstimate { t_s: 0.0, q, v },
+        tick: 0,
+        stance: 1,
+        n_stances,
+        phase: TrialPhase::Walking,
+        last_progress_t_s: 0.0,
+        trace: Vec::new(),
+        contacts: ContactReport::default(),
+        fall: None,
+        reaching: false,
+        mirror_via: hand.starts_with("zarm_l"),
+    };
+    let loop_wall = Instant::now();
+
+    let mut stances = Vec::new();
+    let mut targets = Vec::new();
+    let mut end = None;
+    let mut stop: Option<Stop> = None;
+    let targets_by_id = |id: &str| sc.targets.iter().find(|t| t.id == id);
+    let mut prev = [start.x_m, start.y_m];
+    'stances: for (k, st) in plan.stances.stances.iter().enumerate() {
+        r.stance = k + 1;
+        let waypoints = if s.follow_travel_path {
+            travel.path(prev, st.centre_m)
+        } else {
+            vec![prev, st.centre_m]
+        };
+        let leg_m: f64 = waypoints.windows(2).map(|w| dist2(w[0], w[1])).sum();
+        let timeout = s.stance_timeout_base_s + s.stance_timeout_per_m_s * leg_m;
+        let t0 = r.est.t_s;
+        let reached = match r.walk(
+            &waypoints[1.min(waypoints.len() - 1)..],
+            st.yaw_rad,
+            timeout,
+        )? {
+            Ok(x) => x,
+            Err(e) => {
+                stop = Some(e);
+                break 'stances;
+            }
+        };
+        let walking_s = r.est.t_s - t0;
+        let arrival_t_s = r.est.t_s;
+        // Stand: after a timeout wait for the gait to stop; then settle.
+        r.set_phase(TrialPhase::Standing);
+        let settle = if reached {
+            r.stand(s.settle_s, false)?
+        } else {
+            match r.stand(s.stop_wait_s, true)? {
+                Ok(()) => r.stand(s.settle_s, false)?,
+                Err(e) => Err(e),
+            }
+        };
+        let b = planar(&r.est.q);
+        let base_error_m = dist2([b[0], b[1]], st.centre_m);
+        let mut srep = StanceReport {
+            index: k,
+            reached,
+            timed_out: !reached,
+            base_error_m,
+            base_error_rad: controller::types::wrap_angle_rad(b[2] - st.yaw_rad),
+            inside_tolerance: base_error_m <= st.tolerance_radius_m,
+            walking_s,
+            standing_s: 0.0,
+            arrival_t_s,
+        };
+        if let Err(e) = settle {
+            srep.standing_s = r.est.t_s - arrival_t_s;
+            stances.push(srep);
+            stop = Some(e);
+            break 'stances;
+        }
+        for id in &st.target_ids {
+            let Some(t) = targets_by_id(id) else {
+                return Err(InspectionError::Settings {
+                    field: "plan",
+                    problem: format!("the plan names target `{id}`, which the scenario lacks"),
+                });
+            };
+            let target = ScanTarget {
+                id: t.id.clone(),
+                world_from_tool: t.scanner_pose(),
+                roll_free: t.roll_free,
+                dwell_s: t.dwell_s,
+            };
+            match r.scan(&target, k)? {
+                Ok(rep) => targets.push(rep),
+                Err((e, rep)) => {
+                    targets.push(rep);
+                    srep.standing_s = r.est.t_s - arrival_t_s;
+                    stances.push(srep);
+                    stop = Some(e);
+                    break 'stances;
+                }
+            }
+        }
+        srep.standing_s = r.est.t_s - arrival_t_s;
+        stances.push(srep);
+        prev = st.centre_m;
+    }
+    let mut end_reached = false;
+    if stop.is_none() {
+        r.stance = n_stances + 1;
+        let e = plan.stances.end;
+        let goal = [e.x_m, e.y_m];
+        let waypoints = if s.follow_travel_path {
+            travel.path(prev, goal)
+        } else {
+            vec![prev, goal]
+        };
+        let leg_m: f64 = waypoints.windows(2).map(|w| dist2(w[0], w[1])).sum();
+        let timeout = s.stance_timeout_base_s + s.stance_timeout_per_m_s * leg_m;
+        let t0 = r.est.t_s;
+        match r.walk(&waypoints[1.min(waypoints.len() - 1)..], e.yaw_rad, timeout)? {
+            Ok(reached) => end_reached = reached,
+            Err(x) => stop = Some(x),
+        }
+        let b = planar(&r.est.q);
+        end = Some(EndReport {
+            reached: end_reached,
+            base_error_m: dist2([b[0], b[1]], goal),
+            base_error_rad: controller::types::wrap_angle_rad(b[2] - e.yaw_rad),
+            walking_s: r.est.t_s - t0,
+        });
+    }
+    r.set_phase(TrialPhase::Done);
+    let loop_wall_s = loop_wall.elapsed().as_secs_f64();
+    // Targets the trial never got to.
+    for st in plan.stances.stances.iter().enumerate().skip(stances.len()) {
+        for id in &st.1.target_ids {
+            if !targets.iter().any(|t: &TargetReport| &t.id == id) {
+                targets.push(TargetReport {
+                    id: id.clone(),
+                    stance: st.0,
+                    scanned: false,
+                    reason: Some("the trial ended before this stance".into()),
+                    hold_samples: 0,
+                    position_error_mean_m: 0.0,
+                    position_error_max_m: 0.0,
+                    orientation_error_max_rad: 0.0,
+                    start_t_s: r.est.t_s,
+                    via_pose: false,
+                });
+            }
+        }
+    }
+    let targets_scanned = targets.iter().filter(|t| t.scanned).count();
+    let fell = r.fall.is_some();
+    let stats = r.ctl.stats();
+    let completed = !fell
+        && stop.is_none()
+        && end_reached
+        && targets_scanned == targets.len()
+        && stances.len() == n_stances;
+    let summary = PlanSummary {
+        method: plan.method,
+        stances: plan
+            .stances
+            .stances
+            .iter()
+            .map(|s| PlannedStance {
+                centre_m: s.centre_m,
+                yaw_rad: s.yaw_rad,
+                tolerance_radius_m: s.tolerance_radius_m,
+                target_ids: s.target_ids.clone(),
+            })
+            .collect(),
+        start: [start.x_m, start.y_m, start.yaw_rad],
+        end: [
+            plan.stances.end.x_m,
+            plan.stances.end.y_m,
+            plan.stances.end.yaw_rad,
+        ],
+        path_m: plan.path_m.clone(),
+        path_length_m: plan.path_length_m,
+        objective_s: plan.objective,
+        planning_s,
+        footprint_m: plan.footprint_m.clone(),
+        targets: plan
+            .targets
+            .iter()
+            .map(|t| (t.id.clone(), [t.position_m[0], t.position_m[1]]))
+            .collect(),
+    };
+    Ok(InspectionReport {
+        vehicle: sc.vehicle.name.clone(),
+        seed: cfg.seed,
+        plan: summary,
+        completed,
+        task_time_s: r.est.t_s,
+        stances,
+        targets,
+        targets_scanned,
+        end,
+        fell,
+        fall: r.fall.clone(),
+        timed_out: matches!(stop, Some(Stop::TimeLimit)),
+        body_contacts: r.contacts.clone(),
+        mpc: MpcReport {
+            solves: stats.mpc.solves,
+            failures: stats.mpc.failures,
+            median_s: stats.mpc.solve_time_quantile_s(0.5),
+            p99_s: stats.mpc.solve_time_quantile_s(0.99),
+        },
+        steps: stats.steps,
+        sim_time_s: r.est.t_s,
+        real_time_factor: r.est.t_s / loop_wall_s.max(1e-9),
+        wall_s: wall.elapsed().as_secs_f64(),
+        trace: std::mem::take(&mut r.trace),
+    })
+}
