@@ -289,6 +289,8 @@ pub struct ConditionSummary {
     pub error_m: Option<Summary>,
     /// Absolute final heading error over the trials without a fall, rad.
     pub abs_yaw_error_rad: Option<Summary>,
+    /// Simulated time until the robot stood at the goal, over the trials that reached it, s.
+    pub time_to_goal_s: Option<Summary>,
 }
 
 impl ConditionSummary {
@@ -297,12 +299,18 @@ impl ConditionSummary {
         let standing: Vec<&AblationTrial> = trials.iter().filter(|t| !t.fell).collect();
         let err: Vec<f64> = standing.iter().map(|t| t.error_m).collect();
         let yaw: Vec<f64> = standing.iter().map(|t| t.error_yaw_rad.abs()).collect();
+        let reached_t: Vec<f64> = trials
+            .iter()
+            .filter(|t| t.reached)
+            .map(|t| t.time_s)
+            .collect();
         Self {
             trials: trials.len(),
             falls: trials.iter().filter(|t| t.fell).count(),
             reached: trials.iter().filter(|t| t.reached).count(),
             error_m: Summary::of(&err),
             abs_yaw_error_rad: Summary::of(&yaw),
+            time_to_goal_s: Summary::of(&reached_t),
         }
     }
 }
@@ -471,6 +479,7 @@ mod tests {
         let e = s.error_m.unwrap();
         assert!((e.mean - 0.02).abs() < 1e-12 && e.max == 0.03);
         assert_eq!(s.abs_yaw_error_rad.unwrap().max, 0.03);
+        assert_eq!(s.time_to_goal_s.unwrap().median, 1.0);
         assert!(ConditionSummary::of(&[t(0.2, true)]).error_m.is_none());
     }
 

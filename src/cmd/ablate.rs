@@ -126,7 +126,7 @@ fn write_atomic(path: &Path, bytes: &[u8]) -> anyhow::Result<()> {
 
 fn print_table(report: &AblationReport) {
     println!(
-        "{:<14} {:>6} {:>5} {:>7} | {:>8} {:>8} {:>8} {:>8} | {:>8} {:>8}",
+        "{:<14} {:>6} {:>5} {:>7} | {:>8} {:>8} {:>8} {:>8} | {:>8} {:>8} | {:>9}",
         "condition",
         "trials",
         "falls",
@@ -136,7 +136,8 @@ fn print_table(report: &AblationReport) {
         "p95 cm",
         "max cm",
         "|yaw| md",
-        "|yaw| mx"
+        "|yaw| mx",
+        "reach md"
     );
     for c in &report.conditions {
         let s = &c.summary;
@@ -160,8 +161,12 @@ fn print_table(report: &AblationReport) {
                 format!("{:>17}", "-"),
             ),
         };
+        let t = s
+            .time_to_goal_s
+            .map(|t| format!("{:>8.2}s", t.median))
+            .unwrap_or_else(|| format!("{:>9}", "-"));
         println!(
-            "{:<14} {:>6} {:>5} {:>7} | {e} | {y}",
+            "{:<14} {:>6} {:>5} {:>7} | {e} | {y} | {t}",
             c.condition.label(),
             s.trials,
             s.falls,
