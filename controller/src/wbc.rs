@@ -13,8 +13,11 @@ use robot::{JointCommand, Model};
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct LowLevelGains {
     /// Swing-leg position gains (hip roll, hip yaw, hip pitch, knee, ankle pitch, ankle roll), N m/rad.
+    /// Default 600 / 300 / 600 / 600 / 200 / 120: the feed-forward has no inertial term, and at
+    /// half these gains the swing foot ran 2-3 cm ahead of its trajectory and was pulled back
+    /// as it landed, which saturated the friction cone.
     pub kp_swing: [f64; 6],
-    /// Swing-leg velocity gains, N m s/rad.
+    /// Swing-leg velocity gains, N m s/rad (near critical damping for the leg's inertia).
     pub kd_swing: [f64; 6],
     /// Stance-leg position gains, N m/rad.
     pub kp_stance: [f64; 6],
@@ -29,8 +32,8 @@ pub struct LowLevelGains {
 impl Default for LowLevelGains {
     fn default() -> Self {
         Self {
-            kp_swing: [300.0, 150.0, 300.0, 300.0, 120.0, 80.0],
-            kd_swing: [6.0, 3.0, 6.0, 6.0, 3.0, 2.0],
+            kp_swing: [600.0, 300.0, 600.0, 600.0, 200.0, 120.0],
+            kd_swing: [20.0, 10.0, 20.0, 20.0, 6.0, 4.0],
             kp_stance: [120.0, 60.0, 120.0, 120.0, 40.0, 30.0],
             kd_stance: [4.0, 2.0, 4.0, 4.0, 1.5, 1.0],
             kp_arm: 80.0,
