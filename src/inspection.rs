@@ -16,7 +16,7 @@
 //!    zero velocity command (it balances in place, so the body's sway under the moving arm cannot
 //!    restart the gait), the arm IK is solved from the *measured* base pose
 //!    ([`controller::arm::ArmReach::plan`], clear of the car by the planner's collision model), the
-//!    min-jerk move runs, the scan pose is held for the target's dwell time (re-solved from the
+//!    min-jerk move runs, the scan pose is held for `scan_settle_s` plus the dwell time, the scan (the error measurement) running over the dwell (the pose re-solved from the
 //!    measured base every `retarget_every` ticks), and the arm returns to the carry pose. The 7
 //!    right-arm joint commands of the controller are replaced by the [`ArmCommander`]'s. Controller
 //!    and commander use the model with the scanner's mass ([`with_payload`]); the payload is also
@@ -101,10 +101,17 @@ pub struct InspectionSettings {
     pub settle_s: f64,
     /// After a timeout, wait at most this long for the gait to stop, s. Default 3.
     pub stop_wait_s: f64,
+    /// After each scan, stand this long before the next move, s. Default 1.0.
+    pub post_scan_settle_s: f64,
+    /// Moves through a via pose take this many times the direct move's duration. Default 1.5.
+    pub via_move_scale: f64,
     /// During the hold, re-solve the scan pose from the measured base every this many ticks.
     /// Default 10.
     pub retarget_every: usize,
-    /// The scanner error is measured from this long after the hold starts, s. Default 0.1.
+    /// The arm holds the scan pose this long before the scan (the dwell) starts, so the scanner
+    /// error is measured over the full dwell once the arm has settled, s. Default 0.5 (with the
+    /// walking controller balancing, the error after the move decays from about 8 mm to under
+    /// 1 mm in 0.6 s).
     pub scan_settle_s: f64,
     /// Record a trace sample every this many ticks (0 = none). Default 100 (10 Hz at 1 ms).
     pub trace_every: usize,
@@ -130,8 +137,10 @@ impl Default for InspectionSettings {
             waypoint_pass_radius_m: 0.25,
             settle_s: 0.3,
             stop_wait_s: 3.0,
+            post_scan_settle_s: 1.0,
+            via_move_scale: 1.5,
             retarget_every: 10,
-            scan_settle_s: 0.1,
+            scan_settle_s: 0.5,
             trace_every: 100,
             follow_travel_path: true,
             travel_extra_margin_m: 0.15,
@@ -156,6 +165,7 @@ impl InspectionSettings {
             ("fall_height_m", self.fall_height_m),
             ("fall_tilt_rad", self.fall_tilt_rad),
             ("travel_extra_margin_m", self.travel_extra_margin_m),
+            ("post_scan_settle_s", self.post_scan_settle_s),
         ];
         for (field, v) in non_negative {
             if !(v.is_finite() && v >= 0.0) {
@@ -164,6 +174,12 @@ impl InspectionSettings {
                     problem: format!("must be a finite number >= 0, got {v}"),
                 });
             }
+        }
+        if !(self.via_move_scale.is_finite() && self.via_move_scale >= 1.0) {
+            return Err(InspectionError::Settings {
+                field: "via_move_scale",
+                problem: format!("must be >= 1, got {}", self.via_move_scale),
+            });
         }
         if self.retarget_every == 0 {
             return Err(InspectionError::Settings {
@@ -331,6 +347,9 @@ pub struct TargetReport {
     pub start_t_s: f64,
     /// Whether the arm went through a via pose (the direct path was blocked).
     pub via_pose: bool,
+    /// Largest position error in each tenth of the measured hold, m (where in the hold the
+    /// error occurs).
+    pub position_error_by_tenth_m: [f64; 10],
 }
 
 /// Walk to the end pose.
@@ -880,7 +899,7 @@ impl Runner<'_> {
             || roll.abs() > s.fall_tilt_rad
             || pitch.abs() > s.fall_tilt_rad;
         let base = planar(&self.est.q);
-        if s.trace_every > 0 && (self.tick % s.trace_every == 0 || fell) {
+        if s.trace_every > 0 && (self.tick.is_multiple_of(s.trace_every) || fell) {
             let mode = if self.reaching {
                 TraceMode::Reaching
             } else if self.ctl.is_walking(self.est.t_s) {
@@ -999,7 +1018,7 @@ impl Runner<'_> {
                     q_scan: t.q_scan_rad,
                     move_via_s: 0.0,
                     move_scan_s: t.move_s,
-                    dwell_s: t.dwell_s,
+                    dwell_s: t.dwell_s + self.cfg.settings.scan_settle_s,
                 }));
             }
             Err(e @ ArmError::Unreachable { .. }) => e.to_string(),
@@ -1037,12 +1056,13 @@ impl Runner<'_> {
             {
                 Ok(t) => {
                     return Ok(Ok(ScanMotion {
-                        move_via_s: self.arm.move_duration_s(&self.q_carry, &q_via),
+                        move_via_s: self.cfg.settings.via_move_scale
+                            * self.arm.move_duration_s(&self.q_carry, &q_via),
                         q_carry: self.q_carry.clone(),
                         q_via: Some(q_via),
                         q_scan: t.q_scan_rad,
-                        move_scan_s: t.move_s,
-                        dwell_s: t.dwell_s,
+                        move_scan_s: self.cfg.settings.via_move_scale * t.move_s,
+                        dwell_s: t.dwell_s + self.cfg.settings.scan_settle_s,
                     }));
                 }
                 Err(ArmError::Unreachable { .. }) => continue,
@@ -1071,6 +1091,7 @@ impl Runner<'_> {
             orientation_error_max_rad: 0.0,
             start_t_s: self.est.t_s,
             via_pose: false,
+            position_error_by_tenth_m: [0.0; 10],
         };
         let base0 = self.world.state().world_from_base();
         let mut motion = match self.plan_motion(&base0, target)? {
@@ -1091,7 +1112,7 @@ impl Runner<'_> {
         let settle = self.cfg.settings.scan_settle_s;
         for i in 0..steps {
             let tt = i as f64 * dt;
-            if i % every == 0 && motion.sample(tt).phase == ArmPhase::Hold {
+            if i.is_multiple_of(every) && motion.sample(tt).phase == ArmPhase::Hold {
                 let base = self.world.state().world_from_base();
                 if let Some(q) = self
                     .arm
@@ -1120,6 +1141,9 @@ impl Runner<'_> {
                 max_p = max_p.max(pe);
                 max_o = max_o.max(oe);
                 n += 1;
+                let span = (hold_to - hold_from - settle).max(dt);
+                let bin = (((t_after - hold_from - settle) / span * 10.0) as usize).min(9);
+                rep.position_error_by_tenth_m[bin] = rep.position_error_by_tenth_m[bin].max(pe);
             }
         }
         self.reaching = false;
@@ -1304,7 +1328,17 @@ pub fn run_inspection_trial(
                 dwell_s: t.dwell_s,
             };
             match r.scan(&target, k)? {
-                Ok(rep) => targets.push(rep),
+                Ok(rep) => {
+                    let moved = rep.hold_samples > 0 || rep.scanned;
+                    targets.push(rep);
+                    // Let the body settle after the arm's return.
+                    if moved && let Err(e) = r.stand(s.post_scan_settle_s, false)? {
+                        srep.standing_s = r.est.t_s - arrival_t_s;
+                        stances.push(srep);
+                        stop = Some(e);
+                        break 'stances;
+                    }
+                }
                 Err((e, rep)) => {
                     targets.push(rep);
                     srep.standing_s = r.est.t_s - arrival_t_s;
@@ -1360,6 +1394,7 @@ pub fn run_inspection_trial(
                     orientation_error_max_rad: 0.0,
                     start_t_s: r.est.t_s,
                     via_pose: false,
+                    position_error_by_tenth_m: [0.0; 10],
                 });
             }
         }

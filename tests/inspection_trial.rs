@@ -1,0 +1,308 @@
+//! The full inspection trial (issue 8): plan, walk to every stance, scan every target with the
+//! arm, walk to the end pose, in the Rapier simulator; and the `inspect run` command.
+//!
+//! The small scenario is the sedan's body with two door-gap targets on its left side, written
+//! into a temporary directory by the test. The sedan acceptance test is at the bottom.
+
+use inspect::inspection::{
+    InspectionReport, InspectionTrialConfig, TrialPhase, TrialProgress, run_inspection_trial,
+};
+use inspect::scenario::{Scenario, sedan_dts14_path};
+use planner::Method;
+use std::path::{Path, PathBuf};
+use std::process::Command;
+use std::sync::Mutex;
+
+fn repo() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+}
+
+/// A fresh temporary directory for one test.
+fn temp_dir(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!(
+        "inspect-inspection-trial-{name}-{}",
+        std::process::id()
+    ));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+/// The sedan's body and settings with only two targets (front door and rear quarter gaps on the
+/// left side, 1 s dwell), the start and end beside them; written to `dir/two_targets.toml`.
+fn two_target_scenario(dir: &Path) -> PathBuf {
+    let sedan = std::fs::read_to_string(sedan_dts14_path()).unwrap();
+    let head = &sedan[..sedan.find("[[targets]]").unwrap()];
+    let urdf = repo().join("scenarios/robots/kuavo_4pro.urdf");
+    let head = head
+        .replace(
+            "urdf = \"../robots/kuavo_4pro.urdf\"",
+            &format!("urdf = {:?}", urdf.to_str().unwrap()),
+        )
+        .replace(
+            "start = { x_m = -3.8, y_m = 2.2, yaw_rad = 0.0 }",
+            "start = { x_m = 1.3, y_m = 1.75, yaw_rad = -1.5707963267948966 }",
+        )
+        .replace(
+            "end = { x_m = -3.8, y_m = -2.2, yaw_rad = 0.0 }",
+            "end = { x_m = -0.9, y_m = 1.75, yaw_rad = -1.5707963267948966 }",
+        );
+    assert!(
+        head.contains("y_m = 1.75"),
+        "the sedan's start line changed"
+    );
+    let targets = r#"
+[[targets]]
+id = "fender_door_fl_gap"
+kind = "gap"
+position = [0.95, 0.925, 0.70]
+normal = [0.0, 1.0, 0.0]
+gap_direction = [0.0, 0.0, 1.0]
+standoff_m = 0.12
+dwell_s = 1.0
+roll_free = true
+
+[[targets]]
+id = "door_rl_quarter_gap"
+kind = "gap"
+position = [-1.20, 0.925, 0.70]
+normal = [0.0, 1.0, 0.0]
+gap_direction = [0.0, 0.0, 1.0]
+standoff_m = 0.12
+dwell_s = 1.0
+roll_free = true
+"#;
+    let path = dir.join("two_targets.toml");
+    std::fs::write(&path, format!("{head}{targets}")).unwrap();
+    path
+}
+
+fn trial(scenario: &Path, seed: u64, max_time_s: f64) -> (InspectionReport, Vec<TrialProgress>) {
+    let sc = Scenario::load(scenario).unwrap();
+    let mut cfg = InspectionTrialConfig::new(sc, Method::Mip);
+    cfg.seed = seed;
+    cfg.max_time_s = max_time_s;
+    let seen = Mutex::new(Vec::new());
+    let r = run_inspection_trial(&cfg, &|p| seen.lock().unwrap().push(p)).expect("trial runs");
+    (r, seen.into_inner().unwrap())
+}
+
+fn print(r: &InspectionReport) {
+    let mut r = r.clone();
+    r.trace.clear();
+    eprintln!("{}", serde_json::to_string_pretty(&r).unwrap());
+}
+
+/// End to end on two targets: the report's structure, and what the trial achieved.
+#[test]
+fn two_target_trial_runs_end_to_end() {
+    let dir = temp_dir("e2e");
+    let path = two_target_scenario(&dir);
+    let (r, progress) = trial(&path, 3, 90.0);
+    print(&r);
+    // Structure.
+    assert_eq!(r.targets.len(), 2);
+    assert!(!r.plan.stances.is_empty() && r.plan.stances.len() <= 2);
+    let planned: usize = r.plan.stances.iter().map(|s| s.target_ids.len()).sum();
+    assert_eq!(planned, 2, "every target is served by one planned stance");
+    assert!(r.stances.len() <= r.plan.stances.len());
+    assert!(r.mpc.solves > 0 && r.mpc.p99_s >= r.mpc.median_s);
+    assert!(r.sim_time_s > 0.0 && r.real_time_factor > 0.0 && r.wall_s > 0.0);
+    assert!(!r.trace.is_empty());
+    assert!(r.trace.windows(2).all(|w| w[1].t_s > w[0].t_s));
+    let csv = r.trace_csv();
+    assert_eq!(csv.lines().count(), r.trace.len() + 1);
+    assert!(csv.starts_with("t_s,x_m,y_m,yaw_rad,mode,stance,left_contact,right_contact\n"));
+    let svg = r.svg();
+    assert!(svg.starts_with("<svg") && svg.trim_end().ends_with("</svg>"));
+    let json = serde_json::to_value(&r).unwrap();
+    for key in [
+        "plan",
+        "task_time_s",
+        "stances",
+        "targets",
+        "fell",
+        "body_contacts",
+        "mpc",
+        "real_time_factor",
+        "wall_s",
+    ] {
+        assert!(json.get(key).is_some(), "report lacks `{key}`");
+    }
+    for t in &r.targets {
+        assert_eq!(t.scanned, t.reason.is_none(), "{t:?}");
+    }
+    // Progress: planning first, done last, simulated time never decreasing.
+    assert_eq!(progress.first().unwrap().phase, TrialPhase::Planning);
+    assert_eq!(progress.last().unwrap().phase, TrialPhase::Done);
+    assert!(progress.windows(2).all(|w| w[1].t_s >= w[0].t_s));
+    assert!(progress.iter().any(|p| p.phase == TrialPhase::Reaching));
+    // What the trial achieved.
+    assert!(r.fall.is_none(), "fell: {:?}", r.fall);
+    assert!(r.completed, "the trial did not complete");
+    assert_eq!(r.targets_scanned, 2);
+    for st in &r.stances {
+        assert!(st.reached && st.inside_tolerance, "{st:?}");
+    }
+    for t in &r.targets {
+        assert!(
+            t.position_error_max_m <= 5e-3,
+            "{}: scanner error {} m",
+            t.id,
+            t.position_error_max_m
+        );
+    }
+}
+
+/// The same seed gives a bit-identical report (wall-clock fields aside).
+#[test]
+fn trial_is_deterministic_for_a_seed() {
+    let dir = temp_dir("det");
+    let path = two_target_scenario(&dir);
+    let strip = |r: &InspectionReport| {
+        let mut v = serde_json::to_value(r).unwrap();
+        for k in ["real_time_factor", "wall_s"] {
+            v.as_object_mut().unwrap().remove(k);
+        }
+        let plan = v["plan"].as_object_mut().unwrap();
+        plan.remove("planning_s");
+        v["mpc"].as_object_mut().unwrap().remove("median_s");
+        v["mpc"].as_object_mut().unwrap().remove("p99_s");
+        (v, r.trace_csv())
+    };
+    let (a, _) = trial(&path, 5, 12.0);
+    let (b, _) = trial(&path, 5, 12.0);
+    assert_eq!(strip(&a), strip(&b));
+    assert!(a.trace.len() > 50);
+    let (c, _) = trial(&path, 6, 12.0);
+    assert_ne!(
+        strip(&a).1,
+        strip(&c).1,
+        "another seed starts from another jittered pose"
+    );
+}
+
+fn inspect(args: &[&str]) -> std::process::Output {
+    Command::new(env!("CARGO_BIN_EXE_inspect"))
+        .args(args)
+        .output()
+        .expect("runs inspect")
+}
+
+#[test]
+fn run_cli_writes_report_svg_and_trace() {
+    let dir = temp_dir("cli");
+    let path = two_target_scenario(&dir);
+    let out = dir.join("out");
+    let o = inspect(&[
+        "run",
+        path.to_str().unwrap(),
+        "--plan",
+        "naive",
+        "--seed",
+        "2",
+        "--max-time",
+        "4",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    // 4 s is too short to finish: it ran, but did not complete (exit 1).
+    assert_eq!(o.status.code(), Some(1), "{stdout}\n{stderr}");
+    assert!(stdout.contains("task time"), "{stdout}");
+    assert!(stderr.contains("stance 1/"), "{stderr}");
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("trial.json")).unwrap()).unwrap();
+    assert_eq!(json["plan"]["method"], "naive");
+    assert_eq!(json["timed_out"], true);
+    assert_eq!(json["completed"], false);
+    assert!(
+        std::fs::read_to_string(out.join("trial.svg"))
+            .unwrap()
+            .contains("<polyline")
+    );
+    let csv = std::fs::read_to_string(out.join("trace.csv")).unwrap();
+    assert!(csv.lines().count() > 10, "{csv}");
+    // No temporary files left behind.
+    let names: Vec<String> = std::fs::read_dir(&out)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    let mut sorted = names.clone();
+    sorted.sort();
+    assert_eq!(
+        sorted,
+        ["trace.csv", "trial.json", "trial.svg"],
+        "{names:?}"
+    );
+}
+
+#[test]
+fn run_cli_rejects_bad_input_and_writes_nothing() {
+    let dir = temp_dir("bad");
+    // A scenario that does not exist.
+    let out = dir.join("out1");
+    let o = inspect(&[
+        "run",
+        dir.join("missing.toml").to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains("missing.toml"), "{err}");
+    assert!(!out.exists(), "nothing written for a bad scenario");
+    // A malformed scenario.
+    let bad = dir.join("bad.toml");
+    std::fs::write(&bad, "[vehicle\nname = 1\n").unwrap();
+    let o = inspect(&["run", bad.to_str().unwrap(), "--out", out.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("bad.toml"));
+    assert!(!out.exists());
+    // An output directory that cannot be created (its parent is a file).
+    let file = dir.join("a_file");
+    std::fs::write(&file, "x").unwrap();
+    let scenario = two_target_scenario(&dir);
+    let o = inspect(&[
+        "run",
+        scenario.to_str().unwrap(),
+        "--out",
+        file.join("out").to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains("output directory"), "{err}");
+    // A bad time limit.
+    let o = inspect(&[
+        "run",
+        scenario.to_str().unwrap(),
+        "--max-time",
+        "-1",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("--max-time"));
+    assert!(!out.exists());
+}
+
+/// The issue's acceptance test: the sedan with the MIP plan, no fall, no body contact, every
+/// target scanned within 5 mm.
+#[test]
+fn sedan_mip_trial_scans_every_target_within_5_mm() {
+    let (r, _) = trial(&sedan_dts14_path(), 0, 600.0);
+    print(&r);
+    assert!(r.fall.is_none(), "fell: {:?}", r.fall);
+    assert_eq!(r.body_contacts.ticks, 0, "{:?}", r.body_contacts);
+    for t in &r.targets {
+        assert!(t.scanned, "{} not scanned: {:?}", t.id, t.reason);
+        assert!(
+            t.position_error_max_m <= 5e-3,
+            "{}: scanner error {} m",
+            t.id,
+            t.position_error_max_m
+        );
+    }
+    assert!(r.completed);
+}
