@@ -19,17 +19,18 @@ use controller::mpc::{MpcSettings, MpcSolver};
 use criterion::{Criterion, criterion_group, criterion_main};
 use std::hint::black_box;
 
-fn bench_mpc(c: &mut Criterion) {
-    let settings = MpcSettings::default();
-    // 26 receding-horizon ticks (one gait cycle at 50 Hz), cycled.
-    let walking: Vec<_> = (0..51)
-        .map(|k| fixture(&settings, true, 0.3, k as f64 * 0.02))
-        .collect();
-    let standing = fixture(&settings, false, 0.0, 0.0);
+/// One gait cycle of receding-horizon problems at 50 Hz for `settings` (walking at 0.3 m/s).
+fn walking_ticks(settings: &MpcSettings) -> Vec<controller::mpc::CentroidalProblem> {
+    (0..51)
+        .map(|k| fixture(settings, true, 0.3, k as f64 * 0.02))
+        .collect()
+}
 
+fn bench_horizon(c: &mut Criterion, name: &str, settings: MpcSettings) {
+    let walking = walking_ticks(&settings);
     let mut solver = MpcSolver::new(settings.clone()).expect("settings");
     let mut k = 0;
-    c.bench_function("mpc_walk_n20_in_place", |b| {
+    c.bench_function(&format!("mpc_walk_{name}_in_place"), |b| {
         b.iter(|| {
             let sol = solver
                 .solve(black_box(&walking[k % walking.len()]))
@@ -38,13 +39,36 @@ fn bench_mpc(c: &mut Criterion) {
             black_box(sol.status)
         })
     });
+    eprintln!(
+        "{name}: in-place walking solves: {} ({} failed), median {:.3} ms, p99 {:.3} ms",
+        solver.stats.solves,
+        solver.stats.failures,
+        solver.stats.solve_time_quantile_s(0.5) * 1e3,
+        solver.stats.solve_time_quantile_s(0.99) * 1e3
+    );
+}
+
+fn bench_mpc(c: &mut Criterion) {
+    // The controller's horizon (10 x 0.1 s) and the finer 20 x 0.05 s one it replaced, same run.
+    let settings = MpcSettings::default();
+    bench_horizon(c, "n10", settings.clone());
+    bench_horizon(
+        c,
+        "n20",
+        MpcSettings {
+            horizon_nodes: 20,
+            dt_s: 0.05,
+            ..settings.clone()
+        },
+    );
+    let walking = walking_ticks(&settings);
     let mut rebuild = MpcSolver::new(MpcSettings {
         rebuild_each_solve: true,
         ..settings.clone()
     })
     .expect("settings");
     let mut k = 0;
-    c.bench_function("mpc_walk_n20_rebuild", |b| {
+    c.bench_function("mpc_walk_n10_rebuild", |b| {
         b.iter(|| {
             let sol = rebuild
                 .solve(black_box(&walking[k % walking.len()]))
@@ -53,17 +77,11 @@ fn bench_mpc(c: &mut Criterion) {
             black_box(sol.status)
         })
     });
+    let standing = fixture(&settings, false, 0.0, 0.0);
     let mut stand = MpcSolver::new(settings).expect("settings");
-    c.bench_function("mpc_stand_n20_in_place", |b| {
+    c.bench_function("mpc_stand_n10_in_place", |b| {
         b.iter(|| black_box(stand.solve(black_box(&standing)).expect("solve").status))
     });
-    eprintln!(
-        "in-place walking solves: {} ({} failed), median {:.3} ms, p99 {:.3} ms",
-        solver.stats.solves,
-        solver.stats.failures,
-        solver.stats.solve_time_quantile_s(0.5) * 1e3,
-        solver.stats.solve_time_quantile_s(0.99) * 1e3
-    );
 }
 
 criterion_group!(benches, bench_mpc);

@@ -5,7 +5,7 @@
 //! - [`velocity_planner`]: eq. (vel-planner), the goal to a velocity command at the MPC rate;
 //! - [`gait`]: Kuavo's walk timing and the stance gait, the contact plan over the horizon;
 //! - [`foothold`] and [`swing`]: Raibert / capture-point footholds and cubic swing trajectories;
-//! - [`mpc`]: the convex centroidal MPC on Clarabel (50 Hz, 20 x 0.05 s);
+//! - [`mpc`]: the convex centroidal MPC on Clarabel (50 Hz, 10 x 0.1 s);
 //! - [`single_step`]: the single-step planner near a stance goal (footholds onto the exact pose);
 //! - [`wbc`]: the 1 kHz low level (stance torques `-J^T W` + RNEA feed-forward + joint PD);
 //! - [`walking`]: [`WalkingController`], which runs them all from a [`StateEstimate`];

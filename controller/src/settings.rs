@@ -11,9 +11,10 @@ pub struct ControllerSettings {
     pub control_dt_s: f64,
     /// MPC rate, Hz. Default 50.
     pub mpc_rate_hz: f64,
-    /// MPC horizon nodes. Default 20.
+    /// MPC horizon nodes. Default 10 (with 0.1 s nodes, a 1 s horizon: the walking trials
+    /// reached their goals as well as with 20 x 0.05 s at half the variables).
     pub mpc_horizon_nodes: usize,
-    /// MPC node spacing, s. Default 0.05.
+    /// MPC node spacing, s. Default 0.1.
     pub mpc_dt_s: f64,
     /// Friction coefficient assumed by the MPC. Default 0.5 (Kuavo task.info).
     pub friction_mu: f64,
@@ -66,8 +67,8 @@ impl Default for ControllerSettings {
         Self {
             control_dt_s: 0.001,
             mpc_rate_hz: 50.0,
-            mpc_horizon_nodes: 20,
-            mpc_dt_s: 0.05,
+            mpc_horizon_nodes: 10,
+            mpc_dt_s: 0.1,
             friction_mu: 0.5,
             base_height_m: 0.78,
             step_duration_s: 0.51,

@@ -48,9 +48,9 @@ impl Default for MpcWeights {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct MpcSettings {
-    /// Horizon nodes `N`. Default 20.
+    /// Horizon nodes `N`. Default 10.
     pub horizon_nodes: usize,
-    /// Node spacing, s. Default 0.05 (horizon 1 s).
+    /// Node spacing, s. Default 0.1 (horizon 1 s).
     pub dt_s: f64,
     /// Friction coefficient of the cone. Default 0.5 (Kuavo task.info).
     pub mu: f64,
@@ -77,8 +77,8 @@ pub struct MpcSettings {
 impl Default for MpcSettings {
     fn default() -> Self {
         Self {
-            horizon_nodes: 20,
-            dt_s: 0.05,
+            horizon_nodes: 10,
+            dt_s: 0.1,
             mu: 0.5,
             mu_torsion_m: 0.02,
             sole_half_length_m: 0.122,
