@@ -12,9 +12,8 @@
 //!    straight line to a stance on another side does not run through the body. The controller
 //!    decides between velocity and single-step mode. A stance not reached within its timeout is
 //!    reported and the robot scans from where it stopped.
-//! 3. **Reach** each of the stance's targets in order: once the robot stands, the controller gets a
-//!    zero velocity command (it balances in place, so the body's sway under the moving arm cannot
-//!    restart the gait), the arm IK is solved from the *measured* base pose
+//! 3. **Reach** each of the stance's targets in order: once the robot stands at the goal (which
+//!    stays set, so the controller's standing reference is the support of the feet), the arm IK is solved from the *measured* base pose
 //!    ([`controller::arm::ArmReach::plan`], clear of the car by the planner's collision model), the
 //!    min-jerk move runs, the scan pose is held for `scan_settle_s` plus the dwell time, the scan (the error measurement) running over the dwell (the pose re-solved from the
 //!    measured base every `retarget_every` ticks), and the arm returns to the carry pose. The 7
@@ -93,10 +92,10 @@ pub struct InspectionSettings {
     pub stance_timeout_base_s: f64,
     /// ... plus this much per metre of the planned walk to the stance, s/m. Default 10.
     pub stance_timeout_per_m_s: f64,
-    /// Intermediate waypoints of the walk around the car count as passed inside this distance, m.
-    /// Default 0.25 (above the controller's single-step switch distance, so a waypoint never
-    /// triggers the final approach).
-    pub waypoint_pass_radius_m: f64,
+    /// On the walk around the car, the controller's goal runs this far ahead of the robot's
+    /// projection on the path, m. Default 0.4 (above the controller's single-step switch
+    /// distance, so only the stance itself triggers the final approach).
+    pub lookahead_m: f64,
     /// After the goal is reached, stand this long before the arm moves, s. Default 0.3.
     pub settle_s: f64,
     /// After a timeout, wait at most this long for the gait to stop, s. Default 3.
@@ -134,7 +133,7 @@ impl Default for InspectionSettings {
             start_jitter_rad: 0.01,
             stance_timeout_base_s: 20.0,
             stance_timeout_per_m_s: 10.0,
-            waypoint_pass_radius_m: 0.25,
+            lookahead_m: 0.4,
             settle_s: 0.3,
             stop_wait_s: 3.0,
             post_scan_settle_s: 1.0,
@@ -158,7 +157,7 @@ impl InspectionSettings {
             ("start_jitter_rad", self.start_jitter_rad),
             ("stance_timeout_base_s", self.stance_timeout_base_s),
             ("stance_timeout_per_m_s", self.stance_timeout_per_m_s),
-            ("waypoint_pass_radius_m", self.waypoint_pass_radius_m),
+            ("lookahead_m", self.lookahead_m),
             ("settle_s", self.settle_s),
             ("stop_wait_s", self.stop_wait_s),
             ("scan_settle_s", self.scan_settle_s),
@@ -803,6 +802,71 @@ impl ScanMotion {
     }
 }
 
+/// Arc-length parametrisation of a polyline, for pure-pursuit path following.
+struct Carrot {
+    pts: Vec<[f64; 2]>,
+    cum_m: Vec<f64>,
+}
+
+impl Carrot {
+    fn new(path: &[[f64; 2]]) -> Self {
+        let mut cum_m = vec![0.0];
+        for w in path.windows(2) {
+            cum_m.push(cum_m.last().copied().unwrap_or(0.0) + dist2(w[0], w[1]));
+        }
+        Self {
+            pts: path.to_vec(),
+            cum_m,
+        }
+    }
+
+    fn length_m(&self) -> f64 {
+        self.cum_m.last().copied().unwrap_or(0.0)
+    }
+
+    /// Arc length of the point of the path nearest to `p` among those at `[s_prev - 0.05,
+    /// s_prev + 1]` (never more than 5 cm back), or `s_prev` if it is farther along.
+    fn project(&self, p: [f64; 2], s_prev: f64) -> f64 {
+        let mut best = (f64::INFINITY, s_prev);
+        for k in 0..self.pts.len().saturating_sub(1) {
+            let (a, b) = (self.pts[k], self.pts[k + 1]);
+            let (dx, dy) = (b[0] - a[0], b[1] - a[1]);
+            let l2 = dx * dx + dy * dy;
+            let t = if l2 > 0.0 {
+                (((p[0] - a[0]) * dx + (p[1] - a[1]) * dy) / l2).clamp(0.0, 1.0)
+            } else {
+                0.0
+            };
+            let s = self.cum_m[k] + t * l2.sqrt();
+            if s < s_prev - 0.05 || s > s_prev + 1.0 {
+                continue;
+            }
+            let d = dist2(p, [a[0] + t * dx, a[1] + t * dy]);
+            if d < best.0 {
+                best = (d, s);
+            }
+        }
+        best.1.max(s_prev)
+    }
+
+    fn point_at(&self, s: f64) -> [f64; 2] {
+        let n = self.pts.len();
+        for k in 0..n.saturating_sub(1) {
+            if s <= self.cum_m[k + 1] {
+                let l = self.cum_m[k + 1] - self.cum_m[k];
+                let t = if l > 0.0 {
+                    (s - self.cum_m[k]) / l
+                } else {
+                    1.0
+                };
+                let (a, b) = (self.pts[k], self.pts[k + 1]);
+                return [a[0] + t * (b[0] - a[0]), a[1] + t * (b[1] - a[1])];
+            }
+        }
+        self.pts[n - 1]
+    }
+}
+
 /// Why a stage ended early.
 enum Stop {
     Fell,
@@ -930,42 +994,47 @@ impl Runner<'_> {
         Ok(Ok(()))
     }
 
-    /// Walks along `waypoints` (the last one is the goal, with heading `yaw_rad`) until the
-    /// controller stands at the goal or `timeout_s` passes. Returns whether it was reached.
+    /// Walks along the polyline `path` (from the robot's position; the last point is the goal,
+    /// with heading `yaw_rad`) until the controller stands at the goal or `timeout_s` passes.
+    /// Returns whether it was reached. On the way the controller's goal is a carrot
+    /// `lookahead_m` ahead of the robot's projection on the path (updated at 50 Hz), so the
+    /// cross-track error is corrected all along; the stance itself becomes the goal once the
+    /// carrot reaches it.
     fn walk(
         &mut self,
-        waypoints: &[[f64; 2]],
+        path: &[[f64; 2]],
         yaw_rad: f64,
         timeout_s: f64,
     ) -> InspectionResult<Result<bool, Stop>> {
         self.set_phase(TrialPhase::Walking);
         let t0 = self.est.t_s;
-        let mut k = 0;
-        let goal_of = |p: [f64; 2]| PlanarPose {
+        let goal = *path.last().expect("a path has points");
+        let look = self.cfg.settings.lookahead_m;
+        let follow = Carrot::new(path);
+        let mut s_along = 0.0;
+        let mut final_goal = false;
+        let pose = |p: [f64; 2]| PlanarPose {
             x_m: p[0],
             y_m: p[1],
             yaw_rad,
         };
-        let last = waypoints.len() - 1;
-        let pass = self.cfg.settings.waypoint_pass_radius_m;
-        let skip = |k: &mut usize, base: [f64; 3]| {
-            while *k < last && dist2(waypoints[*k], [base[0], base[1]]) < pass {
-                *k += 1;
-            }
-        };
-        skip(&mut k, planar(&self.est.q));
-        self.ctl.set_goal(goal_of(waypoints[k]));
+        let mut k = 0usize;
         loop {
+            if !final_goal && k.is_multiple_of(20) {
+                let b = planar(&self.est.q);
+                s_along = follow.project([b[0], b[1]], s_along);
+                if s_along + look >= follow.length_m() {
+                    final_goal = true;
+                    self.ctl.set_goal(pose(goal));
+                } else {
+                    self.ctl.set_goal(pose(follow.point_at(s_along + look)));
+                }
+            }
+            k += 1;
             if let Err(stop) = self.step(None)? {
                 return Ok(Err(stop));
             }
-            if k < last {
-                let before = k;
-                skip(&mut k, planar(&self.est.q));
-                if k != before {
-                    self.ctl.set_goal(goal_of(waypoints[k]));
-                }
-            } else if self.ctl.goal_reached(self.est.t_s) {
+            if final_goal && self.ctl.goal_reached(self.est.t_s) {
                 return Ok(Ok(true));
             }
             if self.est.t_s - t0 >= timeout_s {
@@ -974,14 +1043,13 @@ impl Runner<'_> {
         }
     }
 
-    /// Stands in place for `duration_s` (zero velocity command); with `until_stopped`, returns as
-    /// soon as the gait stands, after at most `duration_s`.
+    /// Runs the loop for `duration_s` with the controller's goal or command as it is; with
+    /// `until_stopped`, returns as soon as the gait stands, after at most `duration_s`.
     fn stand(
         &mut self,
         duration_s: f64,
         until_stopped: bool,
     ) -> InspectionResult<Result<(), Stop>> {
-        self.ctl.set_velocity_command(VelocityCommand::default());
         let t0 = self.est.t_s;
         while self.est.t_s - t0 < duration_s {
             if until_stopped && !self.ctl.is_walking(self.est.t_s) {
@@ -1261,22 +1329,19 @@ pub fn run_inspection_trial(
     let mut end = None;
     let mut stop: Option<Stop> = None;
     let targets_by_id = |id: &str| sc.targets.iter().find(|t| t.id == id);
-    let mut prev = [start.x_m, start.y_m];
     'stances: for (k, st) in plan.stances.stances.iter().enumerate() {
         r.stance = k + 1;
+        let here = planar(&r.est.q);
+        let here = [here[0], here[1]];
         let waypoints = if s.follow_travel_path {
-            travel.path(prev, st.centre_m)
+            travel.path(here, st.centre_m)
         } else {
-            vec![prev, st.centre_m]
+            vec![here, st.centre_m]
         };
         let leg_m: f64 = waypoints.windows(2).map(|w| dist2(w[0], w[1])).sum();
         let timeout = s.stance_timeout_base_s + s.stance_timeout_per_m_s * leg_m;
         let t0 = r.est.t_s;
-        let reached = match r.walk(
-            &waypoints[1.min(waypoints.len() - 1)..],
-            st.yaw_rad,
-            timeout,
-        )? {
+        let reached = match r.walk(&waypoints, st.yaw_rad, timeout)? {
             Ok(x) => x,
             Err(e) => {
                 stop = Some(e);
@@ -1290,6 +1355,8 @@ pub fn run_inspection_trial(
         let settle = if reached {
             r.stand(s.settle_s, false)?
         } else {
+            // Timed out: stop where it is (a zero velocity command) and scan from there.
+            r.ctl.set_velocity_command(VelocityCommand::default());
             match r.stand(s.stop_wait_s, true)? {
                 Ok(()) => r.stand(s.settle_s, false)?,
                 Err(e) => Err(e),
@@ -1350,22 +1417,23 @@ pub fn run_inspection_trial(
         }
         srep.standing_s = r.est.t_s - arrival_t_s;
         stances.push(srep);
-        prev = st.centre_m;
     }
     let mut end_reached = false;
     if stop.is_none() {
         r.stance = n_stances + 1;
         let e = plan.stances.end;
         let goal = [e.x_m, e.y_m];
+        let here = planar(&r.est.q);
+        let here = [here[0], here[1]];
         let waypoints = if s.follow_travel_path {
-            travel.path(prev, goal)
+            travel.path(here, goal)
         } else {
-            vec![prev, goal]
+            vec![here, goal]
         };
         let leg_m: f64 = waypoints.windows(2).map(|w| dist2(w[0], w[1])).sum();
         let timeout = s.stance_timeout_base_s + s.stance_timeout_per_m_s * leg_m;
         let t0 = r.est.t_s;
-        match r.walk(&waypoints[1.min(waypoints.len() - 1)..], e.yaw_rad, timeout)? {
+        match r.walk(&waypoints, e.yaw_rad, timeout)? {
             Ok(reached) => end_reached = reached,
             Err(x) => stop = Some(x),
         }

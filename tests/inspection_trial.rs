@@ -278,7 +278,7 @@ fn run_cli_rejects_bad_input_and_writes_nothing() {
         "run",
         scenario.to_str().unwrap(),
         "--max-time",
-        "-1",
+        "0",
         "--out",
         out.to_str().unwrap(),
     ]);
