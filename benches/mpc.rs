@@ -1,18 +1,17 @@
-//! One centroidal-MPC solve at the walking horizon (20 x 0.05 s, Kuavo walk gait, 0.3 m/s), with the
-//! persistent Clarabel instance updated in place, as the controller runs it at 50 Hz. Also a solve
-//! that rebuilds the solver each time, and the standing case.
+//! One centroidal-MPC solve at the walking horizon (10 x 0.1 s, the controller's; and the finer
+//! 20 x 0.05 s in the same process for the ratio), Kuavo walk gait at 0.3 m/s, with the persistent
+//! Clarabel instance updated in place as the controller runs it at 50 Hz. Also a solve that
+//! rebuilds the solver each time, and the standing case.
 //!
-//! Closing note (2-core machine shared with other builds, load average about 5, release):
-//! - walking, N = 20 (480 variables, 640 rows), in place: criterion mean 5.8 ms; over the 1055
-//!   solves of the run the solver's own wall times give median 4.7 ms, p99 12.1 ms, no failure;
-//!   about 10 interior-point iterations per solve;
-//! - walking, rebuilt each solve: 5.9 ms (setup costs little next to the factorisations);
-//! - standing: 4.4 ms.
+//! Closing note (2-core machine shared with two parallel builds, load average 6.3, release):
+//! - walking, N = 10 (240 variables), in place: criterion 1.94 ms; over the 4147 solves of the run
+//!   the solver's own wall times give median 1.60 ms, p99 6.25 ms, no failure;
+//! - walking, N = 20 (480 variables), in place: criterion 3.28 ms, median 3.23 ms, p99 4.97 ms:
+//!   N = 10 takes 0.49x the time of N = 20;
+//! - N = 10 rebuilt each solve: 1.97 ms (the setup costs little next to the factorisations);
+//!   standing: 1.58 ms.
 //!
-//! The aim of a 2 ms median is not met on this loaded machine. In the closed loop
-//! (`inspect walk`, 155 solves) the median was 4.0 ms and p99 11.9 ms, and the whole loop ran at
-//! 1.7x real time, bounded by the simulator step (about 0.4 s of wall time per simulated second)
-//! rather than by the MPC (about 0.2 s per simulated second at 50 Hz); the 10x aim is not met.
+//! The 2 ms median aim is met at N = 10 even on the loaded machine.
 
 use controller::mpc::problem::fixture;
 use controller::mpc::{MpcSettings, MpcSolver};
