@@ -320,6 +320,8 @@ pub struct StanceReport {
     pub standing_s: f64,
     /// Simulated time of arrival, s.
     pub arrival_t_s: f64,
+    /// Ticks with a robot-vehicle contact while walking to and standing at this stance.
+    pub contact_ticks: usize,
 }
 
 /// Outcome of one target.
@@ -896,6 +898,7 @@ struct Runner<'a> {
     fall: Option<FallReport>,
     reaching: bool,
     mirror_via: bool,
+    contact_ticks_by_stance: Vec<usize>,
 }
 
 impl Runner<'_> {
@@ -941,6 +944,10 @@ impl Runner<'_> {
         self.est.v.copy_from(&st.v);
         if !st.vehicle_contacts.is_empty() {
             self.contacts.ticks += 1;
+            if self.contact_ticks_by_stance.len() <= self.stance {
+                self.contact_ticks_by_stance.resize(self.stance + 1, 0);
+            }
+            self.contact_ticks_by_stance[self.stance] += 1;
             if self.contacts.first_t_s.is_none() {
                 self.contacts.first_t_s = Some(st.t_s);
                 let c = &st.vehicle_contacts[0];
@@ -1321,6 +1328,7 @@ pub fn run_inspection_trial(
         fall: None,
         reaching: false,
         mirror_via: hand.starts_with("zarm_l"),
+        contact_ticks_by_stance: Vec::new(),
     };
     let loop_wall = Instant::now();
 
@@ -1374,6 +1382,7 @@ pub fn run_inspection_trial(
             walking_s,
             standing_s: 0.0,
             arrival_t_s,
+            contact_ticks: 0,
         };
         if let Err(e) = settle {
             srep.standing_s = r.est.t_s - arrival_t_s;
@@ -1466,6 +1475,13 @@ pub fn run_inspection_trial(
                 });
             }
         }
+    }
+    for st in &mut stances {
+        st.contact_ticks = r
+            .contact_ticks_by_stance
+            .get(st.index + 1)
+            .copied()
+            .unwrap_or(0);
     }
     let targets_scanned = targets.iter().filter(|t| t.scanned).count();
     let fell = r.fall.is_some();

@@ -225,18 +225,20 @@ pub fn summary(r: &InspectionReport) -> String {
         "real time       {:.2}x ({:.1} s simulated, {:.1} s wall)\n\n",
         r.real_time_factor, r.sim_time_s, r.wall_s
     );
-    s += " #  reached  err (m)  err (deg)  in circle  walk (s)  stand (s)  targets\n";
+    s +=
+        " #  reached  err (m)  err (deg)  in circle  walk (s)  stand (s)  contact ticks  targets\n";
     for st in &r.stances {
         let ids = p.stances[st.index].target_ids.join(", ");
         s += &format!(
-            "{:>2}  {:<7}  {:>7.3}  {:>9.2}  {:<9}  {:>8.1}  {:>9.1}  {ids}\n",
+            "{:>2}  {:<7}  {:>7.3}  {:>9.2}  {:<9}  {:>8.1}  {:>9.1}  {:>13}  {ids}\n",
             st.index + 1,
             if st.reached { "yes" } else { "timeout" },
             st.base_error_m,
             st.base_error_rad.to_degrees(),
             if st.inside_tolerance { "yes" } else { "no" },
             st.walking_s,
-            st.standing_s
+            st.standing_s,
+            st.contact_ticks
         );
     }
     if let Some(e) = &r.end {
