@@ -69,8 +69,9 @@ impl WalkTrialConfig {
     }
 }
 
-/// Time after a foot's contact begins during which its forces count as the touch-down impact
-/// rather than a sustained contact force, s: the landing impulse lasts a few physics steps.
+/// Time after a foot starts carrying load (more than 50 N, after being off the ground) during
+/// which its forces count as the touch-down impact rather than a sustained contact force, s: the
+/// landing impulse lasts a few physics steps.
 pub const IMPACT_WINDOW_S: f64 = 0.01;
 
 /// One sample of the trace.
@@ -204,7 +205,7 @@ pub fn run_walk_trial(cfg: &WalkTrialConfig) -> anyhow::Result<WalkTrialReport> 
     let mut reached_at: Option<f64> = None;
     let mut max_friction_ratio: f64 = 0.0;
     let mut max_impact_friction_ratio: f64 = 0.0;
-    let mut contact_since_s: [Option<f64>; 2] = [Some(0.0); 2];
+    let mut contact_since_s: [Option<f64>; 2] = [Some(-1.0); 2];
     let mut max_applied: f64 = 0.0;
     let mut speed_err_sum = 0.0;
     let mut speed_err_n = 0usize;
@@ -219,13 +220,13 @@ pub fn run_walk_trial(cfg: &WalkTrialConfig) -> anyhow::Result<WalkTrialReport> 
         est.v.copy_from(&st.v);
         for (i, f) in st.feet.iter().enumerate() {
             let w = &f.wrench_in_world;
-            let since = if f.in_contact {
-                *contact_since_s[i].get_or_insert(st.t_s)
-            } else {
+            // The impact starts when the load arrives, not at the first graze: a foot landing on
+            // one corner can touch with a few newtons for ~20 ms before it takes weight.
+            if !f.in_contact {
                 contact_since_s[i] = None;
-                st.t_s
-            };
+            }
             if w[2] > 50.0 {
+                let since = *contact_since_s[i].get_or_insert(st.t_s);
                 let ratio = (w[0] * w[0] + w[1] * w[1]).sqrt() / w[2];
                 if st.t_s - since < IMPACT_WINDOW_S {
                     max_impact_friction_ratio = max_impact_friction_ratio.max(ratio);

@@ -10,6 +10,15 @@ fn check_common(r: &WalkTrialReport) {
     assert!(r.mpc_solves > 0);
     let ok = 1.0 - r.mpc_failures as f64 / r.mpc_solves as f64;
     assert!(ok >= 0.999, "MPC solved on {:.4} of ticks", ok);
+    // The friction criterion: the contact forces the sim measures (outside the first
+    // 10 ms of each touch-down's loading) stay inside the MPC's cone.
+    assert!(
+        r.max_friction_ratio <= r.mpc_mu,
+        "measured |f_t|/f_n {} above the MPC's mu {} (impacts: {})",
+        r.max_friction_ratio,
+        r.mpc_mu,
+        r.max_impact_friction_ratio
+    );
     assert!(
         r.max_applied_effort_ratio <= 1.0 + 1e-9,
         "a joint exceeded its torque limit: {}",
@@ -112,23 +121,6 @@ fn turns_ninety_degrees_in_place() {
         r.error_yaw_rad
     );
     assert!(r.error_m < 0.02, "drifted {} m while turning", r.error_m);
-}
-
-/// The friction criterion, kept separate so the walking tests above guard the gait while
-/// this one records the shortfall: the sim's contact forces after touch-down still exceed the MPC's
-/// cone (the foot lands early and the swing-leg PD holds it with little load).
-#[test]
-#[ignore = "sustained |f_t|/f_n reaches 0.94-1.0 in the 10-30 ms after an early touch-down (MPC mu 0.5)"]
-fn contact_forces_stay_inside_the_mpc_friction_cone() {
-    let r = goal(1.0, 0.0, 0.0, 15.0);
-    check_common(&r);
-    assert!(
-        r.max_friction_ratio <= r.mpc_mu,
-        "measured |f_t|/f_n {} above the MPC's mu {} (impacts: {})",
-        r.max_friction_ratio,
-        r.mpc_mu,
-        r.max_impact_friction_ratio
-    );
 }
 
 #[test]

@@ -37,6 +37,10 @@ pub struct SwingSample {
     pub yaw_rad: f64,
     /// Yaw rate, rad/s.
     pub yaw_rate_radps: f64,
+    /// Acceleration, world, m/s^2 (the low level's inertial feed-forward).
+    pub acceleration_mps2: Vector3<f64>,
+    /// Yaw acceleration, rad/s^2.
+    pub yaw_accel_radps2: f64,
 }
 
 /// Fraction of the swing by which the horizontal motion (and the yaw) is complete.
@@ -46,6 +50,15 @@ pub const HORIZONTAL_END: f64 = 0.8;
 fn smoothstep(s: f64) -> (f64, f64) {
     let s = s.clamp(0.0, 1.0);
     (s * s * (3.0 - 2.0 * s), 6.0 * s * (1.0 - s))
+}
+
+/// Second derivative of [`smoothstep`] in `s` (zero outside [0, 1]).
+fn smoothstep_dd(s: f64) -> f64 {
+    if (0.0..=1.0).contains(&s) {
+        6.0 - 12.0 * s
+    } else {
+        0.0
+    }
 }
 
 impl SwingTrajectory {
@@ -59,9 +72,15 @@ impl SwingTrajectory {
         } else {
             0.0
         };
+        let ddh = if s < HORIZONTAL_END {
+            smoothstep_dd(s / HORIZONTAL_END) / (HORIZONTAL_END * HORIZONTAL_END)
+        } else {
+            0.0
+        };
         let d = self.end_m - self.start_m;
         let mut p = self.start_m + d * h;
         let mut v = d * (dh / t);
+        let mut a = d * (ddh / (t * t));
         // Vertical: start -> apex on the first half, apex -> end on the second, each a cubic with
         // zero end velocities.
         let apex = self.start_m.z.max(self.end_m.z) + self.apex_height_m;
@@ -69,10 +88,12 @@ impl SwingTrajectory {
             let (g, dg) = smoothstep(2.0 * s);
             p.z = self.start_m.z + (apex - self.start_m.z) * g;
             v.z = (apex - self.start_m.z) * dg * 2.0 / t;
+            a.z = (apex - self.start_m.z) * smoothstep_dd(2.0 * s) * 4.0 / (t * t);
         } else {
             let (g, dg) = smoothstep(2.0 * s - 1.0);
             p.z = apex + (self.end_m.z - apex) * g;
             v.z = (self.end_m.z - apex) * dg * 2.0 / t;
+            a.z = (self.end_m.z - apex) * smoothstep_dd(2.0 * s - 1.0) * 4.0 / (t * t);
         }
         let dyaw = self.end_yaw_rad - self.start_yaw_rad;
         SwingSample {
@@ -80,6 +101,8 @@ impl SwingTrajectory {
             velocity_mps: v,
             yaw_rad: self.start_yaw_rad + dyaw * h,
             yaw_rate_radps: dyaw * dh / t,
+            acceleration_mps2: a,
+            yaw_accel_radps2: dyaw * ddh / (t * t),
         }
     }
 }
@@ -123,6 +146,24 @@ mod tests {
             assert!((fd - tr.sample(t).velocity_mps).norm() < 1e-5, "t={t}");
             let fy = (tr.sample(t + h).yaw_rad - tr.sample(t - h).yaw_rad) / (2.0 * h);
             assert!((fy - tr.sample(t).yaw_rate_radps).abs() < 1e-5);
+        }
+    }
+
+    #[test]
+    fn acceleration_is_the_derivative_of_velocity() {
+        let tr = traj();
+        let h = 1e-6;
+        for k in 1..34 {
+            let t = k as f64 * 0.01 + 0.003;
+            let fd = (tr.sample(t + h).velocity_mps - tr.sample(t - h).velocity_mps) / (2.0 * h);
+            assert!(
+                (fd - tr.sample(t).acceleration_mps2).norm() < 1e-4,
+                "t={t}: {fd:?} vs {:?}",
+                tr.sample(t).acceleration_mps2
+            );
+            let fy =
+                (tr.sample(t + h).yaw_rate_radps - tr.sample(t - h).yaw_rate_radps) / (2.0 * h);
+            assert!((fy - tr.sample(t).yaw_accel_radps2).abs() < 1e-4);
         }
     }
 

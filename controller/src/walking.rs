@@ -451,10 +451,14 @@ impl WalkingController {
 
     /// The MPC's CoM reference (x, y) and heading for standing on `soles`: the base pose the
     /// feet imply, composed with the CoM's standing offset.
-    fn standing_com_ref(&self, soles: [(Vector2<f64>, f64); 2]) -> Option<(Vector2<f64>, f64)> {
+    fn standing_com_ref(
+        &self,
+        soles: [(Vector2<f64>, f64); 2],
+        com_in_base_m: &Vector2<f64>,
+    ) -> Option<(Vector2<f64>, f64)> {
         let p = self.single_step.as_ref()?.feet.base_from_soles(soles);
         let (s, c) = p.yaw_rad.sin_cos();
-        let o = self.com_in_base_m;
+        let o = com_in_base_m;
         Some((
             Vector2::new(p.x_m + c * o.x - s * o.y, p.y_m + s * o.x + c * o.y),
             p.yaw_rad,
@@ -522,6 +526,19 @@ impl WalkingController {
             && self.settings.single_step_enabled
             && self.mode != GoalMode::Velocity;
         let mut first_node_yaw = None;
+        // The CoM's offset from the base: the standing one captured at the start while steps are
+        // planned or taken (a swinging leg moves the CoM), the measured one once the robot stands
+        // still, so the base itself (not the CoM) settles on the pose the feet imply. With the
+        // start's offset alone every single-step finish stopped 3.8 mm short along x.
+        let com_in_base = if !self.gait.is_walking(t)
+            && matches!(self.mode, GoalMode::Settling { .. } | GoalMode::Done)
+        {
+            let (s, c) = kin.yaw.sin_cos();
+            let d = kin.com - kin.world_from_base.translation.vector;
+            Vector2::new(c * d.x + s * d.y, -s * d.x + c * d.y)
+        } else {
+            self.com_in_base_m
+        };
         let mut pos = Vector3::new(kin.com.x, kin.com.y, com_z_ref);
         let mut yaw = yaw_ref;
         // Only the swing in progress (or the next one) is placed from the measured state; later
@@ -600,8 +617,8 @@ impl WalkingController {
             // Near the goal the feet decide the pose: the CoM goes where standing on this node's
             // footholds puts it (swaying toward the support like the walk), at zero velocity.
             if stepping_ref
-                && let Some((c, y)) =
-                    self.standing_com_ref([0, 1].map(|i| (foot_m[i].xy(), foot_yaw[i])))
+                && let Some((c, y)) = self
+                    .standing_com_ref([0, 1].map(|i| (foot_m[i].xy(), foot_yaw[i])), &com_in_base)
             {
                 let mut d = Vector3::zeros();
                 if n_contact > 0 {
@@ -771,7 +788,10 @@ impl WalkingController {
         );
         let mut stance = [None, None];
         let mut swing_flags = [false; 2];
-        let vb = robot::math::Vector6::new(v[0], v[1], v[2], 0.0, 0.0, 0.0);
+        let vb = robot::math::Vector6::new(v[0], v[1], v[2], v[3], v[4], v[5]);
+        // Joint accelerations of the swing legs' trajectories, for the inertial feed-forward.
+        let mut a_ref = vec![0.0; self.model.nv];
+        let mut any_accel = false;
         let node = self
             .last_mpc_t_s
             .map(|t0| ((t - t0) / self.mpc_settings.dt_s).floor().max(0.0) as usize)
@@ -790,6 +810,7 @@ impl WalkingController {
                 jl.set_column(c, &jac.column(iv));
             }
             let jb = jac.fixed_columns::<6>(0).into_owned();
+            let mut foot_acc_world = Vector6::zeros();
             let (base_from_sole, foot_vel_world) = if let Some(a) = &self.swing[i]
                 && let Some(landed) = &a.landed
             {
@@ -810,6 +831,14 @@ impl WalkingController {
                     0.0,
                     smp.yaw_rate_radps,
                 );
+                foot_acc_world = Vector6::new(
+                    smp.acceleration_mps2.x,
+                    smp.acceleration_mps2.y,
+                    smp.acceleration_mps2.z,
+                    0.0,
+                    0.0,
+                    smp.yaw_accel_radps2,
+                );
                 (kin.world_from_base.inverse() * world_sole, vel)
             } else {
                 let sole = &kin.soles[i];
@@ -821,9 +850,23 @@ impl WalkingController {
             };
             let ql = self.leg_ik.solve(foot, &base_from_sole, &self.leg_q_ref[i]);
             self.leg_q_ref[i] = ql;
-            // Joint rates that realise the foot velocity given the base's linear velocity.
+            // Joint rates that realise the foot velocity given the base's velocity (linear and
+            // angular: leaving the base's rotation out ran the swing foot off its path).
             let rhs = foot_vel_world - jb * vb;
-            let qd = jl.lu().solve(&rhs).unwrap_or_else(Vector6::zeros);
+            let lu = jl.lu();
+            let qd = lu.solve(&rhs).unwrap_or_else(Vector6::zeros);
+            if foot_acc_world != Vector6::zeros()
+                && let Some(qdd) = lu.solve(&foot_acc_world)
+            {
+                // The leg's share of M qdd (the Jdot qd term and the base acceleration are left
+                // out): without it the lagging swing leg ran the foot 1-2 cm off its path.
+                for k in 0..6 {
+                    if qdd[k].is_finite() {
+                        a_ref[idx_v[k]] = qdd[k].clamp(-200.0, 200.0);
+                        any_accel = true;
+                    }
+                }
+            }
             for k in 0..6 {
                 let j = idx_v[k] - 6;
                 q_ref[j] = ql[k];
@@ -845,6 +888,11 @@ impl WalkingController {
         for (k, j) in (12..nj).enumerate() {
             q_ref[j] = self.arm_q_ref.get(k).copied().unwrap_or(0.0);
         }
+        let h = if any_accel {
+            robot::rnea(&self.model, &mut self.data, q, v, &a_ref)?.clone()
+        } else {
+            h
+        };
         let input = LowLevelInput {
             nonlinear_effects: h,
             stance,

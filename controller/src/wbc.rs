@@ -32,8 +32,8 @@ pub struct LowLevelGains {
 impl Default for LowLevelGains {
     fn default() -> Self {
         Self {
-            kp_swing: [600.0, 300.0, 600.0, 600.0, 200.0, 120.0],
-            kd_swing: [20.0, 10.0, 20.0, 20.0, 6.0, 4.0],
+            kp_swing: [600.0, 300.0, 600.0, 600.0, 300.0, 200.0],
+            kd_swing: [20.0, 10.0, 20.0, 20.0, 8.0, 6.0],
             kp_stance: [120.0, 60.0, 120.0, 120.0, 40.0, 30.0],
             kd_stance: [4.0, 2.0, 4.0, 4.0, 1.5, 1.0],
             kp_arm: 80.0,
