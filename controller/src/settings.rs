@@ -22,8 +22,6 @@ pub struct ControllerSettings {
     pub base_height_m: f64,
     /// Duration of one walking step, s. Default 0.51 (Kuavo walk gait).
     pub step_duration_s: f64,
-    /// Double-support time within a step, s. Default 0.05.
-    pub double_support_s: f64,
     /// Swing time within a step, s. Default 0.35 (Kuavo walk gait; its 0.07 s toe-off and 0.04 s
     /// heel-strike are run as flat-foot double support, so a step is 0.16 s double support then
     /// 0.35 s swing).
@@ -50,7 +48,9 @@ pub struct ControllerSettings {
     pub single_step_switch_distance_m: f64,
     /// Yaw error below which single-step mode may take over, rad. Default 0.14 (8 deg).
     pub single_step_switch_angle_rad: f64,
-    /// Duration of one single step, s. Default 0.4 (Kuavo step_dt).
+    /// Duration of one single step, s. Default 0.4 (Kuavo step_dt). Its swing is
+    /// [`Self::swing_duration_s`], capped so at least 0.1 s of double support is left (0.3 s
+    /// swing, 0.1 s double support at the default).
     pub single_step_duration_s: f64,
     /// Largest body displacement per single-step pose along x, m. Default 0.15.
     pub single_step_max_dx_m: f64,
@@ -72,7 +72,6 @@ impl Default for ControllerSettings {
             friction_mu: 0.5,
             base_height_m: 0.78,
             step_duration_s: 0.51,
-            double_support_s: 0.05,
             swing_duration_s: 0.35,
             swing_height_m: 0.06,
             max_vx_mps: 0.4,
@@ -97,7 +96,7 @@ impl ControllerSettings {
     /// Checks every value's range; returns `(field, problem)` for each one out of range.
     pub fn validate(&self) -> Vec<(&'static str, String)> {
         let mut out = Vec::new();
-        let fields: [(&'static str, f64); 20] = [
+        let fields: [(&'static str, f64); 19] = [
             ("swing_duration_s", self.swing_duration_s),
             ("control_dt_s", self.control_dt_s),
             ("mpc_rate_hz", self.mpc_rate_hz),
@@ -105,7 +104,6 @@ impl ControllerSettings {
             ("friction_mu", self.friction_mu),
             ("base_height_m", self.base_height_m),
             ("step_duration_s", self.step_duration_s),
-            ("double_support_s", self.double_support_s),
             ("swing_height_m", self.swing_height_m),
             ("max_vx_mps", self.max_vx_mps),
             ("max_vy_mps", self.max_vy_mps),
@@ -151,16 +149,19 @@ impl ControllerSettings {
                 format!("must be >= 2, got {}", self.mpc_horizon_nodes),
             ));
         }
-        if self.double_support_s >= self.step_duration_s {
-            out.push((
-                "double_support_s",
-                "must be shorter than step_duration_s".to_string(),
-            ));
-        }
-        if self.swing_duration_s + self.double_support_s > self.step_duration_s {
+        if self.swing_duration_s >= self.step_duration_s {
             out.push((
                 "swing_duration_s",
-                "swing plus double support must fit in step_duration_s".to_string(),
+                "must be shorter than step_duration_s (the rest is double support)".to_string(),
+            ));
+        }
+        if self.single_step_duration_s < 0.2 {
+            out.push((
+                "single_step_duration_s",
+                format!(
+                    "must be >= 0.2 s (a swing plus 0.1 s of double support), got {}",
+                    self.single_step_duration_s
+                ),
             ));
         }
         if self.control_dt_s > 0.01 {

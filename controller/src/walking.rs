@@ -410,6 +410,7 @@ impl WalkingController {
                     if plan.is_empty() {
                         self.mode = GoalMode::Done;
                     } else {
+                        self.gait.timing = self.single_step_timing();
                         self.gait.start_fixed_steps(t, plan[0].foot, plan.len());
                         self.mode = GoalMode::Stepping {
                             plan,
@@ -421,6 +422,10 @@ impl WalkingController {
             }
             GoalMode::Stepping { rounds, .. } => {
                 if !self.gait.is_walking(t) {
+                    // Close the finished fixed-step walk before the timing changes back (the
+                    // schedule would otherwise stretch its steps to the walk's duration).
+                    self.gait.request_walk(false, t, Foot::Left);
+                    self.gait.timing = self.walk_timing();
                     // Another round if the feet did not land where planned (a slip, a short
                     // step); Leju's routine likewise re-plans from the measured pose.
                     let again = self
@@ -446,6 +451,24 @@ impl WalkingController {
                 }
                 VelocityCommand::default()
             }
+        }
+    }
+
+    /// The gait timing of the walk.
+    fn walk_timing(&self) -> GaitTiming {
+        GaitTiming {
+            step_s: self.settings.step_duration_s,
+            swing_s: self.settings.swing_duration_s,
+        }
+    }
+
+    /// The gait timing of single steps: `single_step_duration_s` per step, the walk's swing
+    /// capped to leave 0.1 s of double support.
+    fn single_step_timing(&self) -> GaitTiming {
+        let step_s = self.settings.single_step_duration_s;
+        GaitTiming {
+            step_s,
+            swing_s: self.settings.swing_duration_s.min(step_s - 0.1),
         }
     }
 
