@@ -242,6 +242,38 @@ fn run_cli_writes_report_svg_and_trace() {
 }
 
 #[test]
+fn compare_cli_runs_both_plans() {
+    let dir = temp_dir("compare");
+    let path = two_target_scenario(&dir);
+    let out = dir.join("out");
+    let o = inspect(&[
+        "compare",
+        path.to_str().unwrap(),
+        "--max-time",
+        "3",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    assert_eq!(o.status.code(), Some(1), "{stdout}");
+    assert!(stdout.contains("task time, measured (s)"), "{stdout}");
+    assert!(stdout.contains("n/a"), "{stdout}");
+    let c: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("compare.json")).unwrap()).unwrap();
+    assert!(c["task_time_reduction_percent"].is_null());
+    assert_eq!(c["mip"]["targets"], 2);
+    for m in ["mip", "naive"] {
+        for f in ["trial.json", "trial.svg", "trace.csv"] {
+            assert!(out.join(m).join(f).is_file(), "{m}/{f} missing");
+        }
+    }
+    let naive: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("naive/trial.json")).unwrap())
+            .unwrap();
+    assert_eq!(naive["plan"]["method"], "naive");
+}
+
+#[test]
 fn run_cli_rejects_bad_input_and_writes_nothing() {
     let dir = temp_dir("bad");
     // A scenario that does not exist.

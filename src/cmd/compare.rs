@@ -99,9 +99,9 @@ pub struct Comparison {
     pub mip: Column,
     /// Naive plan.
     pub naive: Column,
-    /// Reduction of the measured task time by the MIP plan, percent of the naive time
-    /// (meaningful only when both completed).
-    pub task_time_reduction_percent: f64,
+    /// Reduction of the measured task time by the MIP plan, percent of the naive time (`null`
+    /// unless both trials completed).
+    pub task_time_reduction_percent: Option<f64>,
     /// Reduction of the planned walking distance, percent.
     pub planned_walk_reduction_percent: f64,
     /// The paper's figures (185 s vs 265 s, -30 %), for reference.
@@ -168,13 +168,18 @@ pub fn table(c: &Comparison) -> String {
         format!("{:.2}x", m.real_time_factor),
         format!("{:.2}x", n.real_time_factor),
     );
+    s += &match c.task_time_reduction_percent {
+        Some(r) => format!("task time reduction: {r:.1} % measured"),
+        None => {
+            "task time reduction: n/a (a trial did not complete; its task time is when it stopped)"
+                .to_string()
+        }
+    };
     s += &format!(
-        "task time reduction: {:.1} % measured (paper: 185 s vs 265 s, 30.2 %); planned walk {:.1} % shorter\n",
-        c.task_time_reduction_percent, c.planned_walk_reduction_percent
+        "\npaper: 185 s vs 265 s (30.2 %); planned walk {:.1} % shorter, planned objective {:.1} % lower\n",
+        c.planned_walk_reduction_percent,
+        reduction(m.planned_objective_s, n.planned_objective_s)
     );
-    if !(m.completed && n.completed) {
-        s += "note: a trial did not complete, so its task time is the time it stopped\n";
-    }
     s
 }
 
@@ -208,7 +213,8 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         seed: args.seed,
         mip: Column::of(&mip),
         naive: Column::of(&naive),
-        task_time_reduction_percent: reduction(mip.task_time_s, naive.task_time_s),
+        task_time_reduction_percent: (mip.completed && naive.completed)
+            .then(|| reduction(mip.task_time_s, naive.task_time_s)),
         planned_walk_reduction_percent: reduction(mip.plan.path_length_m, naive.plan.path_length_m),
         paper_task_time_s: [185.0, 265.0],
     };
