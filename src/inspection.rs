@@ -116,6 +116,11 @@ pub struct InspectionSettings {
     pub trace_every: usize,
     /// Follow the planner's walk around the car (true) or go straight to each stance. Default true.
     pub follow_travel_path: bool,
+    /// Walk facing along the path while more than this much of it remains, m (0: always face
+    /// the stance heading, walking sideways or backwards as needed). Default 1.2: on the sedan
+    /// the long sideways walks at the 0.2 m/s lateral limit took twice as long and fell where
+    /// forward walking did not.
+    pub walk_forward_min_m: f64,
     /// Extra clearance of that walk beyond the planner's inflated footprint, m. Default 0.15
     /// (the walking controller's lateral tracking error on sideways walks is about 0.1 m).
     pub travel_extra_margin_m: f64,
@@ -143,6 +148,7 @@ impl Default for InspectionSettings {
             trace_every: 100,
             follow_travel_path: true,
             travel_extra_margin_m: 0.15,
+            walk_forward_min_m: 1.2,
             fall_height_m: 0.55,
             fall_tilt_rad: 0.6,
         }
@@ -158,6 +164,7 @@ impl InspectionSettings {
             ("stance_timeout_base_s", self.stance_timeout_base_s),
             ("stance_timeout_per_m_s", self.stance_timeout_per_m_s),
             ("lookahead_m", self.lookahead_m),
+            ("walk_forward_min_m", self.walk_forward_min_m),
             ("settle_s", self.settle_s),
             ("stop_wait_s", self.stop_wait_s),
             ("scan_settle_s", self.scan_settle_s),
@@ -1034,7 +1041,23 @@ impl Runner<'_> {
                     final_goal = true;
                     self.ctl.set_goal(pose(goal));
                 } else {
-                    self.ctl.set_goal(pose(follow.point_at(s_along + look)));
+                    let c = follow.point_at(s_along + look);
+                    let remaining = follow.length_m() - s_along;
+                    let fwd = self.cfg.settings.walk_forward_min_m;
+                    if fwd > 0.0 && remaining > fwd {
+                        // A long way to go: face along the path (forward walking is the gait's
+                        // fastest and steadiest direction); turn to the stance heading on the
+                        // last `walk_forward_min_m`.
+                        let here = follow.point_at(s_along);
+                        let heading = (c[1] - here[1]).atan2(c[0] - here[0]);
+                        self.ctl.set_goal(PlanarPose {
+                            x_m: c[0],
+                            y_m: c[1],
+                            yaw_rad: heading,
+                        });
+                    } else {
+                        self.ctl.set_goal(pose(c));
+                    }
                 }
             }
             k += 1;
