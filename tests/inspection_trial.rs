@@ -326,16 +326,17 @@ fn run_cli_rejects_bad_input_and_writes_nothing() {
 /// target scanned within 5 mm.
 ///
 /// Measured (seed 0, 600 s limit; the same trial as `inspect compare`'s MIP column): the robot
-/// reaches stances 1-7 within 5-6 mm (23 mm at stance 4) and scans 6 of their 7 targets (scanner
-/// error mean 0.24 mm, max 2.49 mm), then falls at t = 201.0 s on the single-step approach to
+/// reaches stances 1-7 within 3-5 mm (26 mm at stance 4) and scans 6 of their 7 targets (scanner
+/// error mean 0.07 mm, max 0.78 mm); `trunk_quarter_left_gap` (stance 4) is not scanned (no IK
+/// solution with a collision-free arm path from the carry pose, direct or via a via pose). At
 /// stance 8 (`hood_fender_left_gap`, centre (2.13, 1.09), 0.165 m from the body side, 0.01 m
-/// tolerance): its legs meet the car and it is pushed over. `trunk_quarter_left_gap` (stance 4)
-/// is not scanned: no IK solution with a collision-free path from the carry pose, direct or via
-/// a via pose. 5593 ticks of robot-vehicle contact: from t = 20.1 s the shank (`leg_r3_link`)
-/// grazes the rear bumper (the final approach to stance 1 overshoots by about 0.1 m toward the
-/// car; 0.1 mm penetration), 2200 ticks at stance 4 (0.265 m from the body side).
+/// tolerance) the legs meet the car (standing still at that centre touches it too), the robot
+/// stops 0.174 m off, the target is unreachable from there, and it falls at t = 154.9 s walking
+/// away toward stance 9. 4463 ticks of robot-vehicle contact: the first at t = 8.3 s (shank
+/// `leg_l3_link` grazing the rear bumper near stance 1, 0.14 mm penetration), 1820 at stance 4
+/// (0.265 m from the body side), 1466 at stance 8.
 #[test]
-#[ignore = "MIP sedan, seed 0: falls at t=201.0 s approaching stance 8/14 (hood_fender_left_gap, 0.165 m from the body: legs hit the car); 6/14 scanned before (max 2.49 mm); trunk_quarter_left_gap has no clear arm path; 5593 body-contact ticks (first 20.1 s, leg_r3_link on the rear bumper)"]
+#[ignore = "MIP sedan, seed 0: falls at t=154.9 s walking from stance 8/14 (hood_fender_left_gap, 0.165 m from the body: legs touch the car, stops 0.174 m off, target unreachable) toward stance 9; 6/14 scanned before (max 0.78 mm); trunk_quarter_left_gap has no clear arm path; 4463 body-contact ticks (first 8.3 s, leg_l3_link on the rear bumper)"]
 fn sedan_mip_trial_scans_every_target_within_5_mm() {
     let (r, _) = trial(&sedan_dts14_path(), 0, 600.0);
     print(&r);
