@@ -3,7 +3,8 @@
 //!
 //! The small scenario is the sedan's body with two door-gap targets on its left side, written
 //! into a temporary directory by the test; it completes (both scanned, max scanner error about
-//! 2.7 mm, no contact) in about 56 s of simulated time. The sedan acceptance test at the bottom
+//! 1 mm) in about 37 s of simulated time (measured with the controller of 2026-12-14, which
+//! still grazes the car for ~70 ticks on the way). The sedan acceptance test at the bottom
 //! is ignored with its measured numbers (~65-110 s wall):
 //! `cargo test --release --test inspection_trial -- --ignored`.
 
