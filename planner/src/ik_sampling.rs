@@ -152,7 +152,11 @@ impl ArmModel {
     pub fn new(model: &Model, problem: &PlanningProblem) -> Result<Self, Error> {
         let chain = IkChain::new(model, CHAIN_ROOT, &problem.hand_frame)?;
         let mut data = robot::Data::new(model);
-        let q0 = robot::neutral(model);
+        // The legs and the other arm in the standing posture the robot scans in: its bent knees
+        // reach 9 cm further forward than straight legs, and stances checked with straight legs
+        // put the thighs into the car.
+        let q0 = robot::standing::standing_configuration(model, problem.settings.base_height_m)
+            .map_err(|e| Error::Instance(format!("standing posture: {e}")))?;
         robot::forward_kinematics(model, &mut data, q0.as_slice())?;
         let arm_bodies: Vec<usize> = chain.joints.iter().map(|&j| model.joints[j].body).collect();
         let root_body = model.frames[model.frame_id(CHAIN_ROOT)?].body;

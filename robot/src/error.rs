@@ -42,4 +42,7 @@ pub enum Error {
     /// No joint of that name exists in the model.
     #[error("unknown joint `{0}`")]
     UnknownJoint(String),
+    /// The standing posture could not be built (leg IK failed, no foot boxes, bad height).
+    #[error("standing pose: {0}")]
+    Standing(String),
 }

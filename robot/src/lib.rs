@@ -30,6 +30,7 @@ pub mod math;
 pub mod model;
 pub mod rnea;
 pub mod spatial;
+pub mod standing;
 mod urdf;
 
 pub use centroidal::{centroidal_momentum, centroidal_momentum_matrix};

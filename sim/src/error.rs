@@ -47,16 +47,4 @@ pub enum Error {
     /// The multibody could not be assembled (a joint would close a loop).
     #[error("cannot insert multibody joint `{0}`")]
     Multibody(String),
-    /// The standing-pose leg IK did not converge.
-    #[error(
-        "standing pose: leg IK for `{sole}` failed ({position_error_m} m, {orientation_error_rad} rad)"
-    )]
-    StandingIk {
-        /// Sole frame whose IK failed.
-        sole: String,
-        /// Remaining position error, m.
-        position_error_m: f64,
-        /// Remaining orientation error, rad.
-        orientation_error_rad: f64,
-    },
 }
