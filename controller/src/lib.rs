@@ -9,10 +9,12 @@
 //! - [`single_step`]: the single-step planner near a stance goal (footholds onto the exact pose);
 //! - [`wbc`]: the 1 kHz low level (stance torques `-J^T W` + RNEA feed-forward + joint PD);
 //! - [`walking`]: [`WalkingController`], which runs them all from a [`StateEstimate`];
-//! - [`arm`]: arm reaching at a stance (IK from the measured base, min-jerk move, hold, return).
+//! - [`arm`]: arm reaching at a stance (IK from the measured base, min-jerk move, hold, return);
+//! - [`arm_path`]: RRT-Connect joint-space paths around the vehicle when the direct move collides.
 #![warn(missing_docs)]
 
 pub mod arm;
+pub mod arm_path;
 pub mod error;
 pub mod foothold;
 pub mod gait;
