@@ -28,6 +28,7 @@ use controller::arm::{
     ArmClearance, ArmError, ArmReach, ArmReachSettings, ArmSample, ScanTarget, min_jerk,
     with_payload,
 };
+use controller::arm_path::{self, PathError, PathPlannerSettings};
 use controller::{
     ArmCommander, ArmPhase, PlanarPose, StateEstimate, VelocityCommand, WalkingController,
 };
@@ -121,6 +122,12 @@ pub struct InspectionSettings {
     /// the long sideways walks at the 0.2 m/s lateral limit took twice as long and fell where
     /// forward walking did not.
     pub walk_forward_min_m: f64,
+    /// Final approach: velocity mode walks to a point this far short of the stance along its
+    /// heading (away from the car), then single steps cover the rest, m (0: velocity mode all
+    /// the way, single steps only inside the controller's switch distance). Default 0.4: walking
+    /// in at speed carried the robot up to 0.12 m past stances beside the bumpers, and the stop
+    /// steps put a knee into the car.
+    pub approach_standoff_m: f64,
     /// Extra clearance of that walk beyond the planner's inflated footprint, m. Default 0.15
     /// (the walking controller's lateral tracking error on sideways walks is about 0.1 m).
     pub travel_extra_margin_m: f64,
@@ -149,6 +156,7 @@ impl Default for InspectionSettings {
             follow_travel_path: true,
             travel_extra_margin_m: 0.15,
             walk_forward_min_m: 1.2,
+            approach_standoff_m: 0.4,
             fall_height_m: 0.55,
             fall_tilt_rad: 0.6,
         }
@@ -165,6 +173,7 @@ impl InspectionSettings {
             ("stance_timeout_per_m_s", self.stance_timeout_per_m_s),
             ("lookahead_m", self.lookahead_m),
             ("walk_forward_min_m", self.walk_forward_min_m),
+            ("approach_standoff_m", self.approach_standoff_m),
             ("settle_s", self.settle_s),
             ("stop_wait_s", self.stop_wait_s),
             ("scan_settle_s", self.scan_settle_s),
@@ -355,6 +364,11 @@ pub struct TargetReport {
     pub start_t_s: f64,
     /// Whether the arm went through a via pose (the direct path was blocked).
     pub via_pose: bool,
+    /// Whether the arm followed a path of the joint-space path planner
+    /// ([`controller::arm_path`]; the direct move and every via pose were blocked).
+    pub planned_path: bool,
+    /// Intermediate poses between carry and scan pose (via pose or planned waypoints).
+    pub path_waypoints: usize,
     /// Largest position error in each tenth of the measured hold, m (where in the hold the
     /// error occurs).
     pub position_error_by_tenth_m: [f64; 10],
@@ -731,67 +745,78 @@ pub const VIA_POSES_RAD: [[f64; 7]; 3] = [
     [0.6, -0.3, 0.0, -2.4, 0.0, 0.0, 0.0],
 ];
 
-/// A scan: carry -> (via ->) scan pose, hold, scan -> (via ->) carry; each move min-jerk, so the
-/// arm starts and stops at rest at every pose, eq. (cons5).
+/// Scan poses whose direct move and via poses are blocked get a path from the joint-space path
+/// planner to up to this many collision-free IK solutions (the first seeded with the planner's
+/// arm angles for the target, the others from random seeds).
+const PATH_GOAL_ATTEMPTS: usize = 3;
+
+/// A scan: carry -> intermediate poses (none, a via pose, or planned waypoints) -> scan pose,
+/// hold, and back through the same poses to carry; each segment min-jerk, so the arm starts and
+/// stops at rest at every pose, eq. (cons5).
 #[derive(Clone, Debug)]
 struct ScanMotion {
-    q_carry: Vec<f64>,
-    q_via: Option<Vec<f64>>,
+    /// The carry pose, then the intermediate poses.
+    path: Vec<Vec<f64>>,
     q_scan: Vec<f64>,
-    move_via_s: f64,
-    move_scan_s: f64,
+    /// Duration of segment `k` (`path[k]` to `path[k + 1]`, the last one to `q_scan`), s.
+    move_s: Vec<f64>,
     dwell_s: f64,
+    planned: bool,
 }
 
 impl ScanMotion {
-    fn via_s(&self) -> f64 {
-        if self.q_via.is_some() {
-            self.move_via_s
-        } else {
-            0.0
-        }
+    fn node(&self, k: usize) -> &[f64] {
+        self.path.get(k).unwrap_or(&self.q_scan)
+    }
+
+    fn reach_s(&self) -> f64 {
+        self.move_s.iter().sum()
     }
 
     fn duration_s(&self) -> f64 {
-        2.0 * (self.via_s() + self.move_scan_s) + self.dwell_s
+        2.0 * self.reach_s() + self.dwell_s
     }
 
     fn hold_interval_s(&self) -> (f64, f64) {
-        let a = self.via_s() + self.move_scan_s;
+        let a = self.reach_s();
         (a, a + self.dwell_s)
     }
 
+    /// Segment `k` of the reach containing time `t_s` from its start, and the time into it.
+    fn segment_at(&self, mut t_s: f64) -> (usize, f64) {
+        let last = self.move_s.len() - 1;
+        for (k, &d) in self.move_s.iter().enumerate() {
+            if t_s < d || k == last {
+                return (k, t_s.min(d));
+            }
+            t_s -= d;
+        }
+        (last, 0.0)
+    }
+
     fn sample(&self, t_s: f64) -> ArmSample {
-        let mid = self.q_via.as_ref().unwrap_or(&self.q_carry);
-        let t1 = self.via_s();
-        let t2 = t1 + self.move_scan_s;
-        let t3 = t2 + self.dwell_s;
-        let t4 = t3 + self.move_scan_s;
-        let t5 = t4 + self.via_s();
-        let (phase, from, to, tau, dur) = if t_s < t1 {
-            (ArmPhase::Reach, &self.q_carry, mid, t_s / t1, t1)
-        } else if t_s < t2 {
-            (
-                ArmPhase::Reach,
-                mid,
-                &self.q_scan,
-                (t_s - t1) / self.move_scan_s,
-                self.move_scan_s,
-            )
-        } else if t_s < t3 {
-            (ArmPhase::Hold, &self.q_scan, &self.q_scan, 1.0, 1.0)
-        } else if t_s < t4 {
-            (
-                ArmPhase::Return,
-                &self.q_scan,
-                mid,
-                (t_s - t3) / self.move_scan_s,
-                self.move_scan_s,
-            )
-        } else if t_s < t5 {
-            (ArmPhase::Return, mid, &self.q_carry, (t_s - t4) / t1, t1)
+        let reach = self.reach_s();
+        let t_hold = reach + self.dwell_s;
+        let (phase, from, to, tau, dur) = if t_s < reach {
+            let (k, tk) = self.segment_at(t_s);
+            let d = self.move_s[k];
+            (ArmPhase::Reach, self.node(k), self.node(k + 1), tk / d, d)
+        } else if t_s < t_hold {
+            (ArmPhase::Hold, &self.q_scan[..], &self.q_scan[..], 1.0, 1.0)
+        } else if t_s < t_hold + reach {
+            // The return runs the reach's segments backwards.
+            let (kr, tk) = self.segment_at(t_s - t_hold);
+            let k = self.move_s.len() - 1 - kr;
+            let d = self.move_s[k];
+            (ArmPhase::Return, self.node(k + 1), self.node(k), tk / d, d)
         } else {
-            (ArmPhase::Done, &self.q_carry, &self.q_carry, 1.0, 1.0)
+            (
+                ArmPhase::Done,
+                &self.path[0][..],
+                &self.path[0][..],
+                1.0,
+                1.0,
+            )
         };
         let (s, ds, dds) = min_jerk(tau);
         let n = from.len();
@@ -1033,13 +1058,38 @@ impl Runner<'_> {
             yaw_rad,
         };
         let mut k = 0usize;
+        // The standoff short of the goal along its heading, if the approach uses one.
+        let standoff_m = self.cfg.settings.approach_standoff_m;
+        let (sy, cy) = yaw_rad.sin_cos();
+        let standoff = [goal[0] - standoff_m * cy, goal[1] - standoff_m * sy];
+        let mut at_standoff = standoff_m <= 0.0;
         loop {
+            if final_goal
+                && !at_standoff
+                && *self.ctl.goal_mode() != controller::walking::GoalMode::Velocity
+            {
+                // Within the switch distance of the standoff (the gait is stopping): single
+                // steps onto the stance from wherever it comes to rest.
+                at_standoff = true;
+                self.ctl.set_goal_by_single_steps(pose(goal), self.est.t_s);
+            }
             if !final_goal && k.is_multiple_of(20) {
                 let b = planar(&self.est.q);
                 s_along = follow.project([b[0], b[1]], s_along);
                 if s_along + look >= follow.length_m() {
                     final_goal = true;
-                    self.ctl.set_goal(pose(goal));
+                    let d_goal = (b[0] - goal[0]).hypot(b[1] - goal[1]);
+                    if at_standoff || d_goal < standoff_m + 0.1 {
+                        // Already about as close as the standoff: single steps from here.
+                        at_standoff = true;
+                        if standoff_m > 0.0 {
+                            self.ctl.set_goal_by_single_steps(pose(goal), self.est.t_s);
+                        } else {
+                            self.ctl.set_goal(pose(goal));
+                        }
+                    } else {
+                        self.ctl.set_goal(pose(standoff));
+                    }
                 } else {
                     let c = follow.point_at(s_along + look);
                     let remaining = follow.length_m() - s_along;
@@ -1064,7 +1114,7 @@ impl Runner<'_> {
             if let Err(stop) = self.step(None)? {
                 return Ok(Err(stop));
             }
-            if final_goal && self.ctl.goal_reached(self.est.t_s) {
+            if final_goal && at_standoff && self.ctl.goal_reached(self.est.t_s) {
                 return Ok(Ok(true));
             }
             if self.est.t_s - t0 >= timeout_s {
@@ -1095,12 +1145,15 @@ impl Runner<'_> {
     /// Plans the arm motion for `target` from the measured base pose: the direct min-jerk move
     /// from the carry pose when its path keeps clear of the car, otherwise through the first of
     /// [`VIA_POSES_RAD`] whose two moves keep clear (lift, then reach: the direct path from the
-    /// hanging arm to a low target sweeps the hand through the bumper). `Err(reason)` when no
-    /// motion is found.
+    /// hanging arm to a low target sweeps the hand through the bumper), otherwise along a path of
+    /// the joint-space path planner ([`arm_path::plan_path`], seeded from the trial's generator)
+    /// to a clear IK solution, the first seeded with `seed_rad` (the planner's arm angles for the
+    /// target). `Err(reason)` when no motion is found.
     fn plan_motion(
         &mut self,
         base: &Isometry3<f64>,
         target: &ScanTarget,
+        seed_rad: Option<&[f64]>,
     ) -> InspectionResult<Result<ScanMotion, String>> {
         let direct = match self.arm.plan(
             base,
@@ -1111,12 +1164,11 @@ impl Runner<'_> {
         ) {
             Ok(t) => {
                 return Ok(Ok(ScanMotion {
-                    q_carry: self.q_carry.clone(),
-                    q_via: None,
+                    path: vec![self.q_carry.clone()],
                     q_scan: t.q_scan_rad,
-                    move_via_s: 0.0,
-                    move_scan_s: t.move_s,
+                    move_s: vec![t.move_s],
                     dwell_s: t.dwell_s + self.cfg.settings.scan_settle_s,
+                    planned: false,
                 }));
             }
             Err(e @ ArmError::Unreachable { .. }) => e.to_string(),
@@ -1153,22 +1205,90 @@ impl Runner<'_> {
                 .plan(base, target, &q_via, Some(&self.clearance), &mut self.rng)
             {
                 Ok(t) => {
+                    let scale = self.cfg.settings.via_move_scale;
                     return Ok(Ok(ScanMotion {
-                        move_via_s: self.cfg.settings.via_move_scale
-                            * self.arm.move_duration_s(&self.q_carry, &q_via),
-                        q_carry: self.q_carry.clone(),
-                        q_via: Some(q_via),
+                        move_s: vec![
+                            scale * self.arm.move_duration_s(&self.q_carry, &q_via),
+                            scale * t.move_s,
+                        ],
+                        path: vec![self.q_carry.clone(), q_via],
                         q_scan: t.q_scan_rad,
-                        move_scan_s: self.cfg.settings.via_move_scale * t.move_s,
                         dwell_s: t.dwell_s + self.cfg.settings.scan_settle_s,
+                        planned: false,
                     }));
                 }
                 Err(ArmError::Unreachable { .. }) => continue,
                 Err(e) => return Err(e.into()),
             }
         }
+        // eqs. (cons6), (cons7): a planned joint-space path around the car to a clear scan pose.
+        let n = chain.len();
+        let (lower, upper) = (chain.lower_rad.clone(), chain.upper_rad.clone());
+        let mut why = Vec::new();
+        for attempt in 0..PATH_GOAL_ATTEMPTS {
+            let init: Vec<f64> = match seed_rad {
+                Some(q) if attempt == 0 && q.len() == n => q.to_vec(),
+                _ if attempt == 0 => self.q_carry.clone(),
+                _ => (0..n)
+                    .map(|k| self.rng.gen_range(lower[k]..=upper[k]))
+                    .collect(),
+            };
+            let sol =
+                match self
+                    .arm
+                    .solve(base, target, &init, Some(&self.clearance), &mut self.rng)
+                {
+                    Ok(sol) => sol,
+                    Err(ArmError::Unreachable { .. }) => {
+                        why.push("no clear IK solution".to_string());
+                        continue;
+                    }
+                    Err(e) => return Err(e.into()),
+                };
+            match arm_path::plan_path(
+                &self.clearance,
+                &world_from_root,
+                &lower,
+                &upper,
+                &self.q_carry,
+                &sol.q_rad,
+                &PathPlannerSettings::default(),
+                &mut self.rng,
+            ) {
+                Ok(p) => {
+                    let scale = self.cfg.settings.via_move_scale;
+                    let mut path = p.waypoints_rad;
+                    let q_scan = path.pop().expect("a path has start and goal");
+                    let move_s = (0..path.len())
+                        .map(|k| {
+                            let to = path.get(k + 1).unwrap_or(&q_scan);
+                            scale * self.arm.move_duration_s(&path[k], to)
+                        })
+                        .collect();
+                    return Ok(Ok(ScanMotion {
+                        path,
+                        q_scan,
+                        move_s,
+                        dwell_s: target.dwell_s + self.cfg.settings.scan_settle_s,
+                        planned: true,
+                    }));
+                }
+                Err(
+                    e @ (PathError::NotFound { .. }
+                    | PathError::StartBlocked
+                    | PathError::GoalBlocked),
+                ) => why.push(e.to_string()),
+                Err(e) => {
+                    return Err(InspectionError::Settings {
+                        field: "arm path",
+                        problem: e.to_string(),
+                    });
+                }
+            }
+        }
         Ok(Err(format!(
-            "{direct}; no via pose gives a clear path either"
+            "{direct}; no via pose gives a clear path either; path planner: {}",
+            why.join("; ")
         )))
     }
 
@@ -1177,6 +1297,7 @@ impl Runner<'_> {
         &mut self,
         target: &ScanTarget,
         stance: usize,
+        seed_rad: Option<&[f64]>,
     ) -> InspectionResult<Result<TargetReport, (Stop, TargetReport)>> {
         let mut rep = TargetReport {
             id: target.id.clone(),
@@ -1189,17 +1310,21 @@ impl Runner<'_> {
             orientation_error_max_rad: 0.0,
             start_t_s: self.est.t_s,
             via_pose: false,
+            planned_path: false,
+            path_waypoints: 0,
             position_error_by_tenth_m: [0.0; 10],
         };
         let base0 = self.world.state().world_from_base();
-        let mut motion = match self.plan_motion(&base0, target)? {
+        let mut motion = match self.plan_motion(&base0, target, seed_rad)? {
             Ok(m) => m,
             Err(reason) => {
                 rep.reason = Some(reason);
                 return Ok(Ok(rep));
             }
         };
-        rep.via_pose = motion.q_via.is_some();
+        rep.via_pose = !motion.planned && motion.path.len() > 1;
+        rep.planned_path = motion.planned;
+        rep.path_waypoints = motion.path.len() - 1;
         self.set_phase(TrialPhase::Reaching);
         self.reaching = true;
         let dt = self.cfg.settings.sim.dt_s;
@@ -1413,7 +1538,7 @@ pub fn run_inspection_trial(
             stop = Some(e);
             break 'stances;
         }
-        for id in &st.target_ids {
+        for (j, id) in st.target_ids.iter().enumerate() {
             let Some(t) = targets_by_id(id) else {
                 return Err(InspectionError::Settings {
                     field: "plan",
@@ -1426,7 +1551,7 @@ pub fn run_inspection_trial(
                 roll_free: t.roll_free,
                 dwell_s: t.dwell_s,
             };
-            match r.scan(&target, k)? {
+            match r.scan(&target, k, st.arm_q_rad.get(j).map(Vec::as_slice))? {
                 Ok(rep) => {
                     let moved = rep.hold_samples > 0 || rep.scanned;
                     targets.push(rep);
@@ -1494,6 +1619,8 @@ pub fn run_inspection_trial(
                     orientation_error_max_rad: 0.0,
                     start_t_s: r.est.t_s,
                     via_pose: false,
+                    planned_path: false,
+                    path_waypoints: 0,
                     position_error_by_tenth_m: [0.0; 10],
                 });
             }

@@ -491,7 +491,7 @@ mod tests {
     impl ArmClearance for Wall {
         fn is_clear(&self, _: &Isometry3<f64>, q: &[f64]) -> bool {
             let m = self.0;
-            !(q[0].abs() <= 0.2 + m && !(1.2 + m..=1.5 - m).contains(&q[1]))
+            q[0].abs() > 0.2 + m || (1.2 + m..=1.5 - m).contains(&q[1])
         }
     }
 

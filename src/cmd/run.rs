@@ -253,13 +253,18 @@ pub fn summary(r: &InspectionReport) -> String {
     s += "\ntarget                      stance  scanned  mean (mm)  max (mm)  orient (deg)\n";
     for t in &r.targets {
         s += &format!(
-            "{:<26}  {:>6}  {:<7}  {:>9}  {:>8}  {:>12.2}{}\n",
+            "{:<26}  {:>6}  {:<7}  {:>9}  {:>8}  {:>12.2}{}{}\n",
             t.id,
             t.stance + 1,
             if t.scanned { "yes" } else { "no" },
             mm(t.position_error_mean_m),
             mm(t.position_error_max_m),
             t.orientation_error_max_rad.to_degrees(),
+            if t.planned_path {
+                format!("  (planned arm path, {} waypoints)", t.path_waypoints)
+            } else {
+                String::new()
+            },
             t.reason
                 .as_ref()
                 .map(|x| format!("  ({x})"))
