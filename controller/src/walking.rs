@@ -229,6 +229,24 @@ impl WalkingController {
         self.manual = None;
     }
 
+    /// Walk to `goal` by single steps only, from the current stance (no velocity-mode phase):
+    /// the gait comes to rest, then the single-step planner splits the offset into poses
+    /// (any distance; Kuavo's per-pose limits). For a final approach where overshooting is not
+    /// allowed, e.g. the last few decimetres to a stance beside the car. `t_s` is the current
+    /// time. Without single-step control enabled this is [`Self::set_goal`].
+    pub fn set_goal_by_single_steps(&mut self, goal: PlanarPose, t_s: f64) {
+        if !self.settings.single_step_enabled {
+            self.set_goal(goal);
+            return;
+        }
+        self.goal = Some(goal);
+        self.manual = None;
+        self.mode = GoalMode::Settling {
+            since_s: t_s,
+            rounds: 0,
+        };
+    }
+
     /// The hybrid mode of the walk to the goal.
     pub fn goal_mode(&self) -> &GoalMode {
         &self.mode
