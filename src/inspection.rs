@@ -750,6 +750,19 @@ pub const VIA_POSES_RAD: [[f64; 7]; 3] = [
 /// arm angles for the target, the others from random seeds).
 const PATH_GOAL_ATTEMPTS: usize = 3;
 
+/// Shortest min-jerk segment of a planned arm path, s (the segments are short, so the arm's
+/// 2 s floor for a whole reach would make a path of ten waypoints take a minute each way).
+const PLANNED_SEGMENT_MIN_S: f64 = 0.8;
+
+/// Duration of the min-jerk move `a -> b` set by the arm's joint rate limits alone, eq. (cons3):
+/// [`ArmReach::move_duration_s`] of the same move stretched `K` times, divided by `K` (its
+/// duration floor then does not bind; the rate term is linear in the joint change).
+fn rate_limited_move_s(arm: &ArmReach, a: &[f64], b: &[f64]) -> f64 {
+    const K: f64 = 1.0e4;
+    let far: Vec<f64> = a.iter().zip(b).map(|(x, y)| x + K * (y - x)).collect();
+    arm.move_duration_s(a, &far) / K
+}
+
 /// A scan: carry -> intermediate poses (none, a via pose, or planned waypoints) -> scan pose,
 /// hold, and back through the same poses to carry; each segment min-jerk, so the arm starts and
 /// stops at rest at every pose, eq. (cons5).
@@ -782,31 +795,33 @@ impl ScanMotion {
         (a, a + self.dwell_s)
     }
 
-    /// Segment `k` of the reach containing time `t_s` from its start, and the time into it.
-    fn segment_at(&self, mut t_s: f64) -> (usize, f64) {
-        let last = self.move_s.len() - 1;
-        for (k, &d) in self.move_s.iter().enumerate() {
-            if t_s < d || k == last {
+    /// Segment `k` containing time `t_s` from the start of the reach (or, `backwards`, of the
+    /// return, which runs the segments in reverse order), and the time into it.
+    fn segment_at(&self, mut t_s: f64, backwards: bool) -> (usize, f64) {
+        let n = self.move_s.len();
+        for i in 0..n {
+            let k = if backwards { n - 1 - i } else { i };
+            let d = self.move_s[k];
+            if t_s < d || i == n - 1 {
                 return (k, t_s.min(d));
             }
             t_s -= d;
         }
-        (last, 0.0)
+        (0, 0.0)
     }
 
     fn sample(&self, t_s: f64) -> ArmSample {
         let reach = self.reach_s();
         let t_hold = reach + self.dwell_s;
         let (phase, from, to, tau, dur) = if t_s < reach {
-            let (k, tk) = self.segment_at(t_s);
+            let (k, tk) = self.segment_at(t_s, false);
             let d = self.move_s[k];
             (ArmPhase::Reach, self.node(k), self.node(k + 1), tk / d, d)
         } else if t_s < t_hold {
             (ArmPhase::Hold, &self.q_scan[..], &self.q_scan[..], 1.0, 1.0)
         } else if t_s < t_hold + reach {
             // The return runs the reach's segments backwards.
-            let (kr, tk) = self.segment_at(t_s - t_hold);
-            let k = self.move_s.len() - 1 - kr;
+            let (k, tk) = self.segment_at(t_s - t_hold, true);
             let d = self.move_s[k];
             (ArmPhase::Return, self.node(k + 1), self.node(k), tk / d, d)
         } else {
@@ -1262,7 +1277,8 @@ impl Runner<'_> {
                     let move_s = (0..path.len())
                         .map(|k| {
                             let to = path.get(k + 1).unwrap_or(&q_scan);
-                            scale * self.arm.move_duration_s(&path[k], to)
+                            (scale * rate_limited_move_s(&self.arm, &path[k], to))
+                                .max(PLANNED_SEGMENT_MIN_S)
                         })
                         .collect();
                     return Ok(Ok(ScanMotion {
@@ -1697,4 +1713,57 @@ pub fn run_inspection_trial(
         wall_s: wall.elapsed().as_secs_f64(),
         trace: std::mem::take(&mut r.trace),
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn waypoint_motion_is_continuous_rests_at_waypoints_and_returns_the_same_way() {
+        let m = ScanMotion {
+            path: vec![vec![0.0, 0.0], vec![1.0, -0.5], vec![0.5, 1.0]],
+            q_scan: vec![-0.3, 0.7],
+            move_s: vec![1.0, 0.8, 1.5],
+            dwell_s: 2.0,
+            planned: true,
+        };
+        assert!((m.duration_s() - (2.0 * 3.3 + 2.0)).abs() < 1e-12);
+        let (h0, h1) = m.hold_interval_s();
+        assert!((h0 - 3.3).abs() < 1e-12 && (h1 - 5.3).abs() < 1e-12);
+        // At rest on every pose of the path.
+        for (t, q) in [(1.0, &m.path[1]), (1.8, &m.path[2]), (3.3, &m.q_scan)] {
+            for dt in [-1e-9, 1e-9] {
+                let s = m.sample(t + dt);
+                for k in 0..2 {
+                    assert!((s.q_rad[k] - q[k]).abs() < 1e-6, "t={t}");
+                    assert!(s.qd_radps[k].abs() < 1e-6, "t={t}");
+                }
+            }
+        }
+        assert_eq!(m.sample(0.5).phase, ArmPhase::Reach);
+        assert_eq!(m.sample(4.0).phase, ArmPhase::Hold);
+        assert_eq!(m.sample(4.0).q_rad, m.q_scan);
+        // The return retraces the reach backwards in time.
+        for i in 0..66 {
+            let t = i as f64 * 0.05;
+            let a = m.sample(t);
+            let b = m.sample(m.duration_s() - t);
+            assert_eq!(
+                b.phase,
+                if t == 0.0 {
+                    ArmPhase::Done
+                } else {
+                    ArmPhase::Return
+                }
+            );
+            for k in 0..2 {
+                assert!((a.q_rad[k] - b.q_rad[k]).abs() < 1e-9, "t={t}");
+                assert!((a.qd_radps[k] + b.qd_radps[k]).abs() < 1e-9, "t={t}");
+            }
+        }
+        let done = m.sample(m.duration_s() + 1.0);
+        assert_eq!(done.phase, ArmPhase::Done);
+        assert_eq!(done.q_rad, m.path[0]);
+    }
 }

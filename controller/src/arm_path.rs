@@ -86,7 +86,7 @@ pub struct PathPlannerSettings {
     pub max_iterations: usize,
     /// Tree nodes (both trees) before giving up. Default 4000.
     pub max_nodes: usize,
-    /// Random shortcut attempts on the found path. Default 150.
+    /// Random shortcut attempts on the found path. Default 300.
     pub shortcut_attempts: usize,
 }
 
@@ -97,7 +97,7 @@ impl Default for PathPlannerSettings {
             extend_step_rad: 0.4,
             max_iterations: 3000,
             max_nodes: 4000,
-            shortcut_attempts: 150,
+            shortcut_attempts: 300,
         }
     }
 }
@@ -401,14 +401,8 @@ pub fn plan_path(
     })
 }
 
-/// Shortcut smoothing: a greedy pass (from each kept waypoint, jump to the farthest later one
-/// joined by a clear segment), then random shortcuts between points on two segments.
-fn shortcut(
-    space: &Space,
-    path: Vec<Vec<f64>>,
-    attempts: usize,
-    rng: &mut impl Rng,
-) -> Vec<Vec<f64>> {
+/// Greedy pass: from each kept waypoint, jump to the farthest later one joined by a clear segment.
+fn greedy(space: &Space, path: Vec<Vec<f64>>) -> Vec<Vec<f64>> {
     let mut out = vec![path[0].clone()];
     let mut i = 0;
     while i + 1 < path.len() {
@@ -419,7 +413,19 @@ fn shortcut(
         out.push(path[j].clone());
         i = j;
     }
-    let mut path = out;
+    out
+}
+
+/// Shortcut smoothing: a greedy pass, random shortcuts between points on two segments (each
+/// accepted only when shorter and clear), and a final greedy pass that drops the waypoints the
+/// random shortcuts made redundant.
+fn shortcut(
+    space: &Space,
+    path: Vec<Vec<f64>>,
+    attempts: usize,
+    rng: &mut impl Rng,
+) -> Vec<Vec<f64>> {
+    let mut path = greedy(space, path);
     for _ in 0..attempts {
         if path.len() < 3 {
             break;
@@ -453,7 +459,7 @@ fn shortcut(
         next.extend_from_slice(&path[j + 1..]);
         path = next;
     }
-    path
+    greedy(space, path)
 }
 
 #[cfg(test)]
