@@ -1735,9 +1735,9 @@ mod tests {
         for (t, q) in [(1.0, &m.path[1]), (1.8, &m.path[2]), (3.3, &m.q_scan)] {
             for dt in [-1e-9, 1e-9] {
                 let s = m.sample(t + dt);
-                for k in 0..2 {
-                    assert!((s.q_rad[k] - q[k]).abs() < 1e-6, "t={t}");
-                    assert!(s.qd_radps[k].abs() < 1e-6, "t={t}");
+                for ((qs, qw), qd) in s.q_rad.iter().zip(q.iter()).zip(&s.qd_radps) {
+                    assert!((qs - qw).abs() < 1e-6, "t={t}");
+                    assert!(qd.abs() < 1e-6, "t={t}");
                 }
             }
         }
