@@ -124,9 +124,11 @@ pub struct InspectionSettings {
     pub walk_forward_min_m: f64,
     /// Final approach: velocity mode walks to a point this far short of the stance along its
     /// heading (away from the car), then single steps cover the rest, m (0: velocity mode all
-    /// the way, single steps only inside the controller's switch distance). Default 0.4: walking
-    /// in at speed carried the robot up to 0.12 m past stances beside the bumpers, and the stop
-    /// steps put a knee into the car.
+    /// the way, single steps only inside the controller's switch distance). Default 0 (off).
+    /// On the sedan, 0.4 cut the MIP trial's body-contact ticks from 3932 to 1498 (walking in at
+    /// speed carries the robot up to 0.12 m past stances beside the bumpers and the stop steps put
+    /// a knee into the car), but the naive trial then fell walking away from its 10th stance;
+    /// off, both complete.
     pub approach_standoff_m: f64,
     /// Extra clearance of that walk beyond the planner's inflated footprint, m. Default 0.15
     /// (the walking controller's lateral tracking error on sideways walks is about 0.1 m).
@@ -156,7 +158,7 @@ impl Default for InspectionSettings {
             follow_travel_path: true,
             travel_extra_margin_m: 0.15,
             walk_forward_min_m: 1.2,
-            approach_standoff_m: 0.4,
+            approach_standoff_m: 0.0,
             fall_height_m: 0.55,
             fall_tilt_rad: 0.6,
         }

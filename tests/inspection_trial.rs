@@ -3,9 +3,8 @@
 //!
 //! The small scenario is the sedan's body with two door-gap targets on its left side, written
 //! into a temporary directory by the test; it completes (both scanned, max scanner error about
-//! 1 mm) in about 37 s of simulated time (measured with the controller of 2026-12-14, which
-//! still grazes the car for ~70 ticks on the way). The sedan acceptance test at the bottom
-//! is ignored with its measured numbers (~65-110 s wall):
+//! 1 mm) in about 37 s of simulated time. The sedan acceptance test at the bottom is ignored
+//! with its measured numbers (~70-120 s wall):
 //! `cargo test --release --test inspection_trial -- --ignored`.
 
 use inspect::inspection::{
@@ -337,7 +336,7 @@ fn run_cli_rejects_bad_input_and_writes_nothing() {
 /// `leg_l3_link` grazing the rear bumper near stance 1, 0.14 mm penetration), 1820 at stance 4
 /// (0.265 m from the body side), 1466 at stance 8.
 #[test]
-#[ignore = "MIP sedan, seed 0: falls at t=154.9 s walking from stance 8/14 (hood_fender_left_gap, 0.165 m from the body: legs touch the car, stops 0.174 m off, target unreachable) toward stance 9; 6/14 scanned before (max 0.78 mm); trunk_quarter_left_gap has no clear arm path; 4463 body-contact ticks (first 8.3 s, leg_l3_link on the rear bumper)"]
+#[ignore = "MIP sedan, seed 0: completes without a fall, 14/14 scanned, 350.7 s, but 3932 robot-vehicle contact ticks (legs on the bumpers while approaching stances) and the scanner error reaches 11.3 mm on targets reached by a planned arm path (all others <= 1 mm)"]
 fn sedan_mip_trial_scans_every_target_within_5_mm() {
     let (r, _) = trial(&sedan_dts14_path(), 0, 600.0);
     print(&r);
