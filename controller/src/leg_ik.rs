@@ -8,8 +8,8 @@ use rand_chacha::ChaCha8Rng;
 use robot::math::Isometry3;
 use robot::{IkChain, IkSettings, IkTarget, Model};
 
-/// Sole frame names, left then right.
-pub const SOLE_FRAMES: [&str; 2] = ["l_sole", "r_sole"];
+/// The sole frames, left then right (the robot crate's).
+pub use robot::standing::SOLE_FRAMES;
 
 /// Both legs' IK chains.
 #[derive(Clone, Debug)]

@@ -143,6 +143,30 @@ fn yaw_of(r: &UnitQuaternion<f64>) -> f64 {
     r.euler_angles().2
 }
 
+/// The sideways offset (in the heading `yaw_rad`, world axes, z = 0) from `pos` to the centre of
+/// the feet in `contact`: the CoM's sway toward its support. Zero with no foot in contact.
+fn support_sway(
+    contact: &[bool; 2],
+    foot_m: &[Vector3<f64>; 2],
+    pos: &Vector3<f64>,
+    yaw_rad: f64,
+) -> Vector3<f64> {
+    let n = contact.iter().filter(|c| **c).count();
+    if n == 0 {
+        return Vector3::zeros();
+    }
+    let centre = (0..2)
+        .filter(|i| contact[*i])
+        .map(|i| foot_m[i])
+        .sum::<Vector3<f64>>()
+        / n as f64;
+    let r = rot_z(yaw_rad);
+    let mut d = r.transpose() * (centre - pos);
+    d.x = 0.0;
+    d.z = 0.0;
+    r * d
+}
+
 impl WalkingController {
     /// A controller for `model` (which must have the `l_sole` / `r_sole` frames) with `settings`.
     pub fn new(model: &Model, settings: ControllerSettings) -> crate::Result<Self> {
@@ -635,20 +659,8 @@ impl WalkingController {
             pos += v * dt;
             // Lateral reference: toward the centre of the feet in contact at this node (the CoM
             // sways over the stance foot), longitudinal: the integrated command.
-            let mut pos_ref = pos;
-            let n_contact = contact.iter().filter(|c| **c).count();
-            if n_contact > 0 {
-                let centre = (0..2)
-                    .filter(|i| contact[*i])
-                    .map(|i| foot_m[i])
-                    .sum::<Vector3<f64>>()
-                    / n_contact as f64;
-                let rzk = rot_z(yaw);
-                let mut d = rzk.transpose() * (centre - pos);
-                d.x = 0.0;
-                d.z = 0.0;
-                pos_ref += rzk * d * self.lateral_support_tracking;
-            }
+            let pos_ref =
+                pos + support_sway(&contact, &foot_m, &pos, yaw) * self.lateral_support_tracking;
             let mut x_ref = [0.0; NX];
             x_ref[layout::THETA + 2] = yaw;
             for i in 0..3 {
@@ -661,19 +673,8 @@ impl WalkingController {
                 && let Some((c, y)) = self
                     .standing_com_ref([0, 1].map(|i| (foot_m[i].xy(), foot_yaw[i])), &com_in_base)
             {
-                let mut d = Vector3::zeros();
-                if n_contact > 0 {
-                    let centre = (0..2)
-                        .filter(|i| contact[*i])
-                        .map(|i| foot_m[i])
-                        .sum::<Vector3<f64>>()
-                        / n_contact as f64;
-                    let rzk = rot_z(y);
-                    d = rzk.transpose() * (centre - Vector3::new(c.x, c.y, 0.0));
-                    d.x = 0.0;
-                    d.z = 0.0;
-                    d = rzk * d * self.lateral_support_tracking;
-                }
+                let d = support_sway(&contact, &foot_m, &Vector3::new(c.x, c.y, 0.0), y)
+                    * self.lateral_support_tracking;
                 x_ref[layout::POS] = c.x + d.x;
                 x_ref[layout::POS + 1] = c.y + d.y;
                 x_ref[layout::VEL] = 0.0;
