@@ -115,12 +115,16 @@ pub struct ArmModel {
     reach_m: f64,
     /// Shapes that do not move with the arm, in the base frame.
     static_shapes: Vec<(Isometry3<f64>, ParryShape)>,
+    /// The legs' shapes (base frame, standing posture), checked with `leg_clearance_m`.
+    leg_shapes: Vec<(Isometry3<f64>, ParryShape)>,
     /// Arm link k: (base_from_parent of the first link if k = 0, joint placement, axis).
     arm_links: Vec<(Isometry3<f64>, Unit<Vector3<f64>>)>,
     base_from_arm_parent: Isometry3<f64>,
     /// Shapes on arm link k: (k, body_from_shape, shape).
     arm_shapes: Vec<(usize, ParryShape)>,
     margin_m: f64,
+    /// Clearance of the legs, m.
+    leg_margin_m: f64,
     /// IK position tolerance, m (tight by default; [`ArmModel::with_tolerances`] loosens it).
     position_tolerance_m: f64,
     /// IK orientation tolerance, rad.
@@ -194,7 +198,20 @@ impl ArmModel {
             .map(|w| (w[1] - w[0]).norm())
             .sum::<f64>();
         let shoulder_in_base = origins[0];
+        // Leg bodies: every body from a sole up to the floating base.
+        let mut leg_bodies = Vec::new();
+        for sole in robot::standing::SOLE_FRAMES {
+            let mut b = Some(model.frames[model.frame_id(sole)?].body);
+            while let Some(body) = b {
+                let parent = model.bodies[body].parent;
+                if parent.is_some() {
+                    leg_bodies.push(body);
+                }
+                b = parent;
+            }
+        }
         let mut static_shapes = Vec::new();
+        let mut leg_shapes = Vec::new();
         let mut arm_shapes = Vec::new();
         for (b, body) in model.bodies.iter().enumerate() {
             for c in &body.collisions {
@@ -206,6 +223,8 @@ impl ArmModel {
                 };
                 if let Some(k) = arm_bodies.iter().position(|&a| a == b) {
                     arm_shapes.push((k, shape));
+                } else if leg_bodies.contains(&b) {
+                    leg_shapes.push((root_from_world * data.world_from_body[b], shape));
                 } else {
                     let base_from_body = root_from_world * data.world_from_body[b];
                     static_shapes.push((base_from_body, shape));
@@ -220,6 +239,8 @@ impl ArmModel {
             shoulder_in_base,
             reach_m,
             static_shapes,
+            leg_shapes,
+            leg_margin_m: problem.settings.leg_clearance_m,
             arm_links,
             base_from_arm_parent,
             arm_shapes,
@@ -298,8 +319,9 @@ impl ArmModel {
         Some(([flange.x - s.x, flange.y - s.y], r2.sqrt()))
     }
 
-    /// Whether the shapes that do not move with the arm (torso, legs, the other arm) keep the
-    /// collision margin with the base at `world_from_base`: a cheap test before any IK.
+    /// Whether the shapes that do not move with the arm keep their clearance with the base at
+    /// `world_from_base`: the torso and the other arm the collision margin, the legs
+    /// `leg_clearance_m`. A cheap test before any IK, and what makes a cell a possible stance.
     pub fn body_is_clear(
         &self,
         env: &dyn CollisionCheck,
@@ -311,6 +333,22 @@ impl ArmModel {
             .map(|(base_from_body, s)| (world_from_base * base_from_body * s.pose, s))
             .collect();
         env.is_clear(&posed, self.margin_m)
+            && self.legs_are_clear(env, world_from_base, self.leg_margin_m)
+    }
+
+    /// Whether the legs in the standing posture keep `margin_m` from the vehicle.
+    fn legs_are_clear(
+        &self,
+        env: &dyn CollisionCheck,
+        world_from_base: &Isometry3<f64>,
+        margin_m: f64,
+    ) -> bool {
+        let posed: Vec<(Isometry3<f64>, &ParryShape)> = self
+            .leg_shapes
+            .iter()
+            .map(|(base_from_body, s)| (world_from_base * base_from_body * s.pose, s))
+            .collect();
+        env.is_clear(&posed, margin_m)
     }
 
     /// Whether the robot with arm angles `q_rad` at `world_from_base` keeps the collision margin.
@@ -334,7 +372,11 @@ impl ArmModel {
         for (k, s) in &self.arm_shapes {
             posed.push((link_poses[*k] * s.pose, s));
         }
+        // The legs keep only the arm's margin here: this check also serves the arm's motions
+        // at a stance the robot already stands on; the stance's leg clearance is
+        // `body_is_clear`'s.
         env.is_clear(&posed, self.margin_m)
+            && self.legs_are_clear(env, world_from_base, self.margin_m)
     }
 
     /// Solves eq. (ik) at one base pose: the warm start first (if any), then `random_attempts`

@@ -32,6 +32,10 @@ pub struct PlannerSettings {
     pub grid_cell_m: f64,
     /// Clearance required between the arm/torso collision shapes and the vehicle, m. Default 0.02.
     pub collision_margin_m: f64,
+    /// Clearance required between the legs (standing posture) and the vehicle, m. Default 0.08:
+    /// a swinging leg's knee and shin come this much closer to the car than in the standing
+    /// posture during the short steps that place the robot on its stance.
+    pub leg_clearance_m: f64,
     /// Half width of the walking robot for footprint inflation, m. Default 0.3.
     pub robot_half_width_m: f64,
     /// Extra margin added to the inflated footprint, m. Default 0.1.
@@ -56,6 +60,7 @@ impl Default for PlannerSettings {
             base_height_m: 0.78,
             grid_cell_m: 0.02,
             collision_margin_m: 0.02,
+            leg_clearance_m: 0.08,
             robot_half_width_m: 0.3,
             footprint_margin_m: 0.1,
             travel_distance: TravelDistance::AroundBody,
@@ -92,6 +97,12 @@ impl PlannerSettings {
             out.push((
                 "collision_margin_m",
                 format!("must be >= 0, got {}", self.collision_margin_m),
+            ));
+        }
+        if !(self.leg_clearance_m >= 0.0 && self.leg_clearance_m.is_finite()) {
+            out.push((
+                "leg_clearance_m",
+                format!("must be >= 0, got {}", self.leg_clearance_m),
             ));
         }
         if !(self.footprint_margin_m >= 0.0 && self.footprint_margin_m.is_finite()) {

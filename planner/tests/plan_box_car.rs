@@ -87,3 +87,38 @@ fn box_car_plan_is_covered_verified_and_beats_naive() {
         );
     }
 }
+
+/// The legs keep `leg_clearance_m` from the car, the rest of the body the collision margin: in
+/// front of a knee-high bumper the closest clear base position moves back by the difference.
+#[test]
+fn legs_keep_their_own_clearance_from_a_low_bumper() {
+    use robot::math::{Isometry3, Vector3};
+    use robot::{Geometry, PlacedShape};
+    let m = model();
+    // A bumper 0.2-0.6 m above the ground (the knees, not the torso or the arms), its face at
+    // x = 0 and the robot behind it facing +x.
+    let bumper = vec![PlacedShape {
+        pose: Isometry3::translation(0.5, 0.0, 0.4),
+        geometry: Geometry::Box {
+            half_extents: Vector3::new(0.5, 1.0, 0.2),
+        },
+    }];
+    let env = ParryVehicle::new(&bumper).unwrap();
+    let closest_clear_m = |leg_clearance_m: f64| {
+        let mut problem = box_car_problem(1, 1, PlannerSettings::default());
+        problem.settings.leg_clearance_m = leg_clearance_m;
+        let arm = ArmModel::new(&m, &problem).unwrap();
+        (0..1000)
+            .map(|i| i as f64 * 1e-3)
+            .find(|d| arm.body_is_clear(&env, &arm.world_from_base([-d, 0.0], 0.0)))
+            .expect("clear within 1 m")
+    };
+    let margin = PlannerSettings::default().collision_margin_m;
+    let at_margin = closest_clear_m(margin);
+    let at_leg_clearance = closest_clear_m(0.08);
+    assert!(
+        (at_leg_clearance - at_margin - (0.08 - margin)).abs() < 3e-3,
+        "closest clear base {at_margin} m with the legs at the margin, {at_leg_clearance} m \
+         with 8 cm leg clearance"
+    );
+}
