@@ -65,6 +65,18 @@ pub enum ArmError {
     /// The robot model lacks something or a robot algorithm failed.
     #[error("robot model: {0}")]
     Robot(#[from] robot::Error),
+    /// Neither the direct move, nor a via pose, nor a planned path reaches the target clear of the
+    /// vehicle ([`crate::arm_motion::plan_scan_motion`]).
+    #[error("no collision-free arm motion to `{target}`: {reason}")]
+    NoMotion {
+        /// Target id.
+        target: String,
+        /// Why each way failed.
+        reason: String,
+    },
+    /// The joint-space path planner rejected its input.
+    #[error("arm path: {0}")]
+    Path(#[from] crate::arm_path::PathError),
 }
 
 /// Result alias of this module.
@@ -333,6 +345,29 @@ pub struct ArmReach {
 /// Name of the chain root frame (on the floating base).
 pub const ARM_CHAIN_ROOT: &str = "base_link";
 
+/// A joint this close to a limit counts as on it (the IK clamps onto the limit exactly), rad.
+const LIMIT_TOL_RAD: f64 = 1e-9;
+
+/// What the IK attempts do with a converged solution.
+enum Accept {
+    /// Return it.
+    Yes,
+    /// Keep it, unless a later attempt gives one to return.
+    Fallback,
+    /// Reject it (it collides).
+    No,
+}
+
+impl From<bool> for Accept {
+    fn from(ok: bool) -> Self {
+        if ok { Accept::Yes } else { Accept::No }
+    }
+}
+
+/// Largest joint change [`ArmReach::retarget`] applies from a re-solve that did not converge,
+/// rad: a best-effort correction follows the base's sway, it never switches the arm's posture.
+pub const RETARGET_MAX_CHANGE_RAD: f64 = 0.1;
+
 impl ArmReach {
     /// The arm from `base_link` to `hand_frame` (e.g. `zarm_r7_end_effector`) with the scanner
     /// tool at `hand_from_tool` (its +z the optical axis).
@@ -466,18 +501,50 @@ impl ArmReach {
         clearance: Option<&dyn ArmClearance>,
         rng: &mut impl Rng,
     ) -> ArmResult<ArmSolution> {
-        self.solve_filtered(world_from_base, target, q_arm_init, rng, |q| {
-            clearance.is_none_or(|c| c.is_clear(&self.world_from_root(world_from_base), q))
+        self.solve_filtered(world_from_base, target, q_arm_init, rng, |q, _| {
+            Ok(Accept::from(clearance.is_none_or(|c| {
+                c.is_clear(&self.world_from_root(world_from_base), q)
+            })))
         })
     }
 
-    fn solve_filtered(
+    /// Solves the arm IK for `target` from the measured base pose like [`solve`](Self::solve),
+    /// preferring a solution that [`holds_under_sway`](Self::holds_under_sway) by `sway_m` and
+    /// `sway_rad`: the IK attempts go on past clear solutions that do not, and the first of those
+    /// is returned only when no attempt gives one that does. The flag says whether the returned
+    /// solution holds.
+    #[allow(clippy::too_many_arguments)]
+    pub fn solve_holding(
         &self,
         world_from_base: &Isometry3<f64>,
         target: &ScanTarget,
         q_arm_init: &[f64],
+        clearance: Option<&dyn ArmClearance>,
+        sway_m: f64,
+        sway_rad: f64,
         rng: &mut impl Rng,
-        mut accept: impl FnMut(&[f64]) -> bool,
+    ) -> ArmResult<(ArmSolution, bool)> {
+        let world_from_root = self.world_from_root(world_from_base);
+        let mut holds = false;
+        let sol = self.solve_filtered(world_from_base, target, q_arm_init, rng, |q, rng| {
+            if !clearance.is_none_or(|c| c.is_clear(&world_from_root, q)) {
+                return Ok(Accept::No);
+            }
+            holds = self.holds_under_sway(world_from_base, target, q, sway_m, sway_rad, rng)?;
+            Ok(if holds { Accept::Yes } else { Accept::Fallback })
+        })?;
+        Ok((sol, holds))
+    }
+
+    /// The IK attempts of [`solve`](Self::solve): returns the first converged solution `accept`
+    /// takes, else the first it keeps as a fallback, else [`ArmError::Unreachable`].
+    fn solve_filtered<R: Rng>(
+        &self,
+        world_from_base: &Isometry3<f64>,
+        target: &ScanTarget,
+        q_arm_init: &[f64],
+        rng: &mut R,
+        mut accept: impl FnMut(&[f64], &mut R) -> ArmResult<Accept>,
     ) -> ArmResult<ArmSolution> {
         let n = self.chain.len();
         if q_arm_init.len() != n {
@@ -494,6 +561,7 @@ impl ArmReach {
         };
         let (mut best_p, mut best_o) = (f64::INFINITY, f64::INFINITY);
         let mut blocked = 0;
+        let mut fallback = None;
         for attempt in 0..self.settings.ik_attempts {
             let init: Vec<f64> = if attempt == 0 {
                 q_arm_init.to_vec()
@@ -510,16 +578,23 @@ impl ArmReach {
             if !r.success {
                 continue;
             }
-            if !accept(&r.q) {
-                blocked += 1;
-                continue;
-            }
-            return Ok(ArmSolution {
+            let verdict = accept(&r.q, rng)?;
+            let sol = ArmSolution {
                 q_rad: r.q,
                 position_error_m: r.position_error_m,
                 orientation_error_rad: r.orientation_error_rad,
                 attempts: attempt + 1,
-            });
+            };
+            match verdict {
+                Accept::Yes => return Ok(sol),
+                Accept::Fallback => {
+                    fallback.get_or_insert(sol);
+                }
+                Accept::No => blocked += 1,
+            }
+        }
+        if let Some(sol) = fallback {
+            return Ok(sol);
         }
         Err(ArmError::Unreachable {
             target: target.id.clone(),
@@ -530,10 +605,13 @@ impl ArmReach {
         })
     }
 
-    /// Re-solves the scan pose from a newly measured base pose, warm-started from `q_arm` (one
-    /// attempt, no restarts): during the hold this closes the loop on the body's sway, which
-    /// otherwise moves the scanner with the base. `None` when the warm start does not converge
-    /// within tolerance (keep the previous reference then).
+    /// Re-solves the scan pose from a newly measured base pose, warm-started from `q_arm` (no
+    /// random restarts; when that fails and joints of `q_arm` sit on a limit, once more with those
+    /// joints held there): during the hold this closes the loop on the body's sway, which
+    /// otherwise moves the scanner with the base. When neither converges within tolerance (the
+    /// base has moved the target out of the arm's reach), the better of the two results if it
+    /// brings the hand closer to the target than `q_arm` does and changes no joint by more than
+    /// [`RETARGET_MAX_CHANGE_RAD`]; `None` otherwise (keep the previous reference then).
     pub fn retarget(
         &self,
         world_from_base: &Isometry3<f64>,
@@ -541,6 +619,75 @@ impl ArmReach {
         q_arm: &[f64],
         rng: &mut impl Rng,
     ) -> ArmResult<Option<Vec<f64>>> {
+        let (q, converged, cost) = self.resolve(world_from_base, target, q_arm, rng)?;
+        if converged {
+            return Ok(Some(q));
+        }
+        let ik_target = self.ik_target(world_from_base, target);
+        let (pe, oe) = IkChain::pose_error(&self.chain.forward(q_arm), &ik_target);
+        let change = q
+            .iter()
+            .zip(q_arm)
+            .map(|(a, b)| (a - b).abs())
+            .fold(0.0, f64::max);
+        let better = cost < pe + self.settings.ik.orientation_weight_m * oe;
+        Ok((better && change <= RETARGET_MAX_CHANGE_RAD).then_some(q))
+    }
+
+    /// Whether the scan pose `q_arm` stays re-solvable ([`retarget`](Self::retarget) converges
+    /// within tolerance) when the base moves by `sway_m` along each of its own axes, either way,
+    /// or turns by `sway_rad` about its vertical axis, either way, from `world_from_base`: a scan
+    /// pose on the edge of the arm's reach (joints on their limits) loses the target when the base
+    /// settles a centimetre away during a long reach, and then scans off target for the whole hold.
+    pub fn holds_under_sway(
+        &self,
+        world_from_base: &Isometry3<f64>,
+        target: &ScanTarget,
+        q_arm: &[f64],
+        sway_m: f64,
+        sway_rad: f64,
+        rng: &mut impl Rng,
+    ) -> ArmResult<bool> {
+        if !(sway_m.is_finite() && sway_m >= 0.0 && sway_rad.is_finite() && sway_rad >= 0.0) {
+            return Err(ArmError::Settings {
+                field: "sway",
+                problem: format!("must be finite and >= 0, got {sway_m} m, {sway_rad} rad"),
+            });
+        }
+        let shifts: [Vector3<f64>; 6] = [
+            Vector3::x(),
+            -Vector3::x(),
+            Vector3::y(),
+            -Vector3::y(),
+            Vector3::z(),
+            -Vector3::z(),
+        ];
+        for d in shifts {
+            let moved =
+                world_from_base * Isometry3::translation(sway_m * d.x, sway_m * d.y, sway_m * d.z);
+            if !self.resolve(&moved, target, q_arm, rng)?.1 {
+                return Ok(false);
+            }
+        }
+        for yaw in [sway_rad, -sway_rad] {
+            let turned = world_from_base * Isometry3::rotation(Vector3::z() * yaw);
+            if !self.resolve(&turned, target, q_arm, rng)?.1 {
+                return Ok(false);
+            }
+        }
+        Ok(true)
+    }
+
+    /// The warm re-solve of [`retarget`](Self::retarget): the better result of the free and (when
+    /// joints sit on a limit) the limit-held solve, whether it converged, and its weighted error
+    /// (position + `orientation_weight_m` x orientation), m.
+    fn resolve(
+        &self,
+        world_from_base: &Isometry3<f64>,
+        target: &ScanTarget,
+        q_arm: &[f64],
+        rng: &mut impl Rng,
+    ) -> ArmResult<(Vec<f64>, bool, f64)> {
         if q_arm.len() != self.chain.len() {
             return Err(ArmError::DimensionMismatch {
                 what: "q_arm",
@@ -552,14 +699,33 @@ impl ArmReach {
             max_restarts: 0,
             ..self.settings.ik
         };
-        let r = self.chain.solve(
-            &self.ik_target(world_from_base, target),
-            q_arm,
-            None,
-            &one,
-            rng,
-        )?;
-        Ok(r.success.then_some(r.q))
+        let w = one.orientation_weight_m;
+        let ik_target = self.ik_target(world_from_base, target);
+        let r = self.chain.solve(&ik_target, q_arm, None, &one, rng)?;
+        let free_cost = r.position_error_m + w * r.orientation_error_rad;
+        if r.success {
+            return Ok((r.q, true, free_cost));
+        }
+        // Joints on a limit stall the clamped least-squares step whenever the correction pushes
+        // them outwards (the step is computed as if they moved, then clamped): solve again with
+        // them held on the limit, so that the other joints make the whole correction.
+        let locked: Vec<bool> = q_arm
+            .iter()
+            .zip(self.chain.lower_rad.iter().zip(&self.chain.upper_rad))
+            .map(|(&q, (&lo, &hi))| q <= lo + LIMIT_TOL_RAD || q >= hi - LIMIT_TOL_RAD)
+            .collect();
+        if !locked.contains(&true) {
+            return Ok((r.q, false, free_cost));
+        }
+        let h = self
+            .chain
+            .solve(&ik_target, q_arm, Some(&locked), &one, rng)?;
+        let held_cost = h.position_error_m + w * h.orientation_error_rad;
+        Ok(if h.success || held_cost < free_cost {
+            (h.q, h.success, held_cost)
+        } else {
+            (r.q, false, free_cost)
+        })
     }
 
     /// Move duration from `a` to `b`: the settings' duration, stretched so that no joint's peak
@@ -596,9 +762,11 @@ impl ArmReach {
         }
         let world_from_root = self.world_from_root(world_from_base);
         let samples = self.settings.path_check_samples;
-        let sol = self.solve_filtered(world_from_base, target, q_carry, rng, |q| {
-            let Some(c) = clearance else { return true };
-            (0..samples).all(|i| {
+        let sol = self.solve_filtered(world_from_base, target, q_carry, rng, |q, _| {
+            let Some(c) = clearance else {
+                return Ok(Accept::Yes);
+            };
+            Ok(Accept::from((0..samples).all(|i| {
                 let (s, _, _) = min_jerk(i as f64 / (samples - 1) as f64);
                 let qi: Vec<f64> = q_carry
                     .iter()
@@ -606,7 +774,7 @@ impl ArmReach {
                     .map(|(a, b)| a + s * (b - a))
                     .collect();
                 c.is_clear(&world_from_root, &qi)
-            })
+            })))
         })?;
         Ok(ArmTrajectory {
             target: target.id.clone(),
@@ -864,6 +1032,93 @@ mod tests {
             );
             assert!(pe < 5e-5 && oe < 5e-4, "after sway: {pe} m, {oe} rad");
         }
+    }
+
+    #[test]
+    fn scan_poses_on_the_edge_of_reach_do_not_hold_under_sway_and_retarget_does_its_best() {
+        let m = model();
+        let arm = ArmReach::new(
+            &m,
+            "zarm_r7_end_effector",
+            tool(),
+            ArmReachSettings::default(),
+        )
+        .unwrap();
+        let mut rng = ChaCha8Rng::seed_from_u64(5);
+        // Interior: a bent arm keeps the target under 1.5 cm / 0.02 rad of sway.
+        let inner = reachable_target(&arm, &base(), true);
+        let (sol, holds) = arm
+            .solve_holding(&base(), &inner, &[0.0; 7], None, 0.015, 0.02, &mut rng)
+            .unwrap();
+        assert!(holds);
+        assert!(
+            arm.holds_under_sway(&base(), &inner, &sol.q_rad, 0.015, 0.02, &mut rng)
+                .unwrap()
+        );
+        // Edge: the elbow straight on its limit (0 rad), the hand as far out as it goes.
+        let q_edge = [-0.6, -0.2, 0.1, 0.0, 0.2, 0.1, 0.0];
+        let edge = ScanTarget {
+            id: "edge".into(),
+            world_from_tool: arm.world_from_tool(&base(), &q_edge),
+            roll_free: true,
+            dwell_s: 1.0,
+        };
+        assert!(
+            !arm.holds_under_sway(&base(), &edge, &q_edge, 0.015, 0.0, &mut rng)
+                .unwrap()
+        );
+        let (sol, holds) = arm
+            .solve_holding(&base(), &edge, &q_edge, None, 0.015, 0.0, &mut rng)
+            .unwrap();
+        assert!(!holds, "the fallback is still returned");
+        assert!(sol.position_error_m < 1e-4);
+        // Three joints on their limits (shoulder roll, wrist pitch and yaw; a planned-path goal
+        // beside the sedan's trunk): the base moves 1 cm forward, no solve converges any more,
+        // and the best-effort re-solve still brings the scanner back within a millimetre with a
+        // small change of the angles.
+        let q_lim = [
+            0.0,
+            arm.chain().lower_rad[1],
+            0.19,
+            -1.6,
+            0.19,
+            arm.chain().upper_rad[5],
+            arm.chain().lower_rad[6],
+        ];
+        let lim = ScanTarget {
+            world_from_tool: arm.world_from_tool(&base(), &q_lim),
+            ..edge.clone()
+        };
+        assert!(
+            !arm.holds_under_sway(&base(), &lim, &q_lim, 0.01, 0.0, &mut rng)
+                .unwrap()
+        );
+        let moved = base() * Isometry3::translation(0.01, 0.0, 0.0);
+        let error_with = |q: &[f64]| {
+            arm.scanner_error(
+                &(arm.world_from_root(&moved) * arm.chain().forward(q)),
+                &lim,
+            )
+        };
+        let q = arm
+            .retarget(&moved, &lim, &q_lim, &mut rng)
+            .unwrap()
+            .expect("a best-effort correction");
+        let (before, after) = (error_with(&q_lim), error_with(&q));
+        assert!(before.0 > 9e-3, "{before:?}");
+        assert!(after.0 < 1e-3, "{after:?}");
+        assert!(
+            q.iter()
+                .zip(&q_lim)
+                .all(|(a, b)| (a - b).abs() <= RETARGET_MAX_CHANGE_RAD)
+        );
+        // A correction that would not help is not applied: the base lower by 1 cm.
+        let lower = base() * Isometry3::translation(0.0, 0.0, -0.01);
+        assert_eq!(arm.retarget(&lower, &lim, &q_lim, &mut rng).unwrap(), None);
+        assert!(matches!(
+            arm.holds_under_sway(&base(), &edge, &q_edge, -1.0, 0.0, &mut rng),
+            Err(ArmError::Settings { .. })
+        ));
     }
 
     #[test]

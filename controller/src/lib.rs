@@ -10,10 +10,12 @@
 //! - [`wbc`]: the 1 kHz low level (stance torques `-J^T W` + RNEA feed-forward + joint PD);
 //! - [`walking`]: [`WalkingController`], which runs them all from a [`StateEstimate`];
 //! - [`arm`]: arm reaching at a stance (IK from the measured base, min-jerk move, hold, return);
-//! - [`arm_path`]: RRT-Connect joint-space paths around the vehicle when the direct move collides.
+//! - [`arm_path`]: RRT-Connect joint-space paths around the vehicle when the direct move collides;
+//! - [`arm_motion`]: the scan motion (direct, through a via pose, or along a planned path).
 #![warn(missing_docs)]
 
 pub mod arm;
+pub mod arm_motion;
 pub mod arm_path;
 pub mod error;
 pub mod foothold;

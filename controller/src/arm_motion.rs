@@ -1,0 +1,476 @@
+//! Scan motions: how the scanner arm gets from the carry pose to a scan pose without touching the
+//! vehicle, eqs. (cons6) and (cons7), and back the same way.
+//!
+//! [`plan_scan_motion`] tries, in order:
+//! 1. the direct min-jerk move from the carry pose ([`ArmReach::plan`]);
+//! 2. a move through the first via pose (of [`ScanMotionSettings::via_poses_rad`]) whose two moves
+//!    keep clear: lift, then reach (from the hanging arm the direct path to a low target sweeps the
+//!    hand through the bumper);
+//! 3. a path of the joint-space path planner ([`arm_path::plan_path`]) to a clear IK solution, the
+//!    first seeded with the caller's arm angles (the stance planner's, for example), preferring
+//!    solutions that stay re-solvable when the base sways ([`ArmReach::solve_holding`]): a planned
+//!    reach is long, the base settles a centimetre or so meanwhile, and a scan pose on the edge of
+//!    the arm's reach then leaves the scanner off target for the whole hold.
+//!
+//! The result is a [`ScanMotion`]: min-jerk segments through the poses, so the arm starts and stops
+//! at rest at every pose, eq. (cons5), a hold at the scan pose and the return along the same
+//! poses in reverse. Every random choice comes from the caller's generator.
+
+use crate::arm::min_jerk;
+use crate::arm::{ArmClearance, ArmError, ArmPhase, ArmReach, ArmResult, ArmSample, ScanTarget};
+use crate::arm_path::{self, PathError, PathPlannerSettings};
+use rand::Rng;
+use robot::math::Isometry3;
+
+/// Via poses of the scanner arm (`zarm_r1..r7`, rad; mirrored in roll and yaw for the left arm),
+/// tried in order when the direct move from the hanging carry pose to a scan pose collides. From
+/// a stance beside the car the direct joint-space move swings the forearm forward through the
+/// body; these first take the upper arm back and out (shoulder pitch +, roll outward, elbow
+/// flexed) and reach the scan pose from there. The first one cleared 18 of the 20 blocked scans
+/// of the sedan's MIP and naive plans (measured at the stance centres); the other two are
+/// fallbacks that cleared 14.
+pub const VIA_POSES_RAD: [[f64; 7]; 3] = [
+    [0.9, -1.0, -1.5, -1.2, 0.0, 0.0, 0.0],
+    [0.3, 0.0, 0.8, -1.8, 0.0, 0.0, 0.0],
+    [0.6, -0.3, 0.0, -2.4, 0.0, 0.0, 0.0],
+];
+
+/// Settings of [`plan_scan_motion`]. Public fields with units and defaults.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ScanMotionSettings {
+    /// Via poses, chain order of the right arm, rad, tried in order. Default [`VIA_POSES_RAD`].
+    pub via_poses_rad: Vec<Vec<f64>>,
+    /// Mirror the via poses for the left arm (negate the second and third joint, roll and yaw).
+    /// Default false.
+    pub mirror_via: bool,
+    /// Moves through a via pose or along a planned path take this many times the duration of the
+    /// same move done directly. Default 1.5.
+    pub via_move_scale: f64,
+    /// IK goals tried for a planned path (the first seeded with the caller's arm angles or the
+    /// carry pose, the others from random angles). Default 3.
+    pub path_goal_attempts: usize,
+    /// Shortest min-jerk segment of a planned path, s (the segments are short, so the arm's 2 s
+    /// floor for a whole reach would make a path of ten waypoints take a minute each way).
+    /// Default 0.8.
+    pub planned_segment_min_s: f64,
+    /// A planned path's goal should stay re-solvable when the base moves this far along any of its
+    /// axes ([`ArmReach::holds_under_sway`]), m. Default 0.015 (the base settled 1.0-1.7 cm from
+    /// where the reach was planned during the sedan's planned reaches).
+    pub goal_sway_m: f64,
+    /// ... and when it turns this far about its vertical axis, rad. Default 0.02.
+    pub goal_sway_rad: f64,
+    /// The joint-space path planner's settings.
+    pub path: PathPlannerSettings,
+}
+
+impl Default for ScanMotionSettings {
+    fn default() -> Self {
+        Self {
+            via_poses_rad: VIA_POSES_RAD.iter().map(|v| v.to_vec()).collect(),
+            mirror_via: false,
+            via_move_scale: 1.5,
+            path_goal_attempts: 3,
+            planned_segment_min_s: 0.8,
+            goal_sway_m: 0.015,
+            goal_sway_rad: 0.02,
+            path: PathPlannerSettings::default(),
+        }
+    }
+}
+
+impl ScanMotionSettings {
+    /// Checks the ranges: scale >= 1, a positive segment floor, sways >= 0, at least one goal
+    /// attempt, and the path planner's settings.
+    pub fn validate(&self) -> ArmResult<()> {
+        let bad = |field: &'static str, problem: String| Err(ArmError::Settings { field, problem });
+        if !(self.via_move_scale.is_finite() && self.via_move_scale >= 1.0) {
+            return bad(
+                "via_move_scale",
+                format!("must be >= 1, got {}", self.via_move_scale),
+            );
+        }
+        if !(self.planned_segment_min_s.is_finite() && self.planned_segment_min_s > 0.0) {
+            return bad(
+                "planned_segment_min_s",
+                format!("must be > 0, got {}", self.planned_segment_min_s),
+            );
+        }
+        for (field, v) in [
+            ("goal_sway_m", self.goal_sway_m),
+            ("goal_sway_rad", self.goal_sway_rad),
+        ] {
+            if !(v.is_finite() && v >= 0.0) {
+                return bad(field, format!("must be >= 0, got {v}"));
+            }
+        }
+        if self.path_goal_attempts == 0 {
+            return bad("path_goal_attempts", "must be >= 1".into());
+        }
+        self.path.validate()?;
+        Ok(())
+    }
+}
+
+/// How a scan motion reaches its scan pose.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum MotionKind {
+    /// The direct move from the carry pose.
+    Direct,
+    /// Through a via pose.
+    Via,
+    /// Along a path of the joint-space path planner.
+    Planned,
+}
+
+/// A scan: carry -> intermediate poses (none, a via pose, or planned waypoints) -> scan pose,
+/// hold, and back through the same poses to carry; each segment min-jerk, so the arm starts and
+/// stops at rest at every pose, eq. (cons5).
+#[derive(Clone, Debug, PartialEq)]
+pub struct ScanMotion {
+    /// The carry pose, then the intermediate poses, chain order, rad.
+    pub path_rad: Vec<Vec<f64>>,
+    /// The scan pose, chain order, rad (the hold's re-solve updates it).
+    pub q_scan_rad: Vec<f64>,
+    /// Duration of segment `k` (`path_rad[k]` to `path_rad[k + 1]`, the last one to
+    /// `q_scan_rad`), s.
+    pub move_s: Vec<f64>,
+    /// Hold duration, s.
+    pub dwell_s: f64,
+    /// How the scan pose is reached.
+    pub kind: MotionKind,
+}
+
+impl ScanMotion {
+    fn node(&self, k: usize) -> &[f64] {
+        self.path_rad.get(k).unwrap_or(&self.q_scan_rad)
+    }
+
+    /// Duration of the reach (all segments), s.
+    pub fn reach_s(&self) -> f64 {
+        self.move_s.iter().sum()
+    }
+
+    /// Total duration (reach, hold, return), s.
+    pub fn duration_s(&self) -> f64 {
+        2.0 * self.reach_s() + self.dwell_s
+    }
+
+    /// The hold interval `[start, end)` in motion time, s.
+    pub fn hold_interval_s(&self) -> (f64, f64) {
+        let a = self.reach_s();
+        (a, a + self.dwell_s)
+    }
+
+    /// Intermediate poses between the carry pose and the scan pose.
+    pub fn intermediate_poses(&self) -> usize {
+        self.path_rad.len().saturating_sub(1)
+    }
+
+    /// Segment `k` containing time `t_s` from the start of the reach (or, `backwards`, of the
+    /// return, which runs the segments in reverse order), and the time into it.
+    fn segment_at(&self, mut t_s: f64, backwards: bool) -> (usize, f64) {
+        let n = self.move_s.len();
+        for i in 0..n {
+            let k = if backwards { n - 1 - i } else { i };
+            let d = self.move_s[k];
+            if t_s < d || i == n - 1 {
+                return (k, t_s.min(d));
+            }
+            t_s -= d;
+        }
+        (0, 0.0)
+    }
+
+    /// References at motion time `t_s` (0 = start of the reach); after the end the carry pose with
+    /// phase [`ArmPhase::Done`].
+    pub fn sample(&self, t_s: f64) -> ArmSample {
+        let reach = self.reach_s();
+        let t_hold = reach + self.dwell_s;
+        let (phase, from, to, tau, dur) = if t_s < reach {
+            let (k, tk) = self.segment_at(t_s, false);
+            let d = self.move_s[k];
+            (ArmPhase::Reach, self.node(k), self.node(k + 1), tk / d, d)
+        } else if t_s < t_hold {
+            (
+                ArmPhase::Hold,
+                &self.q_scan_rad[..],
+                &self.q_scan_rad[..],
+                1.0,
+                1.0,
+            )
+        } else if t_s < t_hold + reach {
+            // The return runs the reach's segments backwards.
+            let (k, tk) = self.segment_at(t_s - t_hold, true);
+            let d = self.move_s[k];
+            (ArmPhase::Return, self.node(k + 1), self.node(k), tk / d, d)
+        } else {
+            (
+                ArmPhase::Done,
+                &self.path_rad[0][..],
+                &self.path_rad[0][..],
+                1.0,
+                1.0,
+            )
+        };
+        let (s, ds, dds) = min_jerk(tau);
+        let n = from.len();
+        let mut out = ArmSample {
+            phase,
+            q_rad: vec![0.0; n],
+            qd_radps: vec![0.0; n],
+            qdd_radps2: vec![0.0; n],
+        };
+        for k in 0..n {
+            let d = to[k] - from[k];
+            out.q_rad[k] = from[k] + s * d;
+            out.qd_radps[k] = ds * d / dur;
+            out.qdd_radps2[k] = dds * d / (dur * dur);
+        }
+        out
+    }
+}
+
+/// Duration of the min-jerk move `a -> b` set by the arm's joint rate limits alone, eq. (cons3):
+/// [`ArmReach::move_duration_s`] of the same move stretched `K` times, divided by `K` (its
+/// duration floor then does not bind; the rate term is linear in the joint change).
+pub fn rate_limited_move_s(arm: &ArmReach, a: &[f64], b: &[f64]) -> f64 {
+    const K: f64 = 1.0e4;
+    let far: Vec<f64> = a.iter().zip(b).map(|(x, y)| x + K * (y - x)).collect();
+    arm.move_duration_s(a, &far) / K
+}
+
+/// Plans the arm motion for `target` from the measured base pose `world_from_base`, starting and
+/// ending at `q_carry`: the direct move when it keeps clear, otherwise the first via pose whose two
+/// moves keep clear, otherwise a planned joint-space path to a clear IK solution (see the module
+/// documentation). `seed_rad` seeds the first IK goal of a planned path (ignored when its length
+/// is not the arm's). The motion's dwell is the target's. Errors with [`ArmError::NoMotion`] when
+/// all three fail, naming why each did.
+#[allow(clippy::too_many_arguments)]
+pub fn plan_scan_motion(
+    arm: &ArmReach,
+    world_from_base: &Isometry3<f64>,
+    target: &ScanTarget,
+    q_carry: &[f64],
+    clearance: &dyn ArmClearance,
+    seed_rad: Option<&[f64]>,
+    settings: &ScanMotionSettings,
+    rng: &mut impl Rng,
+) -> ArmResult<ScanMotion> {
+    settings.validate()?;
+    let direct = match arm.plan(world_from_base, target, q_carry, Some(clearance), rng) {
+        Ok(t) => {
+            return Ok(ScanMotion {
+                path_rad: vec![q_carry.to_vec()],
+                q_scan_rad: t.q_scan_rad,
+                move_s: vec![t.move_s],
+                dwell_s: t.dwell_s,
+                kind: MotionKind::Direct,
+            });
+        }
+        Err(e @ ArmError::Unreachable { .. }) => e.to_string(),
+        Err(e) => return Err(e),
+    };
+    let chain = arm.chain();
+    let n = chain.len();
+    let world_from_root = arm.world_from_root(world_from_base);
+    let samples = arm.settings().path_check_samples;
+    let scale = settings.via_move_scale;
+    for via in &settings.via_poses_rad {
+        if via.len() != n {
+            return Err(ArmError::DimensionMismatch {
+                what: "via pose",
+                expected: n,
+                got: via.len(),
+            });
+        }
+        let q_via: Vec<f64> = via
+            .iter()
+            .enumerate()
+            .map(|(k, &a)| {
+                let a = if settings.mirror_via && (k == 1 || k == 2) {
+                    -a
+                } else {
+                    a
+                };
+                a.clamp(chain.lower_rad[k], chain.upper_rad[k])
+            })
+            .collect();
+        let clear = (0..samples).all(|i| {
+            let (s, _, _) = min_jerk(i as f64 / (samples - 1) as f64);
+            let qi: Vec<f64> = q_carry
+                .iter()
+                .zip(&q_via)
+                .map(|(a, b)| a + s * (b - a))
+                .collect();
+            clearance.is_clear(&world_from_root, &qi)
+        });
+        if !clear {
+            continue;
+        }
+        match arm.plan(world_from_base, target, &q_via, Some(clearance), rng) {
+            Ok(t) => {
+                return Ok(ScanMotion {
+                    move_s: vec![
+                        scale * arm.move_duration_s(q_carry, &q_via),
+                        scale * t.move_s,
+                    ],
+                    path_rad: vec![q_carry.to_vec(), q_via],
+                    q_scan_rad: t.q_scan_rad,
+                    dwell_s: t.dwell_s,
+                    kind: MotionKind::Via,
+                });
+            }
+            Err(ArmError::Unreachable { .. }) => continue,
+            Err(e) => return Err(e),
+        }
+    }
+    // eqs. (cons6), (cons7): a planned joint-space path around the car to a clear scan pose.
+    let (lower, upper) = (chain.lower_rad.clone(), chain.upper_rad.clone());
+    let mut why = Vec::new();
+    for attempt in 0..settings.path_goal_attempts {
+        let init: Vec<f64> = match seed_rad {
+            Some(q) if attempt == 0 && q.len() == n => q.to_vec(),
+            _ if attempt == 0 => q_carry.to_vec(),
+            _ => (0..n).map(|k| rng.gen_range(lower[k]..=upper[k])).collect(),
+        };
+        let sol = match arm.solve_holding(
+            world_from_base,
+            target,
+            &init,
+            Some(clearance),
+            settings.goal_sway_m,
+            settings.goal_sway_rad,
+            rng,
+        ) {
+            Ok((sol, _)) => sol,
+            Err(ArmError::Unreachable { .. }) => {
+                why.push("no clear IK solution".to_string());
+                continue;
+            }
+            Err(e) => return Err(e),
+        };
+        match arm_path::plan_path(
+            clearance,
+            &world_from_root,
+            &lower,
+            &upper,
+            q_carry,
+            &sol.q_rad,
+            &settings.path,
+            rng,
+        ) {
+            Ok(p) => {
+                let mut path = p.waypoints_rad;
+                let q_scan = path.pop().expect("a path has start and goal");
+                let move_s = (0..path.len())
+                    .map(|k| {
+                        let to = path.get(k + 1).unwrap_or(&q_scan);
+                        (scale * rate_limited_move_s(arm, &path[k], to))
+                            .max(settings.planned_segment_min_s)
+                    })
+                    .collect();
+                return Ok(ScanMotion {
+                    path_rad: path,
+                    q_scan_rad: q_scan,
+                    move_s,
+                    dwell_s: target.dwell_s,
+                    kind: MotionKind::Planned,
+                });
+            }
+            Err(
+                e @ (PathError::NotFound { .. } | PathError::StartBlocked | PathError::GoalBlocked),
+            ) => why.push(e.to_string()),
+            Err(e) => return Err(e.into()),
+        }
+    }
+    Err(ArmError::NoMotion {
+        target: target.id.clone(),
+        reason: format!(
+            "{direct}; no via pose gives a clear path either; path planner: {}",
+            why.join("; ")
+        ),
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn waypoint_motion_is_continuous_rests_at_waypoints_and_returns_the_same_way() {
+        let m = ScanMotion {
+            path_rad: vec![vec![0.0, 0.0], vec![1.0, -0.5], vec![0.5, 1.0]],
+            q_scan_rad: vec![-0.3, 0.7],
+            move_s: vec![1.0, 0.8, 1.5],
+            dwell_s: 2.0,
+            kind: MotionKind::Planned,
+        };
+        assert_eq!(m.intermediate_poses(), 2);
+        assert!((m.duration_s() - (2.0 * 3.3 + 2.0)).abs() < 1e-12);
+        let (h0, h1) = m.hold_interval_s();
+        assert!((h0 - 3.3).abs() < 1e-12 && (h1 - 5.3).abs() < 1e-12);
+        // At rest on every pose of the path.
+        for (t, q) in [
+            (1.0, &m.path_rad[1]),
+            (1.8, &m.path_rad[2]),
+            (3.3, &m.q_scan_rad),
+        ] {
+            for dt in [-1e-9, 1e-9] {
+                let s = m.sample(t + dt);
+                for ((qs, qw), qd) in s.q_rad.iter().zip(q.iter()).zip(&s.qd_radps) {
+                    assert!((qs - qw).abs() < 1e-6, "t={t}");
+                    assert!(qd.abs() < 1e-6, "t={t}");
+                }
+            }
+        }
+        assert_eq!(m.sample(0.5).phase, ArmPhase::Reach);
+        assert_eq!(m.sample(4.0).phase, ArmPhase::Hold);
+        assert_eq!(m.sample(4.0).q_rad, m.q_scan_rad);
+        // The return retraces the reach backwards in time.
+        for i in 0..66 {
+            let t = i as f64 * 0.05;
+            let a = m.sample(t);
+            let b = m.sample(m.duration_s() - t);
+            assert_eq!(
+                b.phase,
+                if t == 0.0 {
+                    ArmPhase::Done
+                } else {
+                    ArmPhase::Return
+                }
+            );
+            for k in 0..2 {
+                assert!((a.q_rad[k] - b.q_rad[k]).abs() < 1e-9, "t={t}");
+                assert!((a.qd_radps[k] + b.qd_radps[k]).abs() < 1e-9, "t={t}");
+            }
+        }
+        let done = m.sample(m.duration_s() + 1.0);
+        assert_eq!(done.phase, ArmPhase::Done);
+        assert_eq!(done.q_rad, m.path_rad[0]);
+    }
+
+    #[test]
+    fn settings_out_of_range_are_rejected() {
+        assert!(ScanMotionSettings::default().validate().is_ok());
+        for bad in [
+            ScanMotionSettings {
+                via_move_scale: 0.5,
+                ..Default::default()
+            },
+            ScanMotionSettings {
+                path_goal_attempts: 0,
+                ..Default::default()
+            },
+            ScanMotionSettings {
+                goal_sway_m: f64::NAN,
+                ..Default::default()
+            },
+            ScanMotionSettings {
+                planned_segment_min_s: 0.0,
+                ..Default::default()
+            },
+        ] {
+            assert!(matches!(bad.validate(), Err(ArmError::Settings { .. })));
+        }
+    }
+}
