@@ -25,10 +25,9 @@
 use crate::planning::planning_problem;
 use crate::scenario::Scenario;
 use controller::arm::{
-    ArmClearance, ArmError, ArmReach, ArmReachSettings, ArmSample, ScanTarget, min_jerk,
-    with_payload,
+    ArmClearance, ArmError, ArmReach, ArmReachSettings, ScanTarget, with_payload,
 };
-use controller::arm_path::{self, PathError, PathPlannerSettings};
+use controller::arm_motion::{self, MotionKind, ScanMotion, ScanMotionSettings};
 use controller::{
     ArmCommander, ArmPhase, PlanarPose, StateEstimate, VelocityCommand, WalkingController,
 };
@@ -122,14 +121,17 @@ pub struct InspectionSettings {
     /// the long sideways walks at the 0.2 m/s lateral limit took twice as long and fell where
     /// forward walking did not.
     pub walk_forward_min_m: f64,
-    /// Final approach: velocity mode walks to a point this far short of the stance along its
-    /// heading (away from the car), then single steps cover the rest, m (0: velocity mode all
-    /// the way, single steps only inside the controller's switch distance). Default 0 (off).
-    /// On the sedan, 0.4 cut the MIP trial's body-contact ticks from 3932 to 1498 (walking in at
-    /// speed carries the robot up to 0.12 m past stances beside the bumpers and the stop steps put
-    /// a knee into the car), but the naive trial then fell walking away from its 10th stance;
-    /// off, both complete.
+    /// Final approach: when the robot has to come more than this much closer to the car (along
+    /// the stance heading) to reach a stance, the walk goes around the car to a point this far
+    /// short of the stance along its heading, and single steps cover the rest, straight on, m
+    /// (0: velocity mode all the way, single steps only inside the controller's switch
+    /// distance). Default 0.4: walking in at speed while still turning to face the car carried
+    /// the robot up to 0.2 m past stances beside the bumpers and the doors, and the hand or a
+    /// knee touched the car.
     pub approach_standoff_m: f64,
+    /// Turn on the spot before walking on when the heading to walk at is more than this far off
+    /// the robot's, rad (0: never). Default 1.0.
+    pub turn_in_place_rad: f64,
     /// Extra clearance of that walk beyond the planner's inflated footprint, m. Default 0.15
     /// (the walking controller's lateral tracking error on sideways walks is about 0.1 m).
     pub travel_extra_margin_m: f64,
@@ -158,7 +160,8 @@ impl Default for InspectionSettings {
             follow_travel_path: true,
             travel_extra_margin_m: 0.15,
             walk_forward_min_m: 1.2,
-            approach_standoff_m: 0.0,
+            approach_standoff_m: 0.4,
+            turn_in_place_rad: 1.0,
             fall_height_m: 0.55,
             fall_tilt_rad: 0.6,
         }
@@ -176,6 +179,7 @@ impl InspectionSettings {
             ("lookahead_m", self.lookahead_m),
             ("walk_forward_min_m", self.walk_forward_min_m),
             ("approach_standoff_m", self.approach_standoff_m),
+            ("turn_in_place_rad", self.turn_in_place_rad),
             ("settle_s", self.settle_s),
             ("stop_wait_s", self.stop_wait_s),
             ("scan_settle_s", self.scan_settle_s),
@@ -418,6 +422,41 @@ pub struct ContactReport {
     /// Stance (1-based, `n + 1` = end pose) of the first contact.
     pub first_stance: Option<usize>,
     /// Largest penetration seen, m.
+    pub max_penetration_m: f64,
+    /// Ticks in contact per robot body (a tick counts once for each body touching the car).
+    pub ticks_by_body: std::collections::BTreeMap<String, usize>,
+    /// Ticks in contact per trial phase (`walking`, `standing`, `reaching`).
+    pub ticks_by_phase: std::collections::BTreeMap<&'static str, usize>,
+    /// The contact episodes (runs of consecutive ticks in contact), the first
+    /// [`MAX_CONTACT_EPISODES`].
+    pub episodes: Vec<ContactEpisode>,
+}
+
+/// Largest heading change between two stances that single steps alone take the robot between
+/// (when they are also closer than the approach standoff), rad.
+const NEIGHBOUR_STANCE_TURN_RAD: f64 = 0.3;
+
+/// Episodes kept in a [`ContactReport`]; later ones are only counted in its totals.
+pub const MAX_CONTACT_EPISODES: usize = 200;
+
+/// A run of consecutive ticks with robot-vehicle contact.
+#[derive(Clone, Debug, Serialize)]
+pub struct ContactEpisode {
+    /// Simulated time of its first tick, s.
+    pub start_t_s: f64,
+    /// Simulated time of its last tick, s.
+    pub end_t_s: f64,
+    /// Stance being walked to or served (1-based, `n + 1` = end pose).
+    pub stance: usize,
+    /// Trial phase at its start.
+    pub phase: TrialPhase,
+    /// Robot bodies that touched the car during it (sorted).
+    pub bodies: Vec<String>,
+    /// Base pose `[x, y, yaw]` at its start.
+    pub base_at_start: [f64; 3],
+    /// World point of the deepest contact, m.
+    pub deepest_point_m: [f64; 3],
+    /// Its deepest penetration, m.
     pub max_penetration_m: f64,
 }
 
@@ -734,124 +773,7 @@ fn dist2(a: [f64; 2], b: [f64; 2]) -> f64 {
     (a[0] - b[0]).hypot(a[1] - b[1])
 }
 
-/// Via poses of the scanner arm (`zarm_r1..r7`, rad; mirrored in roll and yaw for the left arm),
-/// tried in order when the direct move from the hanging carry pose to a scan pose collides. From
-/// a stance beside the car the direct joint-space move swings the forearm forward through the
-/// body; these first take the upper arm back and out (shoulder pitch +, roll outward, elbow
-/// flexed) and reach the scan pose from there. The first one cleared 18 of the 20 blocked scans
-/// of the sedan's MIP and naive plans (measured at the stance centres); the other two are
-/// fallbacks that cleared 14.
-pub const VIA_POSES_RAD: [[f64; 7]; 3] = [
-    [0.9, -1.0, -1.5, -1.2, 0.0, 0.0, 0.0],
-    [0.3, 0.0, 0.8, -1.8, 0.0, 0.0, 0.0],
-    [0.6, -0.3, 0.0, -2.4, 0.0, 0.0, 0.0],
-];
-
-/// Scan poses whose direct move and via poses are blocked get a path from the joint-space path
-/// planner to up to this many collision-free IK solutions (the first seeded with the planner's
-/// arm angles for the target, the others from random seeds).
-const PATH_GOAL_ATTEMPTS: usize = 3;
-
-/// Shortest min-jerk segment of a planned arm path, s (the segments are short, so the arm's
-/// 2 s floor for a whole reach would make a path of ten waypoints take a minute each way).
-const PLANNED_SEGMENT_MIN_S: f64 = 0.8;
-
-/// Duration of the min-jerk move `a -> b` set by the arm's joint rate limits alone, eq. (cons3):
-/// [`ArmReach::move_duration_s`] of the same move stretched `K` times, divided by `K` (its
-/// duration floor then does not bind; the rate term is linear in the joint change).
-fn rate_limited_move_s(arm: &ArmReach, a: &[f64], b: &[f64]) -> f64 {
-    const K: f64 = 1.0e4;
-    let far: Vec<f64> = a.iter().zip(b).map(|(x, y)| x + K * (y - x)).collect();
-    arm.move_duration_s(a, &far) / K
-}
-
-/// A scan: carry -> intermediate poses (none, a via pose, or planned waypoints) -> scan pose,
-/// hold, and back through the same poses to carry; each segment min-jerk, so the arm starts and
-/// stops at rest at every pose, eq. (cons5).
-#[derive(Clone, Debug)]
-struct ScanMotion {
-    /// The carry pose, then the intermediate poses.
-    path: Vec<Vec<f64>>,
-    q_scan: Vec<f64>,
-    /// Duration of segment `k` (`path[k]` to `path[k + 1]`, the last one to `q_scan`), s.
-    move_s: Vec<f64>,
-    dwell_s: f64,
-    planned: bool,
-}
-
-impl ScanMotion {
-    fn node(&self, k: usize) -> &[f64] {
-        self.path.get(k).unwrap_or(&self.q_scan)
-    }
-
-    fn reach_s(&self) -> f64 {
-        self.move_s.iter().sum()
-    }
-
-    fn duration_s(&self) -> f64 {
-        2.0 * self.reach_s() + self.dwell_s
-    }
-
-    fn hold_interval_s(&self) -> (f64, f64) {
-        let a = self.reach_s();
-        (a, a + self.dwell_s)
-    }
-
-    /// Segment `k` containing time `t_s` from the start of the reach (or, `backwards`, of the
-    /// return, which runs the segments in reverse order), and the time into it.
-    fn segment_at(&self, mut t_s: f64, backwards: bool) -> (usize, f64) {
-        let n = self.move_s.len();
-        for i in 0..n {
-            let k = if backwards { n - 1 - i } else { i };
-            let d = self.move_s[k];
-            if t_s < d || i == n - 1 {
-                return (k, t_s.min(d));
-            }
-            t_s -= d;
-        }
-        (0, 0.0)
-    }
-
-    fn sample(&self, t_s: f64) -> ArmSample {
-        let reach = self.reach_s();
-        let t_hold = reach + self.dwell_s;
-        let (phase, from, to, tau, dur) = if t_s < reach {
-            let (k, tk) = self.segment_at(t_s, false);
-            let d = self.move_s[k];
-            (ArmPhase::Reach, self.node(k), self.node(k + 1), tk / d, d)
-        } else if t_s < t_hold {
-            (ArmPhase::Hold, &self.q_scan[..], &self.q_scan[..], 1.0, 1.0)
-        } else if t_s < t_hold + reach {
-            // The return runs the reach's segments backwards.
-            let (k, tk) = self.segment_at(t_s - t_hold, true);
-            let d = self.move_s[k];
-            (ArmPhase::Return, self.node(k + 1), self.node(k), tk / d, d)
-        } else {
-            (
-                ArmPhase::Done,
-                &self.path[0][..],
-                &self.path[0][..],
-                1.0,
-                1.0,
-            )
-        };
-        let (s, ds, dds) = min_jerk(tau);
-        let n = from.len();
-        let mut out = ArmSample {
-            phase,
-            q_rad: vec![0.0; n],
-            qd_radps: vec![0.0; n],
-            qdd_radps2: vec![0.0; n],
-        };
-        for k in 0..n {
-            let d = to[k] - from[k];
-            out.q_rad[k] = from[k] + s * d;
-            out.qd_radps[k] = ds * d / dur;
-            out.qdd_radps2[k] = dds * d / (dur * dur);
-        }
-        out
-    }
-}
+pub use controller::arm_motion::VIA_POSES_RAD;
 
 /// Arc-length parametrisation of a polyline, for pure-pursuit path following.
 struct Carrot {
@@ -944,6 +866,8 @@ struct Runner<'a> {
     last_progress_t_s: f64,
     trace: Vec<TraceSample>,
     contacts: ContactReport,
+    /// Whether the last tick continued a recorded contact episode.
+    episode_open: bool,
     fall: Option<FallReport>,
     reaching: bool,
     mirror_via: bool,
@@ -1010,7 +934,68 @@ impl Runner<'_> {
                 self.contacts.max_penetration_m =
                     self.contacts.max_penetration_m.max(c.penetration_m);
             }
+            let mut bodies: Vec<&str> = st
+                .vehicle_contacts
+                .iter()
+                .map(|c| c.body_name.as_str())
+                .collect();
+            bodies.sort_unstable();
+            bodies.dedup();
+            for b in bodies {
+                *self
+                    .contacts
+                    .ticks_by_body
+                    .entry(b.to_string())
+                    .or_default() += 1;
+            }
+            *self
+                .contacts
+                .ticks_by_phase
+                .entry(self.phase.name())
+                .or_default() += 1;
+            let deepest = st
+                .vehicle_contacts
+                .iter()
+                .max_by(|a, b| a.penetration_m.total_cmp(&b.penetration_m))
+                .expect("not empty");
+            let point = [
+                deepest.point_in_world.x,
+                deepest.point_in_world.y,
+                deepest.point_in_world.z,
+            ];
+            if !self.episode_open && self.contacts.episodes.len() < MAX_CONTACT_EPISODES {
+                self.episode_open = true;
+                self.contacts.episodes.push(ContactEpisode {
+                    start_t_s: st.t_s,
+                    end_t_s: st.t_s,
+                    stance: self.stance,
+                    phase: self.phase,
+                    bodies: Vec::new(),
+                    base_at_start: planar(&st.q),
+                    deepest_point_m: point,
+                    max_penetration_m: deepest.penetration_m,
+                });
+            }
+            if self.episode_open {
+                let e = self
+                    .contacts
+                    .episodes
+                    .last_mut()
+                    .expect("an episode is open");
+                e.end_t_s = st.t_s;
+                for c in &st.vehicle_contacts {
+                    if !e.bodies.contains(&c.body_name) {
+                        e.bodies.push(c.body_name.clone());
+                        e.bodies.sort_unstable();
+                    }
+                }
+                if deepest.penetration_m > e.max_penetration_m {
+                    e.max_penetration_m = deepest.penetration_m;
+                    e.deepest_point_m = point;
+                }
+            }
         }
+        self.episode_open &= !st.vehicle_contacts.is_empty();
         let contact = [st.feet[0].in_contact, st.feet[1].in_contact];
         let pose = st.world_from_base();
         let (roll, pitch, _) = pose.rotation.euler_angles();
@@ -1055,83 +1040,121 @@ impl Runner<'_> {
     /// Returns whether it was reached. On the way the controller's goal is a carrot
     /// `lookahead_m` ahead of the robot's projection on the path (updated at 50 Hz), so the
     /// cross-track error is corrected all along; the stance itself becomes the goal once the
-    /// carrot reaches it.
+    /// carrot reaches it. With `retreat = Some((length_m, yaw_rad))` the first `length_m` of the
+    /// path are walked at that heading (backing away from the car); with `then_step_to`, the
+    /// path ends at an approach point and single steps go on from it to that stance.
     fn walk(
         &mut self,
         path: &[[f64; 2]],
         yaw_rad: f64,
+        retreat: Option<(f64, f64)>,
+        then_step_to: Option<[f64; 2]>,
         timeout_s: f64,
     ) -> InspectionResult<Result<bool, Stop>> {
         self.set_phase(TrialPhase::Walking);
         let t0 = self.est.t_s;
-        let goal = *path.last().expect("a path has points");
+        let end = *path.last().expect("a path has points");
         let look = self.cfg.settings.lookahead_m;
+        let turn_first = self.cfg.settings.turn_in_place_rad;
         let follow = Carrot::new(path);
         let mut s_along = 0.0;
         let mut final_goal = false;
+        let mut turning = false;
         let pose = |p: [f64; 2]| PlanarPose {
             x_m: p[0],
             y_m: p[1],
             yaw_rad,
         };
         let mut k = 0usize;
-        // The standoff short of the goal along its heading, if the approach uses one.
-        let standoff_m = self.cfg.settings.approach_standoff_m;
-        let (sy, cy) = yaw_rad.sin_cos();
-        let standoff = [goal[0] - standoff_m * cy, goal[1] - standoff_m * sy];
-        let mut at_standoff = standoff_m <= 0.0;
+        // With an approach point, velocity mode ends there and single steps cover the rest.
+        let mut stepping = then_step_to.is_none();
         loop {
             if final_goal
-                && !at_standoff
+                && !stepping
                 && *self.ctl.goal_mode() != controller::walking::GoalMode::Velocity
             {
-                // Within the switch distance of the standoff (the gait is stopping): single
-                // steps onto the stance from wherever it comes to rest.
-                at_standoff = true;
-                self.ctl.set_goal_by_single_steps(pose(goal), self.est.t_s);
+                // Within the switch distance of the approach point (the gait is stopping):
+                // single steps onto the stance from wherever it comes to rest.
+                stepping = true;
+                let g = then_step_to.expect("an approach has a stance");
+                self.ctl.set_goal_by_single_steps(pose(g), self.est.t_s);
             }
             if !final_goal && k.is_multiple_of(20) {
                 let b = planar(&self.est.q);
                 s_along = follow.project([b[0], b[1]], s_along);
                 if s_along + look >= follow.length_m() {
                     final_goal = true;
-                    let d_goal = (b[0] - goal[0]).hypot(b[1] - goal[1]);
-                    if at_standoff || d_goal < standoff_m + 0.1 {
-                        // Already about as close as the standoff: single steps from here.
-                        at_standoff = true;
-                        if standoff_m > 0.0 {
-                            self.ctl.set_goal_by_single_steps(pose(goal), self.est.t_s);
-                        } else {
-                            self.ctl.set_goal(pose(goal));
-                        }
-                    } else {
-                        self.ctl.set_goal(pose(standoff));
-                    }
+                    self.ctl.set_goal(pose(end));
                 } else {
                     let c = follow.point_at(s_along + look);
                     let remaining = follow.length_m() - s_along;
                     let fwd = self.cfg.settings.walk_forward_min_m;
-                    if fwd > 0.0 && remaining > fwd {
-                        // A long way to go: face along the path (forward walking is the gait's
-                        // fastest and steadiest direction); turn to the stance heading on the
-                        // last `walk_forward_min_m`.
+                    // A long way to go: face along the path (forward walking is the gait's
+                    // fastest and steadiest direction); turn to the stance heading on the last
+                    // `walk_forward_min_m`.
+                    let heading = if let Some((len_m, yaw)) = retreat
+                        && s_along < len_m
+                    {
+                        // Backing away from the car with the heading it was scanned at: no
+                        // turning while an arm or a knee could sweep into the body.
+                        yaw
+                    } else if fwd > 0.0 && remaining > fwd {
                         let here = follow.point_at(s_along);
-                        let heading = (c[1] - here[1]).atan2(c[0] - here[0]);
-                        self.ctl.set_goal(PlanarPose {
-                            x_m: c[0],
-                            y_m: c[1],
-                            yaw_rad: heading,
-                        });
+                        (c[1] - here[1]).atan2(c[0] - here[0])
                     } else {
-                        self.ctl.set_goal(pose(c));
-                    }
+                        yaw_rad
+                    };
+                    // Far off that heading (leaving a stance for one behind the robot): turn
+                    // on the spot first; walking backwards while turning fast is where the gait
+                    // fell.
+                    let off = controller::types::wrap_angle_rad(heading - b[2]).abs();
+                    turning = if turning {
+                        off > 0.5 * turn_first
+                    } else {
+                        turn_first > 0.0 && off > turn_first
+                    };
+                    let at = if turning { [b[0], b[1]] } else { c };
+                    self.ctl.set_goal(PlanarPose {
+                        x_m: at[0],
+                        y_m: at[1],
+                        yaw_rad: heading,
+                    });
                 }
             }
             k += 1;
             if let Err(stop) = self.step(None)? {
                 return Ok(Err(stop));
             }
-            if final_goal && at_standoff && self.ctl.goal_reached(self.est.t_s) {
+            if final_goal && stepping && self.ctl.goal_reached(self.est.t_s) {
+                return Ok(Ok(true));
+            }
+            if self.est.t_s - t0 >= timeout_s {
+                return Ok(Ok(false));
+            }
+        }
+    }
+
+    /// Single steps from where the robot stands to `xy` at heading `yaw_rad`; whether it got
+    /// there within `timeout_s`.
+    fn step_to(
+        &mut self,
+        xy: [f64; 2],
+        yaw_rad: f64,
+        timeout_s: f64,
+    ) -> InspectionResult<Result<bool, Stop>> {
+        self.set_phase(TrialPhase::Walking);
+        let t0 = self.est.t_s;
+        let goal = PlanarPose {
+            x_m: xy[0],
+            y_m: xy[1],
+            yaw_rad,
+        };
+        self.ctl.set_goal_by_single_steps(goal, self.est.t_s);
+        loop {
+            if let Err(stop) = self.step(None)? {
+                return Ok(Err(stop));
+            }
+            if self.ctl.goal_reached(self.est.t_s) {
                 return Ok(Ok(true));
             }
             if self.est.t_s - t0 >= timeout_s {
@@ -1159,155 +1182,39 @@ impl Runner<'_> {
         Ok(Ok(()))
     }
 
-    /// Plans the arm motion for `target` from the measured base pose: the direct min-jerk move
-    /// from the carry pose when its path keeps clear of the car, otherwise through the first of
-    /// [`VIA_POSES_RAD`] whose two moves keep clear (lift, then reach: the direct path from the
-    /// hanging arm to a low target sweeps the hand through the bumper), otherwise along a path of
-    /// the joint-space path planner ([`arm_path::plan_path`], seeded from the trial's generator)
-    /// to a clear IK solution, the first seeded with `seed_rad` (the planner's arm angles for the
-    /// target). `Err(reason)` when no motion is found.
+    /// Plans the arm motion for `target` from the measured base pose
+    /// ([`arm_motion::plan_scan_motion`]: the direct move, else through a via pose, else along a
+    /// planned joint-space path whose first IK goal is seeded with `seed_rad`, the planner's arm
+    /// angles for the target), with the scan's settle time added to the hold. `Err(reason)` when
+    /// no motion is found.
     fn plan_motion(
         &mut self,
         base: &Isometry3<f64>,
         target: &ScanTarget,
         seed_rad: Option<&[f64]>,
     ) -> InspectionResult<Result<ScanMotion, String>> {
-        let direct = match self.arm.plan(
+        let settings = ScanMotionSettings {
+            mirror_via: self.mirror_via,
+            via_move_scale: self.cfg.settings.via_move_scale,
+            ..ScanMotionSettings::default()
+        };
+        match arm_motion::plan_scan_motion(
+            &self.arm,
             base,
             target,
             &self.q_carry,
-            Some(&self.clearance),
+            &self.clearance,
+            seed_rad,
+            &settings,
             &mut self.rng,
         ) {
-            Ok(t) => {
-                return Ok(Ok(ScanMotion {
-                    path: vec![self.q_carry.clone()],
-                    q_scan: t.q_scan_rad,
-                    move_s: vec![t.move_s],
-                    dwell_s: t.dwell_s + self.cfg.settings.scan_settle_s,
-                    planned: false,
-                }));
+            Ok(mut m) => {
+                m.dwell_s += self.cfg.settings.scan_settle_s;
+                Ok(Ok(m))
             }
-            Err(e @ ArmError::Unreachable { .. }) => e.to_string(),
-            Err(e) => return Err(e.into()),
-        };
-        let chain = self.arm.chain();
-        let mirror = self.mirror_via;
-        let world_from_root = self.arm.world_from_root(base);
-        let samples = self.arm.settings().path_check_samples;
-        for via in VIA_POSES_RAD {
-            let q_via: Vec<f64> = via
-                .iter()
-                .enumerate()
-                .map(|(k, &a)| {
-                    let a = if mirror && (k == 1 || k == 2) { -a } else { a };
-                    a.clamp(chain.lower_rad[k], chain.upper_rad[k])
-                })
-                .collect();
-            let clear = (0..samples).all(|i| {
-                let (s, _, _) = min_jerk(i as f64 / (samples - 1) as f64);
-                let qi: Vec<f64> = self
-                    .q_carry
-                    .iter()
-                    .zip(&q_via)
-                    .map(|(a, b)| a + s * (b - a))
-                    .collect();
-                self.clearance.is_clear(&world_from_root, &qi)
-            });
-            if !clear {
-                continue;
-            }
-            match self
-                .arm
-                .plan(base, target, &q_via, Some(&self.clearance), &mut self.rng)
-            {
-                Ok(t) => {
-                    let scale = self.cfg.settings.via_move_scale;
-                    return Ok(Ok(ScanMotion {
-                        move_s: vec![
-                            scale * self.arm.move_duration_s(&self.q_carry, &q_via),
-                            scale * t.move_s,
-                        ],
-                        path: vec![self.q_carry.clone(), q_via],
-                        q_scan: t.q_scan_rad,
-                        dwell_s: t.dwell_s + self.cfg.settings.scan_settle_s,
-                        planned: false,
-                    }));
-                }
-                Err(ArmError::Unreachable { .. }) => continue,
-                Err(e) => return Err(e.into()),
-            }
+            Err(ArmError::NoMotion { reason, .. }) => Ok(Err(reason)),
+            Err(e) => Err(e.into()),
         }
-        // eqs. (cons6), (cons7): a planned joint-space path around the car to a clear scan pose.
-        let n = chain.len();
-        let (lower, upper) = (chain.lower_rad.clone(), chain.upper_rad.clone());
-        let mut why = Vec::new();
-        for attempt in 0..PATH_GOAL_ATTEMPTS {
-            let init: Vec<f64> = match seed_rad {
-                Some(q) if attempt == 0 && q.len() == n => q.to_vec(),
-                _ if attempt == 0 => self.q_carry.clone(),
-                _ => (0..n)
-                    .map(|k| self.rng.gen_range(lower[k]..=upper[k]))
-                    .collect(),
-            };
-            let sol =
-                match self
-                    .arm
-                    .solve(base, target, &init, Some(&self.clearance), &mut self.rng)
-                {
-                    Ok(sol) => sol,
-                    Err(ArmError::Unreachable { .. }) => {
-                        why.push("no clear IK solution".to_string());
-                        continue;
-                    }
-                    Err(e) => return Err(e.into()),
-                };
-            match arm_path::plan_path(
-                &self.clearance,
-                &world_from_root,
-                &lower,
-                &upper,
-                &self.q_carry,
-                &sol.q_rad,
-                &PathPlannerSettings::default(),
-                &mut self.rng,
-            ) {
-                Ok(p) => {
-                    let scale = self.cfg.settings.via_move_scale;
-                    let mut path = p.waypoints_rad;
-                    let q_scan = path.pop().expect("a path has start and goal");
-                    let move_s = (0..path.len())
-                        .map(|k| {
-                            let to = path.get(k + 1).unwrap_or(&q_scan);
-                            (scale * rate_limited_move_s(&self.arm, &path[k], to))
-                                .max(PLANNED_SEGMENT_MIN_S)
-                        })
-                        .collect();
-                    return Ok(Ok(ScanMotion {
-                        path,
-                        q_scan,
-                        move_s,
-                        dwell_s: target.dwell_s + self.cfg.settings.scan_settle_s,
-                        planned: true,
-                    }));
-                }
-                Err(
-                    e @ (PathError::NotFound { .. }
-                    | PathError::StartBlocked
-                    | PathError::GoalBlocked),
-                ) => why.push(e.to_string()),
-                Err(e) => {
-                    return Err(InspectionError::Settings {
-                        field: "arm path",
-                        problem: e.to_string(),
-                    });
-                }
-            }
-        }
-        Ok(Err(format!(
-            "{direct}; no via pose gives a clear path either; path planner: {}",
-            why.join("; ")
-        )))
     }
 
     /// Scans one target from where the robot stands.
@@ -1340,9 +1247,9 @@ impl Runner<'_> {
                 return Ok(Ok(rep));
             }
         };
-        rep.via_pose = !motion.planned && motion.path.len() > 1;
-        rep.planned_path = motion.planned;
-        rep.path_waypoints = motion.path.len() - 1;
+        rep.via_pose = motion.kind == MotionKind::Via;
+        rep.planned_path = motion.kind == MotionKind::Planned;
+        rep.path_waypoints = motion.intermediate_poses();
         self.set_phase(TrialPhase::Reaching);
         self.reaching = true;
         let dt = self.cfg.settings.sim.dt_s;
@@ -1355,11 +1262,11 @@ impl Runner<'_> {
             let tt = i as f64 * dt;
             if i.is_multiple_of(every) && motion.sample(tt).phase == ArmPhase::Hold {
                 let base = self.world.state().world_from_base();
-                if let Some(q) = self
-                    .arm
-                    .retarget(&base, target, &motion.q_scan, &mut self.rng)?
+                if let Some(q) =
+                    self.arm
+                        .retarget(&base, target, &motion.q_scan_rad, &mut self.rng)?
                 {
-                    motion.q_scan = q;
+                    motion.q_scan_rad = q;
                 }
             }
             let sample = motion.sample(tt);
@@ -1491,6 +1398,7 @@ pub fn run_inspection_trial(
         last_progress_t_s: 0.0,
         trace: Vec::new(),
         contacts: ContactReport::default(),
+        episode_open: false,
         fall: None,
         reaching: false,
         mirror_via: hand.starts_with("zarm_l"),
@@ -1507,15 +1415,47 @@ pub fn run_inspection_trial(
         r.stance = k + 1;
         let here = planar(&r.est.q);
         let here = [here[0], here[1]];
-        let waypoints = if s.follow_travel_path {
-            travel.path(here, st.centre_m)
-        } else {
-            vec![here, st.centre_m]
-        };
-        let leg_m: f64 = waypoints.windows(2).map(|w| dist2(w[0], w[1])).sum();
-        let timeout = s.stance_timeout_base_s + s.stance_timeout_per_m_s * leg_m;
+        let from_yaw = planar(&r.est.q)[2];
+        let (sy, cy) = st.yaw_rad.sin_cos();
+        let d_a = s.approach_standoff_m;
+        let turn_rad = controller::types::wrap_angle_rad(st.yaw_rad - from_yaw).abs();
         let t0 = r.est.t_s;
-        let reached = match r.walk(&waypoints, st.yaw_rad, timeout)? {
+        let walked = if d_a > 0.0
+            && k > 0
+            && dist2(here, st.centre_m) < d_a
+            && turn_rad < NEIGHBOUR_STANCE_TURN_RAD
+        {
+            // A neighbouring stance with about the same heading: single steps only.
+            r.step_to(st.centre_m, st.yaw_rad, s.stance_timeout_base_s)?
+        } else {
+            // Back away from the car (from a stance), walk around it to a point `d_a` short of
+            // the stance along its heading, and single-step in from there: the robot turns only
+            // that far out, where no arm or knee sweeps into the body.
+            let retreat = (k > 0 && d_a > 0.0).then_some((d_a, from_yaw));
+            let start = match retreat {
+                Some((len, yaw)) => [here[0] - len * yaw.cos(), here[1] - len * yaw.sin()],
+                None => here,
+            };
+            let (goal, then_step_to) = if d_a > 0.0 {
+                (
+                    [st.centre_m[0] - d_a * cy, st.centre_m[1] - d_a * sy],
+                    Some(st.centre_m),
+                )
+            } else {
+                (st.centre_m, None)
+            };
+            let mut waypoints = vec![here];
+            if s.follow_travel_path {
+                waypoints.extend(travel.path(start, goal));
+            } else {
+                waypoints.extend([start, goal]);
+            }
+            waypoints.dedup();
+            let leg_m: f64 = waypoints.windows(2).map(|w| dist2(w[0], w[1])).sum();
+            let timeout = s.stance_timeout_base_s + s.stance_timeout_per_m_s * (leg_m + d_a);
+            r.walk(&waypoints, st.yaw_rad, retreat, then_step_to, timeout)?
+        };
+        let reached = match walked {
             Ok(x) => x,
             Err(e) => {
                 stop = Some(e);
@@ -1600,15 +1540,24 @@ pub fn run_inspection_trial(
         let goal = [e.x_m, e.y_m];
         let here = planar(&r.est.q);
         let here = [here[0], here[1]];
-        let waypoints = if s.follow_travel_path {
-            travel.path(here, goal)
-        } else {
-            vec![here, goal]
+        let d_a = s.approach_standoff_m;
+        let from_yaw = planar(&r.est.q)[2];
+        let retreat = (n_stances > 0 && d_a > 0.0).then_some((d_a, from_yaw));
+        let start = match retreat {
+            Some((len, yaw)) => [here[0] - len * yaw.cos(), here[1] - len * yaw.sin()],
+            None => here,
         };
+        let mut waypoints = vec![here];
+        if s.follow_travel_path {
+            waypoints.extend(travel.path(start, goal));
+        } else {
+            waypoints.extend([start, goal]);
+        }
+        waypoints.dedup();
         let leg_m: f64 = waypoints.windows(2).map(|w| dist2(w[0], w[1])).sum();
         let timeout = s.stance_timeout_base_s + s.stance_timeout_per_m_s * leg_m;
         let t0 = r.est.t_s;
-        match r.walk(&waypoints, e.yaw_rad, timeout)? {
+        match r.walk(&waypoints, e.yaw_rad, retreat, None, timeout)? {
             Ok(reached) => end_reached = reached,
             Err(x) => stop = Some(x),
         }
@@ -1715,57 +1664,4 @@ pub fn run_inspection_trial(
         wall_s: wall.elapsed().as_secs_f64(),
         trace: std::mem::take(&mut r.trace),
     })
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn waypoint_motion_is_continuous_rests_at_waypoints_and_returns_the_same_way() {
-        let m = ScanMotion {
-            path: vec![vec![0.0, 0.0], vec![1.0, -0.5], vec![0.5, 1.0]],
-            q_scan: vec![-0.3, 0.7],
-            move_s: vec![1.0, 0.8, 1.5],
-            dwell_s: 2.0,
-            planned: true,
-        };
-        assert!((m.duration_s() - (2.0 * 3.3 + 2.0)).abs() < 1e-12);
-        let (h0, h1) = m.hold_interval_s();
-        assert!((h0 - 3.3).abs() < 1e-12 && (h1 - 5.3).abs() < 1e-12);
-        // At rest on every pose of the path.
-        for (t, q) in [(1.0, &m.path[1]), (1.8, &m.path[2]), (3.3, &m.q_scan)] {
-            for dt in [-1e-9, 1e-9] {
-                let s = m.sample(t + dt);
-                for ((qs, qw), qd) in s.q_rad.iter().zip(q.iter()).zip(&s.qd_radps) {
-                    assert!((qs - qw).abs() < 1e-6, "t={t}");
-                    assert!(qd.abs() < 1e-6, "t={t}");
-                }
-            }
-        }
-        assert_eq!(m.sample(0.5).phase, ArmPhase::Reach);
-        assert_eq!(m.sample(4.0).phase, ArmPhase::Hold);
-        assert_eq!(m.sample(4.0).q_rad, m.q_scan);
-        // The return retraces the reach backwards in time.
-        for i in 0..66 {
-            let t = i as f64 * 0.05;
-            let a = m.sample(t);
-            let b = m.sample(m.duration_s() - t);
-            assert_eq!(
-                b.phase,
-                if t == 0.0 {
-                    ArmPhase::Done
-                } else {
-                    ArmPhase::Return
-                }
-            );
-            for k in 0..2 {
-                assert!((a.q_rad[k] - b.q_rad[k]).abs() < 1e-9, "t={t}");
-                assert!((a.qd_radps[k] + b.qd_radps[k]).abs() < 1e-9, "t={t}");
-            }
-        }
-        let done = m.sample(m.duration_s() + 1.0);
-        assert_eq!(done.phase, ArmPhase::Done);
-        assert_eq!(done.q_rad, m.path[0]);
-    }
 }

@@ -5,12 +5,15 @@
 //! controller's [`controller::ArmCommander`]) at a base pose found by searching positions in front
 //! of a target with the arm IK and the planner's collision model. From the *measured* base pose it
 //! plans the reach (IK, min-jerk move, dwell, return), executes it, and measures the scanner's
-//! position and orientation error during the hold, falls and vehicle contacts.
+//! position and orientation error during the hold, falls and vehicle contacts. Where no base
+//! pose allows the direct move, the scan motion goes through a via pose or along a planned arm
+//! path ([`controller::arm_motion::plan_scan_motion`]).
 
 use controller::arm::{ArmClearance, ArmReach, ArmReachSettings, ScanTarget, with_payload};
+use controller::arm_motion::{MotionKind, ScanMotionSettings, plan_scan_motion};
 use controller::{ArmCommander, ArmPhase};
 use inspect::planning::planning_problem;
-use inspect::scenario::{Scenario, sedan_dts14_path};
+use inspect::scenario::{Scenario, sedan_seams14_path};
 use planner::collision::ParryVehicle;
 use planner::ik_sampling::ArmModel;
 use rand::SeedableRng;
@@ -40,6 +43,8 @@ impl ArmClearance for PlannerClearance {
 struct ScanReport {
     /// Stance found (x, y, yaw).
     base: [f64; 3],
+    /// How the scan pose was reached.
+    kind: MotionKind,
     hold_samples: usize,
     mean_position_error_m: f64,
     max_position_error_m: f64,
@@ -59,9 +64,11 @@ fn yaw_pose(x: f64, y: f64, z: f64, yaw: f64) -> Isometry3<f64> {
     )
 }
 
-/// Stands beside the sedan, facing target `target_id` from its outward normal, and scans it.
+/// Stands beside the sedan, facing target `target_id` from its outward normal, and scans it: at
+/// the first base pose searched that allows the direct move, else at the first that allows any
+/// scan motion.
 fn scan(target_id: &str, seed: u64) -> ScanReport {
-    let scenario = Scenario::load(sedan_dts14_path()).unwrap();
+    let scenario = Scenario::load(sedan_seams14_path()).unwrap();
     let model = robot::Model::from_urdf_file(&scenario.robot.urdf_path).unwrap();
     let hand = scenario.robot.hand_frame();
     let hand_from_tool = scenario.robot.hand_from_tool();
@@ -92,25 +99,47 @@ fn scan(target_id: &str, seed: u64) -> ScanReport {
     let yaw = (-n.y).atan2(-n.x);
     let left = Vector3::new(-yaw.sin(), yaw.cos(), 0.0);
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    let motion_settings = ScanMotionSettings {
+        mirror_via: hand.starts_with("zarm_l"),
+        ..ScanMotionSettings::default()
+    };
     let mut found = None;
     let mut last_error = String::from("no base pose keeps the body clear");
-    'search: for d in [0.55, 0.5, 0.6, 0.45, 0.4, 0.35] {
-        for s in [0.2, 0.15, 0.25, 0.1, 0.3, 0.05, 0.35, 0.0, 0.4] {
-            // The scanner arm is the right one: stand with the target on the right.
-            let p = t.position + n * d + left * s;
-            let base = yaw_pose(p.x, p.y, q_stand[2], yaw);
-            if !clearance
-                .arm
-                .body_is_clear(&clearance.env, &arm.world_from_root(&base))
-            {
-                continue;
-            }
-            match arm.plan(&base, &target, &q_carry, Some(&clearance), &mut rng) {
-                Ok(_) => {
-                    found = Some((p.x, p.y));
-                    break 'search;
+    'search: for direct_only in [true, false] {
+        for d in [0.55, 0.5, 0.6, 0.45, 0.4, 0.35] {
+            for s in [0.2, 0.15, 0.25, 0.1, 0.3, 0.05, 0.35, 0.0, 0.4] {
+                // The scanner arm is the right one: stand with the target on the right.
+                let p = t.position + n * d + left * s;
+                let base = yaw_pose(p.x, p.y, q_stand[2], yaw);
+                if !clearance
+                    .arm
+                    .body_is_clear(&clearance.env, &arm.world_from_root(&base))
+                {
+                    continue;
                 }
-                Err(e) => last_error = e.to_string(),
+                let planned = if direct_only {
+                    arm.plan(&base, &target, &q_carry, Some(&clearance), &mut rng)
+                        .map(|_| ())
+                } else {
+                    plan_scan_motion(
+                        &arm,
+                        &base,
+                        &target,
+                        &q_carry,
+                        &clearance,
+                        None,
+                        &motion_settings,
+                        &mut rng,
+                    )
+                    .map(|_| ())
+                };
+                match planned {
+                    Ok(()) => {
+                        found = Some((p.x, p.y));
+                        break 'search;
+                    }
+                    Err(e) => last_error = e.to_string(),
+                }
             }
         }
     }
@@ -144,9 +173,17 @@ fn scan(target_id: &str, seed: u64) -> ScanReport {
     // Plan from the measured base pose.
     let s0 = world.state().clone();
     let base0 = s0.world_from_base();
-    let mut traj = arm
-        .plan(&base0, &target, &q_carry, Some(&clearance), &mut rng)
-        .unwrap();
+    let mut traj = plan_scan_motion(
+        &arm,
+        &base0,
+        &target,
+        &q_carry,
+        &clearance,
+        None,
+        &motion_settings,
+        &mut rng,
+    )
+    .unwrap();
     let (hold_from, hold_to) = traj.hold_interval_s();
     let steps = ((traj.duration_s() + 0.5) / dt).round() as usize;
     let (mut sum_p, mut max_p, mut max_o, mut n_hold) = (0.0, 0.0f64, 0.0f64, 0usize);
@@ -204,6 +241,7 @@ fn scan(target_id: &str, seed: u64) -> ScanReport {
         .fold(0.0, f64::max);
     ScanReport {
         base: [bx, by, yaw],
+        kind: traj.kind,
         hold_samples: n_hold,
         mean_position_error_m: sum_p / n_hold.max(1) as f64,
         max_position_error_m: max_p,
@@ -255,11 +293,12 @@ fn standing_robot_scans_a_rear_door_gap_within_5_mm() {
     check(&scan("door_rl_quarter_gap", 12));
 }
 
-/// Known limitation: from the hanging carry pose, the straight (joint-space) min-jerk path to a
-/// tail lamp sweeps the hand through the rear bumper at every base pose searched, so every IK
-/// solution is rejected by the path check; reaching it needs a via pose (lift, then reach).
+/// From the hanging carry pose the straight (joint-space) min-jerk path to a tail lamp sweeps the
+/// hand through the rear bumper at every base pose searched: the scan goes through a via pose
+/// (lift, then reach) or along a planned arm path.
 #[test]
-#[ignore = "needs a via pose: the direct path from the hanging arm hits the rear bumper"]
 fn standing_robot_scans_a_roll_free_tail_lamp_within_5_mm() {
-    check(&scan("tail_lamp_left_flush", 13));
+    let r = scan("tail_lamp_left_flush", 13);
+    assert_ne!(r.kind, MotionKind::Direct, "{r:#?}");
+    check(&r);
 }

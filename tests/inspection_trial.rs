@@ -323,20 +323,8 @@ fn run_cli_rejects_bad_input_and_writes_nothing() {
 }
 
 /// The acceptance test: the sedan with the MIP plan, no fall, no body contact, every
-/// target scanned within 5 mm.
-///
-/// Measured (seed 0, 600 s limit; the same trial as `inspect compare`'s MIP column): the robot
-/// reaches stances 1-7 within 3-5 mm (26 mm at stance 4) and scans 6 of their 7 targets (scanner
-/// error mean 0.07 mm, max 0.78 mm); `trunk_quarter_left_gap` (stance 4) is not scanned (no IK
-/// solution with a collision-free arm path from the carry pose, direct or via a via pose). At
-/// stance 8 (`hood_fender_left_gap`, centre (2.13, 1.09), 0.165 m from the body side, 0.01 m
-/// tolerance) the legs meet the car (standing still at that centre touches it too), the robot
-/// stops 0.174 m off, the target is unreachable from there, and it falls at t = 154.9 s walking
-/// away toward stance 9. 4463 ticks of robot-vehicle contact: the first at t = 8.3 s (shank
-/// `leg_l3_link` grazing the rear bumper near stance 1, 0.14 mm penetration), 1820 at stance 4
-/// (0.265 m from the body side), 1466 at stance 8.
+/// target scanned within 5 mm. About 300 s of simulated time (2-3 minutes in release).
 #[test]
-#[ignore = "MIP sedan, seed 0: completes without a fall, 14/14 scanned, 350.7 s, but 3932 robot-vehicle contact ticks (legs on the bumpers while approaching stances) and the scanner error reaches 11.3 mm on targets reached by a planned arm path (all others <= 1 mm)"]
 fn sedan_mip_trial_scans_every_target_within_5_mm() {
     let (r, _) = trial(&sedan_dts14_path(), 0, 600.0);
     print(&r);

@@ -31,7 +31,7 @@ fn check_prints_the_sedan_summary() {
         String::from_utf8_lossy(&out.stderr)
     );
     assert_eq!(stdout.lines().count(), 1, "{stdout}");
-    assert!(stdout.contains("14 targets (12 gap, 2 flush)"), "{stdout}");
+    assert!(stdout.contains("14 targets (13 gap, 1 flush)"), "{stdout}");
     assert!(stdout.contains("body 4.80 x 1.85 x 1.45 m"), "{stdout}");
 }
 
@@ -56,7 +56,7 @@ fn check_and_preview_fail_on_a_bad_file_and_write_nothing() {
         .lines()
         .filter(|l| l.contains("not a unit vector"))
         .collect();
-    assert_eq!(located.len(), 3, "{stderr}");
+    assert_eq!(located.len(), 5, "{stderr}");
     for l in located {
         let mut parts = l.splitn(4, ':');
         assert_eq!(parts.next(), Some(bad.display().to_string().as_str()));

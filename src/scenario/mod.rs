@@ -26,10 +26,20 @@ pub use types::{
     Vehicle, VehicleMesh, scanner_pose_from,
 };
 
-/// Path of the shipped 14-target sedan scenario, relative to the workspace root.
+/// Path of the shipped 14-target sedan scenario (nine seams, five measured at two points),
+/// relative to the workspace root.
 pub const SEDAN_DTS14_RELATIVE_PATH: &str = "scenarios/vehicles/sedan_dts14.toml";
 
 /// Absolute path of the shipped 14-target sedan scenario (resolved at compile time).
 pub fn sedan_dts14_path() -> std::path::PathBuf {
     std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join(SEDAN_DTS14_RELATIVE_PATH)
+}
+
+/// Path of the same sedan with 14 single-point seams (no two reachable from one stance),
+/// relative to the workspace root.
+pub const SEDAN_SEAMS14_RELATIVE_PATH: &str = "scenarios/vehicles/sedan_seams14.toml";
+
+/// Absolute path of the 14-seam sedan scenario (resolved at compile time).
+pub fn sedan_seams14_path() -> std::path::PathBuf {
+    std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join(SEDAN_SEAMS14_RELATIVE_PATH)
 }
