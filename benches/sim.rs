@@ -23,6 +23,10 @@
 //! controller are each below 1-2 %. The mass-matrix products run over all 32 columns of every
 //! link's body Jacobian although only the columns of the link's own and ancestor DoFs (12 of 32
 //! for a foot) are non-zero.
+//!
+//! With Rapier patched to run those products on the non-zero columns only (vendor/rapier3d-f64,
+//! bit-identical results) and the MPC's iterative refinement at 1e-8: step 129-131 us at 1 ms and
+//! 143-145 us at 2 ms; walking loop 0.590 s per 3 s sample at 1 ms (real-time factor 5.1).
 
 use controller::VelocityCommand;
 use criterion::{Criterion, criterion_group, criterion_main};

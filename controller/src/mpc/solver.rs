@@ -41,6 +41,11 @@ impl MpcSolver {
             .tol_gap_abs(settings.tolerance)
             .tol_gap_rel(settings.tolerance)
             .tol_feas(settings.tolerance)
+            // Clarabel refines each KKT solve to 1e-13 / 1e-12 by default; 1e-8 is far below the
+            // solve tolerance and cut the median MPC solve from 1.6 to 1.0 ms (p99 5.6 -> 1.3
+            // ms), with the same walk-trial outcomes (final poses within about 10 um).
+            .iterative_refinement_reltol(1e-8)
+            .iterative_refinement_abstol(1e-8)
             .build()
             .map_err(|e| crate::Error::Settings {
                 field: "mpc (clarabel)",
