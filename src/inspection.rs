@@ -6,20 +6,26 @@
 //! tick the simulator's true state becomes the controller's [`StateEstimate`], the walking
 //! controller returns 26 joint commands, and the physics steps with them. The stages:
 //! 1. **Plan** with [`planner::plan_with_model`] (the chosen [`Method`]).
-//! 2. **Walk** to each stance in order. The goal handed to the controller is the stance centre and
-//!    heading; on the way it passes the corners of the planner's walk around the car
-//!    ([`planner::travel::TravelMap::path`]) as intermediate goals with the stance's heading, so the
-//!    straight line to a stance on another side does not run through the body. The controller
-//!    decides between velocity and single-step mode. A stance not reached within its timeout is
-//!    reported and the robot scans from where it stopped.
+//! 2. **Walk** to each stance in order. From a stance the robot first backs away from the car
+//!    at its scan heading (`approach_standoff_m`), then walks the planner's way around the car
+//!    ([`planner::travel::TravelMap::path`], followed by pure pursuit: the controller's goal is a
+//!    carrot on the path) to a point `approach_standoff_m` short of the next stance along its
+//!    heading, and covers the rest by single steps, straight on. It turns on the spot when the
+//!    heading to walk at is more than `turn_in_place_rad` off, so it only turns away from the
+//!    car. A neighbouring stance (closer than the standoff, about the same heading) is reached by
+//!    single steps alone. A stance not reached within its timeout is reported and the robot scans
+//!    from where it stopped.
 //! 3. **Reach** each of the stance's targets in order: once the robot stands at the goal (which
-//!    stays set, so the controller's standing reference is the support of the feet), the arm IK is solved from the *measured* base pose
-//!    ([`controller::arm::ArmReach::plan`], clear of the car by the planner's collision model), the
-//!    min-jerk move runs, the scan pose is held for `scan_settle_s` plus the dwell time, the scan (the error measurement) running over the dwell (the pose re-solved from the
-//!    measured base every `retarget_every` ticks), and the arm returns to the carry pose. The 7
-//!    right-arm joint commands of the controller are replaced by the [`ArmCommander`]'s. Controller
-//!    and commander use the model with the scanner's mass ([`with_payload`]); the payload is also
-//!    attached in the simulator.
+//!    stays set, so the controller's standing reference is the support of the feet), the arm
+//!    motion is planned from the *measured* base pose ([`controller::arm_motion`]: the direct
+//!    min-jerk move, a via pose or a planned joint-space path, clear of the car by the planner's
+//!    collision model), the scan pose is held for `scan_settle_s` plus the dwell time, the scan
+//!    (the error measurement) running over the dwell (the pose re-solved from the measured base
+//!    every `retarget_every` ticks), and the arm returns to the carry pose, or, when the stance
+//!    serves another target and the moves keep clear, goes straight on to its scan pose
+//!    (`chain_scans`). The 7 right-arm joint commands of the controller are replaced by the
+//!    [`ArmCommander`]'s. Controller and commander use the model with the scanner's mass
+//!    ([`with_payload`]); the payload is also attached in the simulator.
 //! 4. **Walk** to the end pose. The trial stops on a fall or at the time limit.
 
 use crate::planning::planning_problem;
@@ -132,6 +138,10 @@ pub struct InspectionSettings {
     /// Turn on the spot before walking on when the heading to walk at is more than this far off
     /// the robot's, rad (0: never). Default 1.0.
     pub turn_in_place_rad: f64,
+    /// At a stance that serves several targets, move the arm straight from one scan pose to the
+    /// next when both that move and the move back to carry keep clear of the car (otherwise
+    /// back to carry in between). Default true.
+    pub chain_scans: bool,
     /// Extra clearance of that walk beyond the planner's inflated footprint, m. Default 0.15
     /// (the walking controller's lateral tracking error on sideways walks is about 0.1 m).
     pub travel_extra_margin_m: f64,
@@ -162,6 +172,7 @@ impl Default for InspectionSettings {
             walk_forward_min_m: 1.2,
             approach_standoff_m: 0.4,
             turn_in_place_rad: 1.0,
+            chain_scans: true,
             fall_height_m: 0.55,
             fall_tilt_rad: 0.6,
         }
@@ -378,6 +389,9 @@ pub struct TargetReport {
     /// Largest position error in each tenth of the measured hold, m (where in the hold the
     /// error occurs).
     pub position_error_by_tenth_m: [f64; 10],
+    /// Reached straight from the previous target's scan pose (a chained scan at a stance that
+    /// serves several targets) instead of from the carry pose.
+    pub chained: bool,
 }
 
 /// Walk to the end pose.
@@ -1218,12 +1232,20 @@ impl Runner<'_> {
     }
 
     /// Scans one target from where the robot stands.
+    ///
+    /// `chained` is this target's motion when the previous scan planned it (from its scan pose);
+    /// with `next`, the stance's next target, the next scan is planned the same way at the end
+    /// of this hold and, when its moves keep clear, this scan ends on its scan pose and returns
+    /// that motion instead of returning to carry.
+    #[allow(clippy::type_complexity)]
     fn scan(
         &mut self,
         target: &ScanTarget,
         stance: usize,
         seed_rad: Option<&[f64]>,
-    ) -> InspectionResult<Result<TargetReport, (Stop, TargetReport)>> {
+        chained: Option<ScanMotion>,
+        next: Option<&ScanTarget>,
+    ) -> InspectionResult<Result<(TargetReport, Option<ScanMotion>), (Stop, TargetReport)>> {
         let mut rep = TargetReport {
             id: target.id.clone(),
             stance,
@@ -1238,13 +1260,19 @@ impl Runner<'_> {
             planned_path: false,
             path_waypoints: 0,
             position_error_by_tenth_m: [0.0; 10],
+            chained: chained.is_some(),
         };
-        let base0 = self.world.state().world_from_base();
-        let mut motion = match self.plan_motion(&base0, target, seed_rad)? {
-            Ok(m) => m,
-            Err(reason) => {
-                rep.reason = Some(reason);
-                return Ok(Ok(rep));
+        let mut motion = match chained {
+            Some(m) => m,
+            None => {
+                let base0 = self.world.state().world_from_base();
+                match self.plan_motion(&base0, target, seed_rad)? {
+                    Ok(m) => m,
+                    Err(reason) => {
+                        rep.reason = Some(reason);
+                        return Ok(Ok((rep, None)));
+                    }
+                }
             }
         };
         rep.via_pose = motion.kind == MotionKind::Via;
@@ -1258,8 +1286,31 @@ impl Runner<'_> {
         let (mut sum_p, mut max_p, mut max_o, mut n) = (0.0, 0.0f64, 0.0f64, 0usize);
         let every = self.cfg.settings.retarget_every;
         let settle = self.cfg.settings.scan_settle_s;
+        let mut next_motion = None;
         for i in 0..steps {
             let tt = i as f64 * dt;
+            if let Some(next) = next
+                && tt >= hold_to
+            {
+                // The hold is over: on to the next target from here, if that keeps clear.
+                let base = self.world.state().world_from_base();
+                next_motion = arm_motion::plan_chained_motion(
+                    &self.arm,
+                    &base,
+                    next,
+                    &motion.q_scan_rad,
+                    &self.q_carry,
+                    &self.clearance,
+                    &mut self.rng,
+                )?
+                .map(|mut m| {
+                    m.dwell_s += settle;
+                    m
+                });
+                if next_motion.is_some() {
+                    break;
+                }
+            }
             if i.is_multiple_of(every) && motion.sample(tt).phase == ArmPhase::Hold {
                 let base = self.world.state().world_from_base();
                 if let Some(q) =
@@ -1294,11 +1345,13 @@ impl Runner<'_> {
                 rep.position_error_by_tenth_m[bin] = rep.position_error_by_tenth_m[bin].max(pe);
             }
         }
-        self.reaching = false;
+        self.reaching = next_motion.is_some();
         rep.scanned = true;
         finish(&mut rep, sum_p, max_p, max_o, n);
-        self.set_phase(TrialPhase::Standing);
-        Ok(Ok(rep))
+        if next_motion.is_none() {
+            self.set_phase(TrialPhase::Standing);
+        }
+        Ok(Ok((rep, next_motion)))
     }
 }
 
@@ -1496,25 +1549,40 @@ pub fn run_inspection_trial(
             stop = Some(e);
             break 'stances;
         }
-        for (j, id) in st.target_ids.iter().enumerate() {
+        let mut scan_targets = Vec::with_capacity(st.target_ids.len());
+        for id in &st.target_ids {
             let Some(t) = targets_by_id(id) else {
                 return Err(InspectionError::Settings {
                     field: "plan",
                     problem: format!("the plan names target `{id}`, which the scenario lacks"),
                 });
             };
-            let target = ScanTarget {
+            scan_targets.push(ScanTarget {
                 id: t.id.clone(),
                 world_from_tool: t.scanner_pose(),
                 roll_free: t.roll_free,
                 dwell_s: t.dwell_s,
+            });
+        }
+        let mut chained = None;
+        for (j, target) in scan_targets.iter().enumerate() {
+            let next = if s.chain_scans {
+                scan_targets.get(j + 1)
+            } else {
+                None
             };
-            match r.scan(&target, k, st.arm_q_rad.get(j).map(Vec::as_slice))? {
-                Ok(rep) => {
+            let seed = st.arm_q_rad.get(j).map(Vec::as_slice);
+            match r.scan(target, k, seed, chained.take(), next)? {
+                Ok((rep, next_motion)) => {
                     let moved = rep.hold_samples > 0 || rep.scanned;
                     targets.push(rep);
-                    // Let the body settle after the arm's return.
-                    if moved && let Err(e) = r.stand(s.post_scan_settle_s, false)? {
+                    chained = next_motion;
+                    // Let the body settle after the arm's return (a chained scan goes on at
+                    // once: the arm is still out).
+                    if chained.is_none()
+                        && moved
+                        && let Err(e) = r.stand(s.post_scan_settle_s, false)?
+                    {
                         srep.standing_s = r.est.t_s - arrival_t_s;
                         stances.push(srep);
                         stop = Some(e);
@@ -1589,6 +1657,7 @@ pub fn run_inspection_trial(
                     planned_path: false,
                     path_waypoints: 0,
                     position_error_by_tenth_m: [0.0; 10],
+                    chained: false,
                 });
             }
         }

@@ -122,9 +122,24 @@ pub enum MotionKind {
     Planned,
 }
 
+/// How a scan motion leaves its scan pose after the hold.
+#[derive(Clone, Debug, PartialEq)]
+pub enum ReturnMove {
+    /// Back through the reach's poses to its first one, the segments in reverse order.
+    Reverse,
+    /// One min-jerk move to `to_rad` taking `move_s` seconds (a chained scan's way back to carry).
+    Direct {
+        /// Where the arm goes, chain order, rad.
+        to_rad: Vec<f64>,
+        /// Duration of the move, s.
+        move_s: f64,
+    },
+}
+
 /// A scan: carry -> intermediate poses (none, a via pose, or planned waypoints) -> scan pose,
 /// hold, and back through the same poses to carry; each segment min-jerk, so the arm starts and
-/// stops at rest at every pose, eq. (cons5).
+/// stops at rest at every pose, eq. (cons5). A chained scan starts from the previous target's
+/// scan pose instead and returns as its [`ReturnMove`] says.
 #[derive(Clone, Debug, PartialEq)]
 pub struct ScanMotion {
     /// The carry pose, then the intermediate poses, chain order, rad.
@@ -138,6 +153,8 @@ pub struct ScanMotion {
     pub dwell_s: f64,
     /// How the scan pose is reached.
     pub kind: MotionKind,
+    /// How the arm leaves the scan pose.
+    pub return_move: ReturnMove,
 }
 
 impl ScanMotion {
@@ -150,9 +167,25 @@ impl ScanMotion {
         self.move_s.iter().sum()
     }
 
+    /// Duration of the return, s.
+    pub fn return_s(&self) -> f64 {
+        match &self.return_move {
+            ReturnMove::Reverse => self.reach_s(),
+            ReturnMove::Direct { move_s, .. } => *move_s,
+        }
+    }
+
     /// Total duration (reach, hold, return), s.
     pub fn duration_s(&self) -> f64 {
-        2.0 * self.reach_s() + self.dwell_s
+        self.reach_s() + self.dwell_s + self.return_s()
+    }
+
+    /// The pose the arm rests on after the motion, chain order, rad.
+    pub fn end_pose_rad(&self) -> &[f64] {
+        match &self.return_move {
+            ReturnMove::Reverse => &self.path_rad[0],
+            ReturnMove::Direct { to_rad, .. } => to_rad,
+        }
     }
 
     /// The hold interval `[start, end)` in motion time, s.
@@ -198,19 +231,25 @@ impl ScanMotion {
                 1.0,
                 1.0,
             )
-        } else if t_s < t_hold + reach {
-            // The return runs the reach's segments backwards.
-            let (k, tk) = self.segment_at(t_s - t_hold, true);
-            let d = self.move_s[k];
-            (ArmPhase::Return, self.node(k + 1), self.node(k), tk / d, d)
+        } else if t_s < t_hold + self.return_s() {
+            match &self.return_move {
+                ReturnMove::Direct { to_rad, move_s } => (
+                    ArmPhase::Return,
+                    &self.q_scan_rad[..],
+                    &to_rad[..],
+                    (t_s - t_hold) / move_s,
+                    *move_s,
+                ),
+                // The return runs the reach's segments backwards.
+                ReturnMove::Reverse => {
+                    let (k, tk) = self.segment_at(t_s - t_hold, true);
+                    let d = self.move_s[k];
+                    (ArmPhase::Return, self.node(k + 1), self.node(k), tk / d, d)
+                }
+            }
         } else {
-            (
-                ArmPhase::Done,
-                &self.path_rad[0][..],
-                &self.path_rad[0][..],
-                1.0,
-                1.0,
-            )
+            let end = self.end_pose_rad();
+            (ArmPhase::Done, end, end, 1.0, 1.0)
         };
         let (s, ds, dds) = min_jerk(tau);
         let n = from.len();
@@ -265,6 +304,7 @@ pub fn plan_scan_motion(
                 move_s: vec![t.move_s],
                 dwell_s: t.dwell_s,
                 kind: MotionKind::Direct,
+                return_move: ReturnMove::Reverse,
             });
         }
         Err(e @ ArmError::Unreachable { .. }) => e.to_string(),
@@ -318,6 +358,7 @@ pub fn plan_scan_motion(
                     q_scan_rad: t.q_scan_rad,
                     dwell_s: t.dwell_s,
                     kind: MotionKind::Via,
+                    return_move: ReturnMove::Reverse,
                 });
             }
             Err(ArmError::Unreachable { .. }) => continue,
@@ -375,6 +416,7 @@ pub fn plan_scan_motion(
                     move_s,
                     dwell_s: target.dwell_s,
                     kind: MotionKind::Planned,
+                    return_move: ReturnMove::Reverse,
                 });
             }
             Err(
@@ -392,9 +434,86 @@ pub fn plan_scan_motion(
     })
 }
 
+/// The next scan at the same stance, straight from the previous scan pose `q_from_rad`: the
+/// direct min-jerk move to a clear IK solution for `target` (from the measured base pose), the
+/// hold, then the direct move to `q_carry` (which a further chained scan may replace). `None`
+/// when either move would come within the clearance of the car or the target is out of reach
+/// from `q_from_rad`'s side: the caller then returns to carry and plans the target from there.
+/// Chaining saves the return to carry and the reach out again that a stance serving several
+/// targets would otherwise pay for each of them.
+#[allow(clippy::too_many_arguments)]
+pub fn plan_chained_motion(
+    arm: &ArmReach,
+    world_from_base: &Isometry3<f64>,
+    target: &ScanTarget,
+    q_from_rad: &[f64],
+    q_carry: &[f64],
+    clearance: &dyn ArmClearance,
+    rng: &mut impl Rng,
+) -> ArmResult<Option<ScanMotion>> {
+    let t = match arm.plan(world_from_base, target, q_from_rad, Some(clearance), rng) {
+        Ok(t) => t,
+        Err(ArmError::Unreachable { .. }) => return Ok(None),
+        Err(e) => return Err(e),
+    };
+    let return_move = {
+        let world_from_root = arm.world_from_root(world_from_base);
+        let samples = arm.settings().path_check_samples;
+        let clear = (0..samples).all(|i| {
+            let (s, _, _) = min_jerk(i as f64 / (samples - 1) as f64);
+            let qi: Vec<f64> = t
+                .q_scan_rad
+                .iter()
+                .zip(q_carry)
+                .map(|(a, b)| a + s * (b - a))
+                .collect();
+            clearance.is_clear(&world_from_root, &qi)
+        });
+        if !clear {
+            return Ok(None);
+        }
+        ReturnMove::Direct {
+            to_rad: q_carry.to_vec(),
+            move_s: arm.move_duration_s(&t.q_scan_rad, q_carry),
+        }
+    };
+    Ok(Some(ScanMotion {
+        path_rad: vec![q_from_rad.to_vec()],
+        q_scan_rad: t.q_scan_rad,
+        move_s: vec![t.move_s],
+        dwell_s: t.dwell_s,
+        kind: MotionKind::Direct,
+        return_move,
+    }))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn chained_motion_returns_directly_to_carry() {
+        let m = ScanMotion {
+            path_rad: vec![vec![0.2, 0.1]],
+            q_scan_rad: vec![-0.3, 0.7],
+            move_s: vec![1.0],
+            dwell_s: 2.0,
+            kind: MotionKind::Direct,
+            return_move: ReturnMove::Direct {
+                to_rad: vec![0.0, 0.0],
+                move_s: 1.5,
+            },
+        };
+        assert!((m.duration_s() - 4.5).abs() < 1e-12);
+        let mid = m.sample(3.0 + 0.75);
+        assert_eq!(mid.phase, ArmPhase::Return);
+        // Half way through the min-jerk move from the scan pose to carry.
+        assert!((mid.q_rad[0] + 0.15).abs() < 1e-9 && (mid.q_rad[1] - 0.35).abs() < 1e-9);
+        let end = m.sample(4.5 + 1e-9);
+        assert_eq!(end.phase, ArmPhase::Done);
+        assert_eq!(end.q_rad, vec![0.0, 0.0]);
+        assert_eq!(m.end_pose_rad(), &[0.0, 0.0][..]);
+    }
 
     #[test]
     fn waypoint_motion_is_continuous_rests_at_waypoints_and_returns_the_same_way() {
@@ -404,6 +523,7 @@ mod tests {
             move_s: vec![1.0, 0.8, 1.5],
             dwell_s: 2.0,
             kind: MotionKind::Planned,
+            return_move: ReturnMove::Reverse,
         };
         assert_eq!(m.intermediate_poses(), 2);
         assert!((m.duration_s() - (2.0 * 3.3 + 2.0)).abs() < 1e-12);
