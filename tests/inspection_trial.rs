@@ -3,9 +3,8 @@
 //!
 //! The small scenario is the sedan's body with two door-gap targets on its left side, written
 //! into a temporary directory by the test; it completes (both scanned, max scanner error about
-//! 1 mm) in about 37 s of simulated time. The sedan acceptance test at the bottom is ignored
-//! with its measured numbers (~70-120 s wall):
-//! `cargo test --release --test inspection_trial -- --ignored`.
+//! 1 mm) in about 37 s of simulated time. The sedan acceptance test at the bottom runs the
+//! whole 14-target MIP trial (about 300 s simulated, 60-120 s wall).
 
 use inspect::inspection::{
     InspectionReport, InspectionTrialConfig, TrialPhase, TrialProgress, run_inspection_trial,
