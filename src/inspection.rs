@@ -127,11 +127,11 @@ pub struct InspectionSettings {
     /// the long sideways walks at the 0.2 m/s lateral limit took twice as long and fell where
     /// forward walking did not.
     pub walk_forward_min_m: f64,
-    /// Final approach: when the robot has to come more than this much closer to the car (along
-    /// the stance heading) to reach a stance, the walk goes around the car to a point this far
-    /// short of the stance along its heading, and single steps cover the rest, straight on, m
-    /// (0: velocity mode all the way, single steps only inside the controller's switch
-    /// distance). Default 0.4: walking in at speed while still turning to face the car carried
+    /// Approach and departure, m: the walk to a stance ends at a point this far short of it
+    /// along its heading, and single steps cover the rest, straight on; from a stance the robot
+    /// first backs this far away at its scan heading; a stance closer than this with about the
+    /// same heading is reached by single steps alone (0: velocity mode all the way, single steps
+    /// only inside the controller's switch distance). Default 0.4: walking in at speed while still turning to face the car carried
     /// the robot up to 0.2 m past stances beside the bumpers and the doors, and the hand or a
     /// knee touched the car.
     pub approach_standoff_m: f64,
@@ -1355,6 +1355,30 @@ impl Runner<'_> {
     }
 }
 
+/// The walk from `here` to `goal`: with `retreat = Some((length_m, yaw_rad))` first backing
+/// `length_m` away at heading `yaw_rad`, then the planner's way around the car (`follow`) or the
+/// straight line.
+fn walk_waypoints(
+    travel: &TravelMap,
+    follow: bool,
+    here: [f64; 2],
+    retreat: Option<(f64, f64)>,
+    goal: [f64; 2],
+) -> Vec<[f64; 2]> {
+    let start = match retreat {
+        Some((len, yaw)) => [here[0] - len * yaw.cos(), here[1] - len * yaw.sin()],
+        None => here,
+    };
+    let mut waypoints = vec![here];
+    if follow {
+        waypoints.extend(travel.path(start, goal));
+    } else {
+        waypoints.extend([start, goal]);
+    }
+    waypoints.dedup();
+    waypoints
+}
+
 fn finish(rep: &mut TargetReport, sum_p: f64, max_p: f64, max_o: f64, n: usize) {
     rep.hold_samples = n;
     rep.position_error_mean_m = if n > 0 { sum_p / n as f64 } else { 0.0 };
@@ -1485,10 +1509,6 @@ pub fn run_inspection_trial(
             // the stance along its heading, and single-step in from there: the robot turns only
             // that far out, where no arm or knee sweeps into the body.
             let retreat = (k > 0 && d_a > 0.0).then_some((d_a, from_yaw));
-            let start = match retreat {
-                Some((len, yaw)) => [here[0] - len * yaw.cos(), here[1] - len * yaw.sin()],
-                None => here,
-            };
             let (goal, then_step_to) = if d_a > 0.0 {
                 (
                     [st.centre_m[0] - d_a * cy, st.centre_m[1] - d_a * sy],
@@ -1497,13 +1517,7 @@ pub fn run_inspection_trial(
             } else {
                 (st.centre_m, None)
             };
-            let mut waypoints = vec![here];
-            if s.follow_travel_path {
-                waypoints.extend(travel.path(start, goal));
-            } else {
-                waypoints.extend([start, goal]);
-            }
-            waypoints.dedup();
+            let waypoints = walk_waypoints(&travel, s.follow_travel_path, here, retreat, goal);
             let leg_m: f64 = waypoints.windows(2).map(|w| dist2(w[0], w[1])).sum();
             let timeout = s.stance_timeout_base_s + s.stance_timeout_per_m_s * (leg_m + d_a);
             r.walk(&waypoints, st.yaw_rad, retreat, then_step_to, timeout)?
@@ -1611,17 +1625,7 @@ pub fn run_inspection_trial(
         let d_a = s.approach_standoff_m;
         let from_yaw = planar(&r.est.q)[2];
         let retreat = (n_stances > 0 && d_a > 0.0).then_some((d_a, from_yaw));
-        let start = match retreat {
-            Some((len, yaw)) => [here[0] - len * yaw.cos(), here[1] - len * yaw.sin()],
-            None => here,
-        };
-        let mut waypoints = vec![here];
-        if s.follow_travel_path {
-            waypoints.extend(travel.path(start, goal));
-        } else {
-            waypoints.extend([start, goal]);
-        }
-        waypoints.dedup();
+        let waypoints = walk_waypoints(&travel, s.follow_travel_path, here, retreat, goal);
         let leg_m: f64 = waypoints.windows(2).map(|w| dist2(w[0], w[1])).sum();
         let timeout = s.stance_timeout_base_s + s.stance_timeout_per_m_s * leg_m;
         let t0 = r.est.t_s;

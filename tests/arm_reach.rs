@@ -103,6 +103,18 @@ fn scan(target_id: &str, seed: u64) -> ScanReport {
         mirror_via: hand.starts_with("zarm_l"),
         ..ScanMotionSettings::default()
     };
+    let scan_motion = |base: &Isometry3<f64>, rng: &mut ChaCha8Rng| {
+        plan_scan_motion(
+            &arm,
+            base,
+            &target,
+            &q_carry,
+            &clearance,
+            None,
+            &motion_settings,
+            rng,
+        )
+    };
     let mut found = None;
     let mut last_error = String::from("no base pose keeps the body clear");
     'search: for direct_only in [true, false] {
@@ -121,17 +133,7 @@ fn scan(target_id: &str, seed: u64) -> ScanReport {
                     arm.plan(&base, &target, &q_carry, Some(&clearance), &mut rng)
                         .map(|_| ())
                 } else {
-                    plan_scan_motion(
-                        &arm,
-                        &base,
-                        &target,
-                        &q_carry,
-                        &clearance,
-                        None,
-                        &motion_settings,
-                        &mut rng,
-                    )
-                    .map(|_| ())
+                    scan_motion(&base, &mut rng).map(|_| ())
                 };
                 match planned {
                     Ok(()) => {
@@ -173,17 +175,7 @@ fn scan(target_id: &str, seed: u64) -> ScanReport {
     // Plan from the measured base pose.
     let s0 = world.state().clone();
     let base0 = s0.world_from_base();
-    let mut traj = plan_scan_motion(
-        &arm,
-        &base0,
-        &target,
-        &q_carry,
-        &clearance,
-        None,
-        &motion_settings,
-        &mut rng,
-    )
-    .unwrap();
+    let mut traj = scan_motion(&base0, &mut rng).unwrap();
     let (hold_from, hold_to) = traj.hold_interval_s();
     let steps = ((traj.duration_s() + 0.5) / dt).round() as usize;
     let (mut sum_p, mut max_p, mut max_o, mut n_hold) = (0.0, 0.0f64, 0.0f64, 0usize);

@@ -216,6 +216,32 @@ pub struct ArmSolution {
     pub attempts: usize,
 }
 
+/// The references `tau` (in [0, 1]) of the way through the min-jerk move `from -> to` that
+/// takes `duration_s`: positions, rates and accelerations, labelled `phase`.
+pub fn min_jerk_sample(
+    phase: ArmPhase,
+    from: &[f64],
+    to: &[f64],
+    tau: f64,
+    duration_s: f64,
+) -> ArmSample {
+    let (s, ds, dds) = min_jerk(tau);
+    let n = from.len();
+    let mut out = ArmSample {
+        phase,
+        q_rad: vec![0.0; n],
+        qd_radps: vec![0.0; n],
+        qdd_radps2: vec![0.0; n],
+    };
+    for k in 0..n {
+        let d = to[k] - from[k];
+        out.q_rad[k] = from[k] + s * d;
+        out.qd_radps[k] = ds * d / duration_s;
+        out.qdd_radps2[k] = dds * d / (duration_s * duration_s);
+    }
+    out
+}
+
 /// The min-jerk (quintic) time scaling `s(tau) = 10 tau^3 - 15 tau^4 + 6 tau^5` on `tau in [0, 1]`,
 /// clamped outside: returns `(s, ds/dtau, d2s/dtau2)`. Zero velocity and acceleration at both
 /// ends, eq. (cons5).
@@ -313,20 +339,8 @@ impl ArmTrajectory {
         } else {
             (ArmPhase::Done, &self.q_carry_rad, &self.q_carry_rad, 1.0)
         };
-        let (s, ds, dds) = min_jerk(tau);
-        let mut out = ArmSample {
-            phase,
-            q_rad: vec![0.0; n],
-            qd_radps: vec![0.0; n],
-            qdd_radps2: vec![0.0; n],
-        };
-        for k in 0..n {
-            let d = to[k] - from[k];
-            out.q_rad[k] = from[k] + s * d;
-            out.qd_radps[k] = ds * d / self.move_s;
-            out.qdd_radps2[k] = dds * d / (self.move_s * self.move_s);
-        }
-        out
+        debug_assert_eq!(from.len(), n);
+        min_jerk_sample(phase, from, to, tau, self.move_s)
     }
 }
 
@@ -728,6 +742,23 @@ impl ArmReach {
         })
     }
 
+    /// Whether the min-jerk move `a -> b` keeps clear of the car, checked at
+    /// `path_check_samples` points along it, with the arm's root at `world_from_root`.
+    pub fn move_is_clear(
+        &self,
+        world_from_root: &Isometry3<f64>,
+        a: &[f64],
+        b: &[f64],
+        clearance: &dyn ArmClearance,
+    ) -> bool {
+        let samples = self.settings.path_check_samples;
+        (0..samples).all(|i| {
+            let (s, _, _) = min_jerk(i as f64 / (samples - 1) as f64);
+            let qi: Vec<f64> = a.iter().zip(b).map(|(x, y)| x + s * (y - x)).collect();
+            clearance.is_clear(world_from_root, &qi)
+        })
+    }
+
     /// Move duration from `a` to `b`: the settings' duration, stretched so that no joint's peak
     /// rate exceeds `velocity_fraction` of its limit, eq. (cons3).
     pub fn move_duration_s(&self, a: &[f64], b: &[f64]) -> f64 {
@@ -761,20 +792,16 @@ impl ArmReach {
             });
         }
         let world_from_root = self.world_from_root(world_from_base);
-        let samples = self.settings.path_check_samples;
         let sol = self.solve_filtered(world_from_base, target, q_carry, rng, |q, _| {
             let Some(c) = clearance else {
                 return Ok(Accept::Yes);
             };
-            Ok(Accept::from((0..samples).all(|i| {
-                let (s, _, _) = min_jerk(i as f64 / (samples - 1) as f64);
-                let qi: Vec<f64> = q_carry
-                    .iter()
-                    .zip(q)
-                    .map(|(a, b)| a + s * (b - a))
-                    .collect();
-                c.is_clear(&world_from_root, &qi)
-            })))
+            Ok(Accept::from(self.move_is_clear(
+                &world_from_root,
+                q_carry,
+                q,
+                c,
+            )))
         })?;
         Ok(ArmTrajectory {
             target: target.id.clone(),
@@ -907,6 +934,17 @@ mod tests {
         robot::kuavo_4pro().unwrap()
     }
 
+    /// The right arm with the scanner tool and default settings.
+    fn right_arm(m: &Model) -> ArmReach {
+        ArmReach::new(
+            m,
+            "zarm_r7_end_effector",
+            tool(),
+            ArmReachSettings::default(),
+        )
+        .unwrap()
+    }
+
     fn tool() -> Isometry3<f64> {
         Isometry3::from_parts(
             robot::math::Translation3::new(0.0, 0.0, -0.05),
@@ -994,13 +1032,7 @@ mod tests {
     #[test]
     fn ik_solution_reaches_the_scanner_pose_from_the_base_pose() {
         let m = model();
-        let arm = ArmReach::new(
-            &m,
-            "zarm_r7_end_effector",
-            tool(),
-            ArmReachSettings::default(),
-        )
-        .unwrap();
+        let arm = right_arm(&m);
         let mut rng = ChaCha8Rng::seed_from_u64(7);
         for roll_free in [false, true] {
             let t = reachable_target(&arm, &base(), roll_free);
@@ -1037,13 +1069,7 @@ mod tests {
     #[test]
     fn scan_poses_on_the_edge_of_reach_do_not_hold_under_sway_and_retarget_does_its_best() {
         let m = model();
-        let arm = ArmReach::new(
-            &m,
-            "zarm_r7_end_effector",
-            tool(),
-            ArmReachSettings::default(),
-        )
-        .unwrap();
+        let arm = right_arm(&m);
         let mut rng = ChaCha8Rng::seed_from_u64(5);
         // Interior: a bent arm keeps the target under 1.5 cm / 0.02 rad of sway.
         let inner = reachable_target(&arm, &base(), true);
@@ -1124,13 +1150,7 @@ mod tests {
     #[test]
     fn same_seed_same_solution_and_unreachable_names_the_target() {
         let m = model();
-        let arm = ArmReach::new(
-            &m,
-            "zarm_r7_end_effector",
-            tool(),
-            ArmReachSettings::default(),
-        )
-        .unwrap();
+        let arm = right_arm(&m);
         let t = reachable_target(&arm, &base(), false);
         let a = arm
             .plan(
@@ -1212,13 +1232,7 @@ mod tests {
         let offset = Vector3::new(0.0, 0.0, -0.05);
         let heavy = with_payload(&m, "zarm_r7_end_effector", 1.0, offset).unwrap();
         assert!((heavy.total_mass_kg() - m.total_mass_kg() - 1.0).abs() < 1e-12);
-        let arm = ArmReach::new(
-            &m,
-            "zarm_r7_end_effector",
-            tool(),
-            ArmReachSettings::default(),
-        )
-        .unwrap();
+        let arm = right_arm(&m);
         let mut q = robot::neutral(&m);
         q[2] = 0.78;
         let qa = [-0.6, -0.2, 0.1, -1.2, 0.2, 0.1, 0.0];

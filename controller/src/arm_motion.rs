@@ -16,7 +16,7 @@
 //! at rest at every pose, eq. (cons5), a hold at the scan pose and the return along the same
 //! poses in reverse. Every random choice comes from the caller's generator.
 
-use crate::arm::min_jerk;
+use crate::arm::min_jerk_sample;
 use crate::arm::{ArmClearance, ArmError, ArmPhase, ArmReach, ArmResult, ArmSample, ScanTarget};
 use crate::arm_path::{self, PathError, PathPlannerSettings};
 use rand::Rng;
@@ -251,21 +251,7 @@ impl ScanMotion {
             let end = self.end_pose_rad();
             (ArmPhase::Done, end, end, 1.0, 1.0)
         };
-        let (s, ds, dds) = min_jerk(tau);
-        let n = from.len();
-        let mut out = ArmSample {
-            phase,
-            q_rad: vec![0.0; n],
-            qd_radps: vec![0.0; n],
-            qdd_radps2: vec![0.0; n],
-        };
-        for k in 0..n {
-            let d = to[k] - from[k];
-            out.q_rad[k] = from[k] + s * d;
-            out.qd_radps[k] = ds * d / dur;
-            out.qdd_radps2[k] = dds * d / (dur * dur);
-        }
-        out
+        min_jerk_sample(phase, from, to, tau, dur)
     }
 }
 
@@ -313,7 +299,6 @@ pub fn plan_scan_motion(
     let chain = arm.chain();
     let n = chain.len();
     let world_from_root = arm.world_from_root(world_from_base);
-    let samples = arm.settings().path_check_samples;
     let scale = settings.via_move_scale;
     for via in &settings.via_poses_rad {
         if via.len() != n {
@@ -335,16 +320,7 @@ pub fn plan_scan_motion(
                 a.clamp(chain.lower_rad[k], chain.upper_rad[k])
             })
             .collect();
-        let clear = (0..samples).all(|i| {
-            let (s, _, _) = min_jerk(i as f64 / (samples - 1) as f64);
-            let qi: Vec<f64> = q_carry
-                .iter()
-                .zip(&q_via)
-                .map(|(a, b)| a + s * (b - a))
-                .collect();
-            clearance.is_clear(&world_from_root, &qi)
-        });
-        if !clear {
+        if !arm.move_is_clear(&world_from_root, q_carry, &q_via, clearance) {
             continue;
         }
         match arm.plan(world_from_base, target, &q_via, Some(clearance), rng) {
@@ -456,26 +432,13 @@ pub fn plan_chained_motion(
         Err(ArmError::Unreachable { .. }) => return Ok(None),
         Err(e) => return Err(e),
     };
-    let return_move = {
-        let world_from_root = arm.world_from_root(world_from_base);
-        let samples = arm.settings().path_check_samples;
-        let clear = (0..samples).all(|i| {
-            let (s, _, _) = min_jerk(i as f64 / (samples - 1) as f64);
-            let qi: Vec<f64> = t
-                .q_scan_rad
-                .iter()
-                .zip(q_carry)
-                .map(|(a, b)| a + s * (b - a))
-                .collect();
-            clearance.is_clear(&world_from_root, &qi)
-        });
-        if !clear {
-            return Ok(None);
-        }
-        ReturnMove::Direct {
-            to_rad: q_carry.to_vec(),
-            move_s: arm.move_duration_s(&t.q_scan_rad, q_carry),
-        }
+    let world_from_root = arm.world_from_root(world_from_base);
+    if !arm.move_is_clear(&world_from_root, &t.q_scan_rad, q_carry, clearance) {
+        return Ok(None);
+    }
+    let return_move = ReturnMove::Direct {
+        to_rad: q_carry.to_vec(),
+        move_s: arm.move_duration_s(&t.q_scan_rad, q_carry),
     };
     Ok(Some(ScanMotion {
         path_rad: vec![q_from_rad.to_vec()],
