@@ -6,6 +6,9 @@
 //! few random IK restarts, then every neighbour of a feasible cell is solved warm-started from
 //! that cell's joint angles (notes/planner.md section 3, option a). A reachability pre-filter
 //! keeps only cells whose shoulder is within the arm's reach of the flange target.
+//!
+//! A stance's arm angles must also hold the reach margin ([`ArmModel::holds_reach_margin`]):
+//! re-solvable when the base sways, as it does while the robot holds the scanner.
 
 use crate::collision::{CollisionCheck, ParryShape, parry_shape};
 use crate::error::Error;
@@ -28,6 +31,12 @@ const PROBE_ITERATIONS: usize = 10;
 const PROBE_CONTINUE_POSITION_M: f64 = 0.02;
 /// ... and its orientation error below this, rad.
 const PROBE_CONTINUE_ORIENTATION_RAD: f64 = 0.2;
+/// Iterations of each warm re-solve of the reach-margin check: those of the arm's re-solve
+/// during a hold (near a joint limit or the edge of reach the step is short, and 40 iterations
+/// left interior cells of the sedan's regions failing the check).
+const MARGIN_ITERATIONS: usize = 150;
+/// A joint this close to a limit counts as on it (the IK clamps onto the limit exactly), rad.
+const LIMIT_TOL_RAD: f64 = 1e-9;
 
 /// How hard the sampler tries at each cell.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -102,6 +111,8 @@ pub struct SamplingCounts {
     pub collision_checks: usize,
     /// Feasible cells.
     pub cells_feasible: usize,
+    /// Reach-margin checks ([`ArmModel::holds_reach_margin`]) of IK solutions.
+    pub margin_checks: usize,
 }
 
 /// The arm, its collision shapes and the target conventions, ready to solve eq. (ik) at a base pose.
@@ -129,6 +140,10 @@ pub struct ArmModel {
     position_tolerance_m: f64,
     /// IK orientation tolerance, rad.
     orientation_tolerance_rad: f64,
+    /// Base offset a stance must tolerate along each horizontal axis, m.
+    reach_margin_m: f64,
+    /// Base turn a stance must tolerate, rad.
+    reach_margin_rad: f64,
 }
 
 impl std::fmt::Debug for ArmModel {
@@ -247,6 +262,74 @@ impl ArmModel {
             margin_m: problem.settings.collision_margin_m,
             position_tolerance_m: IkSettings::default().position_tolerance_m,
             orientation_tolerance_rad: IkSettings::default().orientation_tolerance_rad,
+            reach_margin_m: problem.settings.reach_margin_m,
+            reach_margin_rad: problem.settings.reach_margin_rad,
+        })
+    }
+
+    /// Whether the arm angles `q_rad` that reach `target` from `world_from_base` stay re-solvable
+    /// when the base is offset by the reach margin: moved by `reach_margin_m` along each of its
+    /// horizontal axes, either way, and turned by `reach_margin_rad` about its vertical, either
+    /// way. Each offset gets a warm re-solve from `q_rad` at the exact IK
+    /// tolerances (0.1 mm, 1 mrad; the sampling tolerance would pass a target a fraction of a
+    /// millimetre out of reach), retried with the joints on a limit held there. A robot
+    /// standing on its stance sways by about this much while it holds the scanner; from a pose
+    /// at the edge of the arm's reach, or with joints on their limits, the re-solve from the
+    /// measured base then fails or stays off target. True when the margin is zero.
+    pub fn holds_reach_margin(
+        &self,
+        target: &PlanTarget,
+        world_from_base: &Isometry3<f64>,
+        q_rad: &[f64],
+        rng: &mut ChaCha8Rng,
+        counts: &mut SamplingCounts,
+    ) -> bool {
+        let (m, a) = (self.reach_margin_m, self.reach_margin_rad);
+        if m <= 0.0 && a <= 0.0 {
+            return true;
+        }
+        counts.margin_checks += 1;
+        let settings = IkSettings {
+            max_iterations: MARGIN_ITERATIONS,
+            max_restarts: 0,
+            ..IkSettings::default()
+        };
+        let mut offsets: Vec<Isometry3<f64>> = Vec::with_capacity(6);
+        if m > 0.0 {
+            // Horizontal offsets only: the walking controller holds the base height, and the
+            // sedan's low door seams, which a base 1 cm higher no longer reaches, are scanned
+            // within 0.8 mm.
+            for (dx, dy) in [(m, 0.0), (-m, 0.0), (0.0, m), (0.0, -m)] {
+                offsets.push(Isometry3::translation(dx, dy, 0.0));
+            }
+        }
+        if a > 0.0 {
+            for s in [a, -a] {
+                offsets.push(Isometry3::rotation(Vector3::z() * s));
+            }
+        }
+        // Joints on a limit stall the clamped least-squares step whenever the correction pushes
+        // them outwards: a failed re-solve is tried once more with them held on the limit, so
+        // that the other joints make the whole correction (as the arm's hold re-solve does).
+        let on_limit: Vec<bool> = q_rad
+            .iter()
+            .zip(self.chain.lower_rad.iter().zip(&self.chain.upper_rad))
+            .map(|(&q, (&lo, &hi))| q <= lo + LIMIT_TOL_RAD || q >= hi - LIMIT_TOL_RAD)
+            .collect();
+        let held = on_limit.contains(&true).then_some(on_limit.as_slice());
+        offsets.iter().all(|offset| {
+            let moved = world_from_base * offset;
+            let ik_target = self.ik_target(target, &moved);
+            let mut solve = |locked: Option<&[bool]>| {
+                counts.ik_attempts += 1;
+                self.chain
+                    .solve(&ik_target, q_rad, locked, &settings, rng)
+                    .is_ok_and(|r| {
+                        counts.ik_iterations += r.iterations;
+                        r.success
+                    })
+            };
+            solve(None) || held.is_some_and(|l| solve(Some(l)))
         })
     }
 
@@ -393,6 +476,60 @@ impl ArmModel {
         rng: &mut ChaCha8Rng,
         counts: &mut SamplingCounts,
     ) -> Option<ArmSolution> {
+        self.solve_at_filtered(
+            env,
+            target,
+            world_from_base,
+            warm,
+            random_attempts,
+            iterations,
+            false,
+            rng,
+            counts,
+        )
+    }
+
+    /// [`solve_at`](Self::solve_at) that also requires the solution to hold the reach margin
+    /// ([`holds_reach_margin`](Self::holds_reach_margin)): the attempts go on past clear
+    /// solutions that do not. What a stance's arm angles must meet.
+    #[allow(clippy::too_many_arguments)]
+    pub fn solve_at_holding(
+        &self,
+        env: &dyn CollisionCheck,
+        target: &PlanTarget,
+        world_from_base: &Isometry3<f64>,
+        warm: Option<&[f64]>,
+        random_attempts: usize,
+        iterations: usize,
+        rng: &mut ChaCha8Rng,
+        counts: &mut SamplingCounts,
+    ) -> Option<ArmSolution> {
+        self.solve_at_filtered(
+            env,
+            target,
+            world_from_base,
+            warm,
+            random_attempts,
+            iterations,
+            true,
+            rng,
+            counts,
+        )
+    }
+
+    #[allow(clippy::too_many_arguments)]
+    fn solve_at_filtered(
+        &self,
+        env: &dyn CollisionCheck,
+        target: &PlanTarget,
+        world_from_base: &Isometry3<f64>,
+        warm: Option<&[f64]>,
+        random_attempts: usize,
+        iterations: usize,
+        margin: bool,
+        rng: &mut ChaCha8Rng,
+        counts: &mut SamplingCounts,
+    ) -> Option<ArmSolution> {
         if !self.body_is_clear(env, world_from_base) {
             return None;
         }
@@ -454,7 +591,9 @@ impl ArmModel {
                 continue;
             }
             counts.collision_checks += 1;
-            if self.is_clear(env, world_from_base, &r.q) {
+            if self.is_clear(env, world_from_base, &r.q)
+                && (!margin || self.holds_reach_margin(target, world_from_base, &r.q, rng, counts))
+            {
                 return Some(ArmSolution {
                     q_rad: r.q,
                     position_error_m: r.position_error_m,

@@ -206,6 +206,39 @@ fn side_of(yaw: f64, axis: f64) -> (usize, f64) {
     (side, axis + k * FRAC_PI_2)
 }
 
+/// Cells of a region whose sampled solutions [`has_margin_cell`] checks, deepest first.
+const MARGIN_PROBE_CELLS: usize = 32;
+
+/// Whether a sampled region has a cell whose solution holds the arm's reach margin
+/// ([`ArmModel::holds_reach_margin`]), trying its `MARGIN_PROBE_CELLS` deepest cells (deepest
+/// first): a region's deep cells are the ones a tolerance circle's centre lands on. The checks
+/// are counted in the region's counters.
+fn has_margin_cell(
+    arm: &ArmModel,
+    target: &crate::target::PlanTarget,
+    yaw_rad: f64,
+    r: &mut crate::ik_sampling::RegionSample,
+    seed: u64,
+) -> bool {
+    let lattice = r.mask.lattice;
+    let poly = EdgePolygon::of_mask(&r.mask);
+    let mut cells: Vec<((i32, i32), f64)> = r
+        .mask
+        .cells()
+        .map(|(i, j)| ((i, j), poly.boundary_distance(lattice.centre(i, j))))
+        .collect();
+    cells.sort_by(|a, b| b.1.total_cmp(&a.1).then(a.0.cmp(&b.0)));
+    let (solutions, counts) = (&r.solutions, &mut r.counts);
+    cells.iter().take(MARGIN_PROBE_CELLS).any(|&((i, j), _)| {
+        let Some(q) = solutions.get(&(i, j)) else {
+            return false;
+        };
+        let base = arm.world_from_base(lattice.centre(i, j), yaw_rad);
+        let mut rng = ChaCha8Rng::seed_from_u64(mix(seed, i as i64 as u64, j as i64 as u64));
+        arm.holds_reach_margin(target, &base, q, &mut rng, counts)
+    })
+}
+
 /// Plans with a given robot model; `progress` receives a line when each stage starts.
 pub fn plan_with_model(
     problem: &PlanningProblem,
@@ -238,7 +271,7 @@ pub fn plan_with_model(
     ));
     let t_ik = Instant::now();
     let axis = travel.principal_axis_rad();
-    let samples: Vec<(usize, f64, crate::ik_sampling::RegionSample)> = problem
+    let samples: Vec<(usize, f64, crate::ik_sampling::RegionSample, bool)> = problem
         .targets
         .par_iter()
         .enumerate()
@@ -246,10 +279,6 @@ pub fn plan_with_model(
             let facing = facing_yaw(problem, target, &travel);
             let (side, yaw) = side_of(facing, axis);
             let seed = mix(s.seed, t as u64, 1);
-            let r = sampler.sample_region(&env, target, yaw, &lattice, &effort, seed);
-            if !r.mask.is_empty() {
-                return (side, yaw, r);
-            }
             // A small region can fall between the seed cells: seed densely before giving up on
             // the side's heading.
             let dense = SamplingEffort {
@@ -257,34 +286,53 @@ pub fn plan_with_model(
                 seed_attempts: 4,
                 ..effort
             };
-            let r = sampler.sample_region(&env, target, yaw, &lattice, &dense, seed);
-            if !r.mask.is_empty() {
-                return (side, yaw, r);
-            }
-            // Nothing at the side's heading: face this target squarely, in a group of its own;
-            // failing that, face the vehicle from the target's position.
-            let r2 = sampler.sample_region(&env, target, facing, &lattice, &effort, seed);
-            if !r2.mask.is_empty() {
-                return (4 + t, facing, r2);
-            }
+            // Headings in order of preference: the side's; failing that, this target faced
+            // squarely, in a group of its own; last, the heading that faces the vehicle from the
+            // target's position, turned by up to 60 degrees either way. The first whose region
+            // has a cell that holds the reach margin is taken: an edge-of-reach sliver at one
+            // heading (a seam seen from above, at the first heading that reaches it at all)
+            // loses the target when the base sways, where a heading turned further has a
+            // region the size of a tolerance circle.
             let p = target.scanner_pose_in_world.translation.vector;
-            // Last resort: that heading turned by up to 60 degrees either way.
             let y3 = travel.facing_footprint_rad([p.x, p.y]).unwrap_or(facing);
-            let mut last = (4 + t, facing, r2);
+            let mut tries: Vec<(usize, f64, &SamplingEffort)> =
+                vec![(side, yaw, &dense), (4 + t, facing, &effort)];
             for off in [0.0, 1.0, -1.0, 2.0, -2.0] {
-                let y = y3 + off * std::f64::consts::FRAC_PI_6;
-                let r3 = sampler.sample_region(&env, target, y, &lattice, &dense, seed);
-                if !r3.mask.is_empty() {
-                    return (4 + t, y, r3);
-                }
-                last = (4 + t, y, r3);
+                tries.push((4 + t, y3 + off * std::f64::consts::FRAC_PI_6, &dense));
             }
-            last
+            let holds = |r: &mut crate::ik_sampling::RegionSample, y: f64| {
+                !r.mask.is_empty() && has_margin_cell(&arm, target, y, r, seed)
+            };
+            let mut first = sampler.sample_region(&env, target, yaw, &lattice, &effort, seed);
+            if holds(&mut first, yaw) {
+                return (side, yaw, first, true);
+            }
+            // The first heading that reaches the target at all, margin or not (else the last
+            // one tried, with an empty region).
+            let mut fallback = (side, yaw, first);
+            for (group, y, e) in tries {
+                let mut r = sampler.sample_region(&env, target, y, &lattice, e, seed);
+                if holds(&mut r, y) {
+                    return (group, y, r, true);
+                }
+                if fallback.2.mask.is_empty() {
+                    fallback = (group, y, r);
+                }
+            }
+            // No heading keeps the reach margin: plan on the reachable cells without it (an
+            // edge-of-reach stance is better than none).
+            let (group, y, r) = fallback;
+            (group, y, r, false)
         })
         .collect();
     let mut regions = Vec::with_capacity(n);
-    for (t, (group, yaw, r)) in samples.into_iter().enumerate() {
+    // Whether each target's stances must hold the reach margin (false when no heading has a
+    // cell that does).
+    let mut holding = Vec::with_capacity(n);
+    for (t, (group, yaw, r, margin_kept)) in samples.into_iter().enumerate() {
         stats.sampling += r.counts;
+        stats.targets_without_margin += usize::from(!margin_kept);
+        holding.push(margin_kept);
         if r.mask.is_empty() {
             return Err(Error::NoFeasibleStance {
                 target: problem.targets[t].id.clone(),
@@ -415,7 +463,13 @@ pub fn plan_with_model(
                 let cell = lattice.index_of(*c);
                 let warm = regions[t].solutions.get(&cell).map(|q| q.as_slice());
                 let mut rng = ChaCha8Rng::seed_from_u64(mix(s.seed, k as u64, 1000 + t as u64));
-                match arm.solve_at(
+                let solve = if holding[t] {
+                    ArmModel::solve_at_holding
+                } else {
+                    ArmModel::solve_at
+                };
+                match solve(
+                    &arm,
                     &env,
                     &problem.targets[t],
                     &base,
@@ -482,13 +536,29 @@ pub fn plan_with_model(
             .map(|(i, j)| ((i, j), poly.boundary_distance(lattice.centre(i, j))))
             .collect();
         cells.sort_by(|a, b| b.1.total_cmp(&a.1).then(a.0.cmp(&b.0)));
-        for (k, &((i, j), d)) in cells.iter().take(16).enumerate() {
+        // With the reach margin first; a target none of whose deepest cells holds it takes one
+        // without (the margin is a preference here, a stance is not).
+        let modes: &[bool] = if holding[t] { &[true, false] } else { &[false] };
+        let tries = modes.iter().flat_map(|&m| {
+            cells
+                .iter()
+                .take(16)
+                .enumerate()
+                .map(move |(k, c)| (k, c, m))
+        });
+        for (k, &((i, j), d), margin) in tries {
             let c = lattice.centre(i, j);
             let base = arm.world_from_base(c, regions[t].yaw_rad);
             let warm = regions[t].solutions.get(&(i, j)).map(|q| q.as_slice());
             let mut rng = ChaCha8Rng::seed_from_u64(mix(s.seed, 77 + k as u64, t as u64));
             let mut counts = Default::default();
-            if let Some(sol) = arm.solve_at(
+            let solve = if margin {
+                ArmModel::solve_at_holding
+            } else {
+                ArmModel::solve_at
+            };
+            if let Some(sol) = solve(
+                &arm,
                 &env,
                 &problem.targets[t],
                 &base,

@@ -36,6 +36,18 @@ pub struct PlannerSettings {
     /// a swinging leg's knee and shin come this much closer to the car than in the standing
     /// posture during the short steps that place the robot on its stance.
     pub leg_clearance_m: f64,
+    /// Base offset a stance must tolerate, m. Default 0.015. A stance's arm angles must stay
+    /// re-solvable (within the exact IK tolerance, joints within their limits) after the base
+    /// moves this far along each of its horizontal axes, either way, and a
+    /// target's heading is the first whose region has a cell that does. The robot lands a few
+    /// millimetres from its stance and its base sways by 1-1.7 cm while it holds the scanner: a
+    /// stance on the edge of the arm's reach then loses the target, or holds it with joints on
+    /// their limits and millimetres off. A target no heading keeps within the margin is planned
+    /// without it (`targets_without_margin` in the stats). 0 turns the offset check off.
+    pub reach_margin_m: f64,
+    /// Base turn about the vertical a stance must tolerate, either way, rad. Default 0.02 (the
+    /// heading's sway during a hold); checked with `reach_margin_m`. 0 turns the turn check off.
+    pub reach_margin_rad: f64,
     /// Half width of the walking robot for footprint inflation, m. Default 0.3.
     pub robot_half_width_m: f64,
     /// Extra margin added to the inflated footprint, m. Default 0.1.
@@ -61,6 +73,8 @@ impl Default for PlannerSettings {
             grid_cell_m: 0.02,
             collision_margin_m: 0.02,
             leg_clearance_m: 0.08,
+            reach_margin_m: 0.015,
+            reach_margin_rad: 0.02,
             robot_half_width_m: 0.3,
             footprint_margin_m: 0.1,
             travel_distance: TravelDistance::AroundBody,
@@ -104,6 +118,15 @@ impl PlannerSettings {
                 "leg_clearance_m",
                 format!("must be >= 0, got {}", self.leg_clearance_m),
             ));
+        }
+        // A margin as large as a few cells would leave most regions empty.
+        for (name, v, max) in [
+            ("reach_margin_m", self.reach_margin_m, 0.1),
+            ("reach_margin_rad", self.reach_margin_rad, 0.2),
+        ] {
+            if !(v.is_finite() && (0.0..=max).contains(&v)) {
+                out.push((name, format!("must be in [0, {max}], got {v}")));
+            }
         }
         if !(self.footprint_margin_m >= 0.0 && self.footprint_margin_m.is_finite()) {
             out.push((

@@ -26,6 +26,9 @@ pub struct PlannerStats {
     pub claims_dropped: usize,
     /// MIP solves (sub-tour cut rounds).
     pub mip_solves: usize,
+    /// Targets no heading tried keeps within the reach margin (no region cell holds it): their
+    /// stances are planned without it.
+    pub targets_without_margin: usize,
 }
 
 impl std::ops::AddAssign for SamplingCounts {
@@ -36,6 +39,7 @@ impl std::ops::AddAssign for SamplingCounts {
         self.ik_iterations += o.ik_iterations;
         self.collision_checks += o.collision_checks;
         self.cells_feasible += o.cells_feasible;
+        self.margin_checks += o.margin_checks;
     }
 }
 
