@@ -30,9 +30,7 @@
 
 use crate::planning::planning_problem;
 use crate::scenario::Scenario;
-use controller::arm::{
-    ArmClearance, ArmError, ArmReach, ArmReachSettings, ScanTarget, with_payload,
-};
+use controller::arm::{ArmClearance, ArmReach, ArmReachSettings, ScanTarget, with_payload};
 use controller::arm_motion::{self, MotionKind, ScanMotion, ScanMotionSettings};
 use controller::{
     ArmCommander, ArmPhase, PlanarPose, StateEstimate, VelocityCommand, WalkingController,
@@ -72,12 +70,10 @@ pub enum InspectionError {
     /// The simulator failed.
     #[error("simulator: {0}")]
     Sim(#[from] sim::Error),
-    /// The walking controller failed.
+    /// The walking controller or arm reaching failed (an arm with no collision-free motion to
+    /// a target is a result of the trial, not an error).
     #[error("controller: {0}")]
     Controller(#[from] controller::Error),
-    /// Arm reaching failed for a reason other than an unreachable target.
-    #[error("arm: {0}")]
-    Arm(#[from] ArmError),
 }
 
 /// Result alias of this module.
@@ -1226,7 +1222,7 @@ impl Runner<'_> {
                 m.dwell_s += self.cfg.settings.scan_settle_s;
                 Ok(Ok(m))
             }
-            Err(ArmError::NoMotion { reason, .. }) => Ok(Err(reason)),
+            Err(controller::Error::NoMotion { reason, .. }) => Ok(Err(reason)),
             Err(e) => Err(e.into()),
         }
     }

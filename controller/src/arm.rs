@@ -20,67 +20,10 @@
 //! state) of a model that carries the scanner's mass ([`with_payload`]).
 
 use crate::settings::ControllerSettings;
+use crate::{Error, Result};
 use rand::Rng;
 use robot::math::{DVector, Isometry3, Unit, Vector3};
 use robot::{Data, IkChain, IkSettings, IkTarget, JointCommand, Model, OrientationTarget};
-
-/// Errors of arm reaching.
-#[derive(Debug, thiserror::Error)]
-#[non_exhaustive]
-pub enum ArmError {
-    /// No IK solution within tolerance (and clear of the vehicle) from this base pose.
-    #[error(
-        "target `{target}` is unreachable from the measured base pose: best IK error {position_error_m:.4} m, {orientation_error_rad:.4} rad after {attempts} attempts ({blocked} solutions collided)"
-    )]
-    Unreachable {
-        /// Target id.
-        target: String,
-        /// Best position error found, m.
-        position_error_m: f64,
-        /// Best orientation error found, rad.
-        orientation_error_rad: f64,
-        /// IK attempts made.
-        attempts: usize,
-        /// Solutions within tolerance rejected because they or their path collided.
-        blocked: usize,
-    },
-    /// A setting is out of range.
-    #[error("invalid arm setting `{field}`: {problem}")]
-    Settings {
-        /// Offending field.
-        field: &'static str,
-        /// What is wrong with it.
-        problem: String,
-    },
-    /// A vector has the wrong size.
-    #[error("{what}: expected size {expected}, got {got}")]
-    DimensionMismatch {
-        /// What was checked.
-        what: &'static str,
-        /// Expected size.
-        expected: usize,
-        /// Actual size.
-        got: usize,
-    },
-    /// The robot model lacks something or a robot algorithm failed.
-    #[error("robot model: {0}")]
-    Robot(#[from] robot::Error),
-    /// Neither the direct move, nor a via pose, nor a planned path reaches the target clear of the
-    /// vehicle ([`crate::arm_motion::plan_scan_motion`]).
-    #[error("no collision-free arm motion to `{target}`: {reason}")]
-    NoMotion {
-        /// Target id.
-        target: String,
-        /// Why each way failed.
-        reason: String,
-    },
-    /// The joint-space path planner rejected its input.
-    #[error("arm path: {0}")]
-    Path(#[from] crate::arm_path::PathError),
-}
-
-/// Result alias of this module.
-pub type ArmResult<T> = std::result::Result<T, ArmError>;
 
 /// Arm reaching settings. Public fields with units and defaults.
 #[derive(Clone, Debug, PartialEq)]
@@ -134,7 +77,7 @@ impl ArmReachSettings {
     }
 
     /// Checks every value's range.
-    pub fn validate(&self) -> ArmResult<()> {
+    pub fn validate(&self) -> Result<()> {
         let positive = [
             ("move_duration_s", self.move_duration_s),
             ("velocity_fraction", self.velocity_fraction),
@@ -147,32 +90,32 @@ impl ArmReachSettings {
         ];
         for (field, v) in positive {
             if !(v.is_finite() && v > 0.0) {
-                return Err(ArmError::Settings {
+                return Err(Error::Settings {
                     field,
                     problem: format!("must be a positive number, got {v}"),
                 });
             }
         }
         if !(self.kd_nm_s_per_rad.is_finite() && self.kd_nm_s_per_rad >= 0.0) {
-            return Err(ArmError::Settings {
+            return Err(Error::Settings {
                 field: "kd_nm_s_per_rad",
                 problem: format!("must be >= 0, got {}", self.kd_nm_s_per_rad),
             });
         }
         if self.velocity_fraction > 1.0 {
-            return Err(ArmError::Settings {
+            return Err(Error::Settings {
                 field: "velocity_fraction",
                 problem: format!("must be <= 1, got {}", self.velocity_fraction),
             });
         }
         if self.ik_attempts == 0 || self.ik.max_iterations == 0 {
-            return Err(ArmError::Settings {
+            return Err(Error::Settings {
                 field: "ik_attempts",
                 problem: "attempts and iterations must be >= 1".into(),
             });
         }
         if self.path_check_samples < 2 {
-            return Err(ArmError::Settings {
+            return Err(Error::Settings {
                 field: "path_check_samples",
                 problem: format!("must be >= 2, got {}", self.path_check_samples),
             });
@@ -390,12 +333,12 @@ impl ArmReach {
         hand_frame: &str,
         hand_from_tool: Isometry3<f64>,
         settings: ArmReachSettings,
-    ) -> ArmResult<Self> {
+    ) -> Result<Self> {
         settings.validate()?;
         let chain = IkChain::new(model, ARM_CHAIN_ROOT, hand_frame)?;
         let root = &model.frames[model.frame_id(ARM_CHAIN_ROOT)?];
         if root.body != 0 {
-            return Err(ArmError::Settings {
+            return Err(Error::Settings {
                 field: "chain root",
                 problem: format!("frame {ARM_CHAIN_ROOT} is not on the floating base"),
             });
@@ -439,10 +382,10 @@ impl ArmReach {
     }
 
     /// The arm's angles in a full configuration `q` (size `nq`), chain order.
-    pub fn arm_angles(&self, q: &[f64]) -> ArmResult<Vec<f64>> {
+    pub fn arm_angles(&self, q: &[f64]) -> Result<Vec<f64>> {
         let need = self.idx_q.iter().copied().max().unwrap_or(0) + 1;
         if q.len() < need {
-            return Err(ArmError::DimensionMismatch {
+            return Err(Error::DimensionMismatch {
                 what: "q",
                 expected: need,
                 got: q.len(),
@@ -506,7 +449,7 @@ impl ArmReach {
 
     /// Solves the arm IK for `target` from the measured base pose: the first attempt from
     /// `q_arm_init`, later ones from random angles drawn from `rng`; a solution within tolerance
-    /// that `clearance` rejects is skipped. Errors with [`ArmError::Unreachable`] naming the target.
+    /// that `clearance` rejects is skipped. Errors with [`Error::Unreachable`] naming the target.
     pub fn solve(
         &self,
         world_from_base: &Isometry3<f64>,
@@ -514,7 +457,7 @@ impl ArmReach {
         q_arm_init: &[f64],
         clearance: Option<&dyn ArmClearance>,
         rng: &mut impl Rng,
-    ) -> ArmResult<ArmSolution> {
+    ) -> Result<ArmSolution> {
         self.solve_filtered(world_from_base, target, q_arm_init, rng, |q, _| {
             Ok(Accept::from(clearance.is_none_or(|c| {
                 c.is_clear(&self.world_from_root(world_from_base), q)
@@ -537,7 +480,7 @@ impl ArmReach {
         sway_m: f64,
         sway_rad: f64,
         rng: &mut impl Rng,
-    ) -> ArmResult<(ArmSolution, bool)> {
+    ) -> Result<(ArmSolution, bool)> {
         let world_from_root = self.world_from_root(world_from_base);
         let mut holds = false;
         let sol = self.solve_filtered(world_from_base, target, q_arm_init, rng, |q, rng| {
@@ -551,18 +494,18 @@ impl ArmReach {
     }
 
     /// The IK attempts of [`solve`](Self::solve): returns the first converged solution `accept`
-    /// takes, else the first it keeps as a fallback, else [`ArmError::Unreachable`].
+    /// takes, else the first it keeps as a fallback, else [`Error::Unreachable`].
     fn solve_filtered<R: Rng>(
         &self,
         world_from_base: &Isometry3<f64>,
         target: &ScanTarget,
         q_arm_init: &[f64],
         rng: &mut R,
-        mut accept: impl FnMut(&[f64], &mut R) -> ArmResult<Accept>,
-    ) -> ArmResult<ArmSolution> {
+        mut accept: impl FnMut(&[f64], &mut R) -> Result<Accept>,
+    ) -> Result<ArmSolution> {
         let n = self.chain.len();
         if q_arm_init.len() != n {
-            return Err(ArmError::DimensionMismatch {
+            return Err(Error::DimensionMismatch {
                 what: "q_arm_init",
                 expected: n,
                 got: q_arm_init.len(),
@@ -610,7 +553,7 @@ impl ArmReach {
         if let Some(sol) = fallback {
             return Ok(sol);
         }
-        Err(ArmError::Unreachable {
+        Err(Error::Unreachable {
             target: target.id.clone(),
             position_error_m: best_p,
             orientation_error_rad: best_o,
@@ -632,7 +575,7 @@ impl ArmReach {
         target: &ScanTarget,
         q_arm: &[f64],
         rng: &mut impl Rng,
-    ) -> ArmResult<Option<Vec<f64>>> {
+    ) -> Result<Option<Vec<f64>>> {
         let (q, converged, cost) = self.resolve(world_from_base, target, q_arm, rng)?;
         if converged {
             return Ok(Some(q));
@@ -661,9 +604,9 @@ impl ArmReach {
         sway_m: f64,
         sway_rad: f64,
         rng: &mut impl Rng,
-    ) -> ArmResult<bool> {
+    ) -> Result<bool> {
         if !(sway_m.is_finite() && sway_m >= 0.0 && sway_rad.is_finite() && sway_rad >= 0.0) {
-            return Err(ArmError::Settings {
+            return Err(Error::Settings {
                 field: "sway",
                 problem: format!("must be finite and >= 0, got {sway_m} m, {sway_rad} rad"),
             });
@@ -701,9 +644,9 @@ impl ArmReach {
         target: &ScanTarget,
         q_arm: &[f64],
         rng: &mut impl Rng,
-    ) -> ArmResult<(Vec<f64>, bool, f64)> {
+    ) -> Result<(Vec<f64>, bool, f64)> {
         if q_arm.len() != self.chain.len() {
-            return Err(ArmError::DimensionMismatch {
+            return Err(Error::DimensionMismatch {
                 what: "q_arm",
                 expected: self.chain.len(),
                 got: q_arm.len(),
@@ -781,9 +724,9 @@ impl ArmReach {
         q_carry: &[f64],
         clearance: Option<&dyn ArmClearance>,
         rng: &mut impl Rng,
-    ) -> ArmResult<ArmTrajectory> {
+    ) -> Result<ArmTrajectory> {
         if !(target.dwell_s.is_finite() && target.dwell_s >= 0.0) {
-            return Err(ArmError::Settings {
+            return Err(Error::Settings {
                 field: "dwell_s",
                 problem: format!(
                     "target `{}`: must be >= 0, got {}",
@@ -821,9 +764,9 @@ pub fn with_payload(
     frame: &str,
     mass_kg: f64,
     offset_in_frame_m: Vector3<f64>,
-) -> ArmResult<Model> {
+) -> Result<Model> {
     if !(mass_kg.is_finite() && mass_kg >= 0.0 && offset_in_frame_m.iter().all(|x| x.is_finite())) {
-        return Err(ArmError::Settings {
+        return Err(Error::Settings {
             field: "payload",
             problem: format!(
                 "mass {mass_kg} kg and offset {offset_in_frame_m:?} must be finite, mass >= 0"
@@ -860,10 +803,10 @@ pub struct ArmCommander {
 impl ArmCommander {
     /// A commander for the arm joints `joints` (model indices, chain order) of `model` (use
     /// [`with_payload`] so the feed-forward carries the scanner) with the gains of `settings`.
-    pub fn new(model: Model, joints: &[usize], settings: &ArmReachSettings) -> ArmResult<Self> {
+    pub fn new(model: Model, joints: &[usize], settings: &ArmReachSettings) -> Result<Self> {
         settings.validate()?;
         if let Some(&bad) = joints.iter().find(|&&j| j >= model.n_joints()) {
-            return Err(ArmError::DimensionMismatch {
+            return Err(Error::DimensionMismatch {
                 what: "arm joint index",
                 expected: model.n_joints(),
                 got: bad,
@@ -889,17 +832,17 @@ impl ArmCommander {
         v: &[f64],
         sample: &ArmSample,
         commands: &mut [JointCommand],
-    ) -> ArmResult<()> {
+    ) -> Result<()> {
         let m = &self.model;
         if commands.len() != m.n_joints() {
-            return Err(ArmError::DimensionMismatch {
+            return Err(Error::DimensionMismatch {
                 what: "commands",
                 expected: m.n_joints(),
                 got: commands.len(),
             });
         }
         if sample.q_rad.len() != self.joints.len() {
-            return Err(ArmError::DimensionMismatch {
+            return Err(Error::DimensionMismatch {
                 what: "arm sample",
                 expected: self.joints.len(),
                 got: sample.q_rad.len(),
@@ -1143,7 +1086,7 @@ mod tests {
         assert_eq!(arm.retarget(&lower, &lim, &q_lim, &mut rng).unwrap(), None);
         assert!(matches!(
             arm.holds_under_sway(&base(), &edge, &q_edge, -1.0, 0.0, &mut rng),
-            Err(ArmError::Settings { .. })
+            Err(Error::Settings { .. })
         ));
     }
 
@@ -1186,7 +1129,7 @@ mod tests {
             )
             .unwrap_err();
         assert!(
-            matches!(&e, ArmError::Unreachable { target, .. } if target == "far_away"),
+            matches!(&e, Error::Unreachable { target, .. } if target == "far_away"),
             "{e}"
         );
         // A clearance that rejects everything turns a reachable target into a blocked one.
@@ -1205,7 +1148,7 @@ mod tests {
                 &mut ChaCha8Rng::seed_from_u64(3),
             )
             .unwrap_err();
-        assert!(matches!(e, ArmError::Unreachable { blocked, .. } if blocked > 0));
+        assert!(matches!(e, Error::Unreachable { blocked, .. } if blocked > 0));
     }
 
     #[test]

@@ -17,8 +17,9 @@
 //! poses in reverse. Every random choice comes from the caller's generator.
 
 use crate::arm::min_jerk_sample;
-use crate::arm::{ArmClearance, ArmError, ArmPhase, ArmReach, ArmResult, ArmSample, ScanTarget};
-use crate::arm_path::{self, PathError, PathPlannerSettings};
+use crate::arm::{ArmClearance, ArmPhase, ArmReach, ArmSample, ScanTarget};
+use crate::arm_path::{self, PathPlannerSettings};
+use crate::{Error, Result};
 use rand::Rng;
 use robot::math::Isometry3;
 
@@ -81,8 +82,8 @@ impl Default for ScanMotionSettings {
 impl ScanMotionSettings {
     /// Checks the ranges: scale >= 1, a positive segment floor, sways >= 0, at least one goal
     /// attempt, and the path planner's settings.
-    pub fn validate(&self) -> ArmResult<()> {
-        let bad = |field: &'static str, problem: String| Err(ArmError::Settings { field, problem });
+    pub fn validate(&self) -> Result<()> {
+        let bad = |field: &'static str, problem: String| Err(Error::Settings { field, problem });
         if !(self.via_move_scale.is_finite() && self.via_move_scale >= 1.0) {
             return bad(
                 "via_move_scale",
@@ -268,7 +269,7 @@ pub fn rate_limited_move_s(arm: &ArmReach, a: &[f64], b: &[f64]) -> f64 {
 /// ending at `q_carry`: the direct move when it keeps clear, otherwise the first via pose whose two
 /// moves keep clear, otherwise a planned joint-space path to a clear IK solution (see the module
 /// documentation). `seed_rad` seeds the first IK goal of a planned path (ignored when its length
-/// is not the arm's). The motion's dwell is the target's. Errors with [`ArmError::NoMotion`] when
+/// is not the arm's). The motion's dwell is the target's. Errors with [`Error::NoMotion`] when
 /// all three fail, naming why each did.
 #[allow(clippy::too_many_arguments)]
 pub fn plan_scan_motion(
@@ -280,7 +281,7 @@ pub fn plan_scan_motion(
     seed_rad: Option<&[f64]>,
     settings: &ScanMotionSettings,
     rng: &mut impl Rng,
-) -> ArmResult<ScanMotion> {
+) -> Result<ScanMotion> {
     settings.validate()?;
     let direct = match arm.plan(world_from_base, target, q_carry, Some(clearance), rng) {
         Ok(t) => {
@@ -293,7 +294,7 @@ pub fn plan_scan_motion(
                 return_move: ReturnMove::Reverse,
             });
         }
-        Err(e @ ArmError::Unreachable { .. }) => e.to_string(),
+        Err(e @ Error::Unreachable { .. }) => e.to_string(),
         Err(e) => return Err(e),
     };
     let chain = arm.chain();
@@ -302,7 +303,7 @@ pub fn plan_scan_motion(
     let scale = settings.via_move_scale;
     for via in &settings.via_poses_rad {
         if via.len() != n {
-            return Err(ArmError::DimensionMismatch {
+            return Err(Error::DimensionMismatch {
                 what: "via pose",
                 expected: n,
                 got: via.len(),
@@ -337,7 +338,7 @@ pub fn plan_scan_motion(
                     return_move: ReturnMove::Reverse,
                 });
             }
-            Err(ArmError::Unreachable { .. }) => continue,
+            Err(Error::Unreachable { .. }) => continue,
             Err(e) => return Err(e),
         }
     }
@@ -360,7 +361,7 @@ pub fn plan_scan_motion(
             rng,
         ) {
             Ok((sol, _)) => sol,
-            Err(ArmError::Unreachable { .. }) => {
+            Err(Error::Unreachable { .. }) => {
                 why.push("no clear IK solution".to_string());
                 continue;
             }
@@ -395,13 +396,13 @@ pub fn plan_scan_motion(
                     return_move: ReturnMove::Reverse,
                 });
             }
-            Err(
-                e @ (PathError::NotFound { .. } | PathError::StartBlocked | PathError::GoalBlocked),
-            ) => why.push(e.to_string()),
-            Err(e) => return Err(e.into()),
+            Err(e @ (Error::NotFound { .. } | Error::StartBlocked | Error::GoalBlocked)) => {
+                why.push(e.to_string())
+            }
+            Err(e) => return Err(e),
         }
     }
-    Err(ArmError::NoMotion {
+    Err(Error::NoMotion {
         target: target.id.clone(),
         reason: format!(
             "{direct}; no via pose gives a clear path either; path planner: {}",
@@ -426,10 +427,10 @@ pub fn plan_chained_motion(
     q_carry: &[f64],
     clearance: &dyn ArmClearance,
     rng: &mut impl Rng,
-) -> ArmResult<Option<ScanMotion>> {
+) -> Result<Option<ScanMotion>> {
     let t = match arm.plan(world_from_base, target, q_from_rad, Some(clearance), rng) {
         Ok(t) => t,
-        Err(ArmError::Unreachable { .. }) => return Ok(None),
+        Err(Error::Unreachable { .. }) => return Ok(None),
         Err(e) => return Err(e),
     };
     let world_from_root = arm.world_from_root(world_from_base);
@@ -553,7 +554,7 @@ mod tests {
                 ..Default::default()
             },
         ] {
-            assert!(matches!(bad.validate(), Err(ArmError::Settings { .. })));
+            assert!(matches!(bad.validate(), Err(Error::Settings { .. })));
         }
     }
 }

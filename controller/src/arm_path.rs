@@ -13,67 +13,9 @@
 //! Every random choice comes from the caller's generator: the same seed gives the same path.
 
 use crate::arm::ArmClearance;
+use crate::{Error, Result};
 use rand::Rng;
 use robot::math::Isometry3;
-
-/// Errors of arm path planning.
-#[derive(Debug, thiserror::Error)]
-#[non_exhaustive]
-pub enum PathError {
-    /// A configuration or limit vector has the wrong length.
-    #[error("{what}: expected {expected} joints, got {got}")]
-    DimensionMismatch {
-        /// Which input.
-        what: &'static str,
-        /// Expected length.
-        expected: usize,
-        /// Given length.
-        got: usize,
-    },
-    /// A setting is out of range.
-    #[error("path planner setting `{field}`: {problem}")]
-    Settings {
-        /// The field.
-        field: &'static str,
-        /// What is wrong.
-        problem: String,
-    },
-    /// The start or goal is outside the joint limits.
-    #[error(
-        "{what} joint {joint} at {value_rad:.4} rad is outside its limits [{lower_rad:.4}, {upper_rad:.4}]"
-    )]
-    OutOfLimits {
-        /// `start` or `goal`.
-        what: &'static str,
-        /// Joint index (chain order).
-        joint: usize,
-        /// Its angle, rad.
-        value_rad: f64,
-        /// Lower limit, rad.
-        lower_rad: f64,
-        /// Upper limit, rad.
-        upper_rad: f64,
-    },
-    /// The start configuration itself collides.
-    #[error("the start configuration collides")]
-    StartBlocked,
-    /// The goal configuration itself collides.
-    #[error("the goal configuration collides")]
-    GoalBlocked,
-    /// The budget ran out before the trees met.
-    #[error(
-        "no collision-free path found within the budget ({iterations} iterations, {nodes} tree nodes)"
-    )]
-    NotFound {
-        /// Iterations used.
-        iterations: usize,
-        /// Nodes in both trees.
-        nodes: usize,
-    },
-}
-
-/// Result alias of this module.
-pub type PathResult<T> = std::result::Result<T, PathError>;
 
 /// Settings of [`plan_path`].
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -104,26 +46,26 @@ impl Default for PathPlannerSettings {
 
 impl PathPlannerSettings {
     /// Checks the ranges: positive finite steps, at least one iteration and two nodes.
-    pub fn validate(&self) -> PathResult<()> {
+    pub fn validate(&self) -> Result<()> {
         for (field, v) in [
             ("check_step_rad", self.check_step_rad),
             ("extend_step_rad", self.extend_step_rad),
         ] {
             if !(v.is_finite() && v > 0.0) {
-                return Err(PathError::Settings {
+                return Err(Error::Settings {
                     field,
                     problem: format!("must be finite and > 0, got {v}"),
                 });
             }
         }
         if self.max_iterations == 0 {
-            return Err(PathError::Settings {
+            return Err(Error::Settings {
                 field: "max_iterations",
                 problem: "must be >= 1".into(),
             });
         }
         if self.max_nodes < 2 {
-            return Err(PathError::Settings {
+            return Err(Error::Settings {
                 field: "max_nodes",
                 problem: format!("must be >= 2, got {}", self.max_nodes),
             });
@@ -292,7 +234,7 @@ pub fn plan_path(
     goal_rad: &[f64],
     settings: &PathPlannerSettings,
     rng: &mut impl Rng,
-) -> PathResult<JointPath> {
+) -> Result<JointPath> {
     settings.validate()?;
     let n = lower_rad.len();
     for (what, v) in [
@@ -301,7 +243,7 @@ pub fn plan_path(
         ("goal_rad", goal_rad),
     ] {
         if v.len() != n {
-            return Err(PathError::DimensionMismatch {
+            return Err(Error::DimensionMismatch {
                 what,
                 expected: n,
                 got: v.len(),
@@ -316,7 +258,7 @@ pub fn plan_path(
                 && v >= lower_rad[k] - LIMIT_TOL_RAD
                 && v <= upper_rad[k] + LIMIT_TOL_RAD)
             {
-                return Err(PathError::OutOfLimits {
+                return Err(Error::OutOfLimits {
                     what,
                     joint: k,
                     value_rad: v,
@@ -334,10 +276,10 @@ pub fn plan_path(
         check_step_rad: settings.check_step_rad,
     };
     if !space.clear(start_rad) {
-        return Err(PathError::StartBlocked);
+        return Err(Error::StartBlocked);
     }
     if !space.clear(goal_rad) {
-        return Err(PathError::GoalBlocked);
+        return Err(Error::GoalBlocked);
     }
     if space.edge_clear(start_rad, goal_rad) {
         return Ok(JointPath {
@@ -354,7 +296,7 @@ pub fn plan_path(
     let step = settings.extend_step_rad;
     for iter in 1..=settings.max_iterations {
         if a.nodes.len() + b.nodes.len() >= settings.max_nodes {
-            return Err(PathError::NotFound {
+            return Err(Error::NotFound {
                 iterations: iter - 1,
                 nodes: a.nodes.len() + b.nodes.len(),
             });
@@ -395,7 +337,7 @@ pub fn plan_path(
         std::mem::swap(&mut a, &mut b);
         a_is_start = !a_is_start;
     }
-    Err(PathError::NotFound {
+    Err(Error::NotFound {
         iterations: settings.max_iterations,
         nodes: a.nodes.len() + b.nodes.len(),
     })
@@ -671,17 +613,17 @@ mod tests {
         let set = PathPlannerSettings::default();
         assert!(matches!(
             plan_path(&c, &iso, &lo, &hi, &inside, &g, &set, &mut rng),
-            Err(PathError::StartBlocked)
+            Err(Error::StartBlocked)
         ));
         assert!(matches!(
             plan_path(&c, &iso, &lo, &hi, &s, &inside, &set, &mut rng),
-            Err(PathError::GoalBlocked)
+            Err(Error::GoalBlocked)
         ));
         let mut far = g.clone();
         far[3] = 2.5;
         assert!(matches!(
             plan_path(&c, &iso, &lo, &hi, &s, &far, &set, &mut rng),
-            Err(PathError::OutOfLimits {
+            Err(Error::OutOfLimits {
                 what: "goal",
                 joint: 3,
                 ..
@@ -689,7 +631,7 @@ mod tests {
         ));
         assert!(matches!(
             plan_path(&c, &iso, &lo, &hi, &s[..6], &g, &set, &mut rng),
-            Err(PathError::DimensionMismatch { .. })
+            Err(Error::DimensionMismatch { .. })
         ));
         // A wall spanning the whole of joints 1..7 at joint 0 in [-0.5, 0.5]: no path exists.
         let wall = BoxObstacle {
@@ -702,7 +644,7 @@ mod tests {
             ..set
         };
         match plan_path(&wall, &iso, &lo, &hi, &s, &g, &small, &mut rng) {
-            Err(PathError::NotFound { iterations, .. }) => assert!(iterations <= 200),
+            Err(Error::NotFound { iterations, .. }) => assert!(iterations <= 200),
             other => panic!("expected NotFound, got {other:?}"),
         }
         let bad = PathPlannerSettings {
@@ -711,7 +653,7 @@ mod tests {
         };
         assert!(matches!(
             plan_path(&c, &iso, &lo, &hi, &s, &g, &bad, &mut rng),
-            Err(PathError::Settings {
+            Err(Error::Settings {
                 field: "check_step_rad",
                 ..
             })

@@ -30,9 +30,7 @@ pub mod velocity_planner;
 pub mod walking;
 pub mod wbc;
 
-pub use arm::{
-    ArmCommander, ArmError, ArmPhase, ArmReach, ArmReachSettings, ArmTrajectory, ScanTarget,
-};
+pub use arm::{ArmCommander, ArmPhase, ArmReach, ArmReachSettings, ArmTrajectory, ScanTarget};
 pub use error::{Error, Result};
 pub use settings::ControllerSettings;
 pub use types::{Foot, PlanarPose, StateEstimate, VelocityCommand};
