@@ -37,6 +37,7 @@ use controller::{
 };
 use planner::collision::ParryVehicle;
 use planner::ik_sampling::ArmModel;
+use planner::svg::PlanCanvas;
 use planner::travel::TravelMap;
 use planner::{Method, Plan};
 use rand::{Rng, SeedableRng};
@@ -625,77 +626,34 @@ impl InspectionReport {
         pts.extend(p.targets.iter().map(|t| t.1));
         pts.push([p.start[0], p.start[1]]);
         pts.push([p.end[0], p.end[1]]);
-        let (mut x0, mut x1, mut y0, mut y1) = (f64::MAX, f64::MIN, f64::MAX, f64::MIN);
-        for q in &pts {
-            x0 = x0.min(q[0]);
-            x1 = x1.max(q[0]);
-            y0 = y0.min(q[1]);
-            y1 = y1.max(q[1]);
-        }
-        if !(x0.is_finite() && x1 > x0 && y1 > y0) {
-            (x0, x1, y0, y1) = (-1.0, 1.0, -1.0, 1.0);
-        }
-        let margin = 0.5;
-        let scale = 100.0; // px per m
-        let w = (x1 - x0 + 2.0 * margin) * scale;
-        let h = (y1 - y0 + 2.0 * margin) * scale;
-        // World (x right, y up) -> SVG (y down).
-        let tx = |x: f64| (x - x0 + margin) * scale;
-        let ty = |y: f64| (y1 - y + margin) * scale;
-        let poly = |v: &[[f64; 2]]| {
-            v.iter()
-                .map(|q| format!("{:.1},{:.1}", tx(q[0]), ty(q[1])))
-                .collect::<Vec<_>>()
-                .join(" ")
-        };
+        let c = PlanCanvas::fit(pts, 0.5, 100.0);
         let mut s = String::new();
-        let _ = writeln!(
-            s,
-            r#"<svg xmlns="http://www.w3.org/2000/svg" width="{w:.0}" height="{h:.0}" viewBox="0 0 {w:.0} {h:.0}" font-family="sans-serif" font-size="11">"#
-        );
-        let _ = writeln!(s, r#"<rect width="100%" height="100%" fill="white"/>"#);
+        c.begin(&mut s);
         if p.footprint_m.len() >= 3 {
             let _ = writeln!(
                 s,
                 r##"<polygon points="{}" fill="#dddddd" stroke="#555555"/>"##,
-                poly(&p.footprint_m)
+                c.points(&p.footprint_m)
             );
         }
         for (k, st) in p.stances.iter().enumerate() {
-            let (cx, cy) = (tx(st.centre_m[0]), ty(st.centre_m[1]));
-            let _ = writeln!(
-                s,
-                r##"<circle cx="{cx:.1}" cy="{cy:.1}" r="{:.1}" fill="#4a90d9" fill-opacity="0.2" stroke="#4a90d9"/>"##,
-                (st.tolerance_radius_m * scale).max(1.5)
-            );
-            // Heading tick.
-            let hx = tx(st.centre_m[0] + 0.2 * st.yaw_rad.cos());
-            let hy = ty(st.centre_m[1] + 0.2 * st.yaw_rad.sin());
-            let _ = writeln!(
-                s,
-                r##"<line x1="{cx:.1}" y1="{cy:.1}" x2="{hx:.1}" y2="{hy:.1}" stroke="#4a90d9"/>"##
-            );
-            let _ = writeln!(
-                s,
-                r##"<text x="{:.1}" y="{:.1}" fill="#1f4e89">{}</text>"##,
-                cx + 4.0,
-                cy - 4.0,
-                k + 1
+            let label = (k + 1).to_string();
+            c.stance(
+                &mut s,
+                st.centre_m,
+                st.tolerance_radius_m,
+                st.yaw_rad,
+                &label,
             );
         }
         for (id, t) in &p.targets {
-            let _ = writeln!(
-                s,
-                r##"<circle cx="{:.1}" cy="{:.1}" r="3" fill="#d0021b"><title>{id}</title></circle>"##,
-                tx(t[0]),
-                ty(t[1])
-            );
+            c.target(&mut s, *t, id);
         }
         if p.path_m.len() >= 2 {
             let _ = writeln!(
                 s,
                 r##"<polyline points="{}" fill="none" stroke="#4a90d9" stroke-width="1.5" stroke-dasharray="6,4"/>"##,
-                poly(&p.path_m)
+                c.points(&p.path_m)
             );
         }
         let mut seq = vec![[p.start[0], p.start[1]]];
@@ -704,32 +662,25 @@ impl InspectionReport {
         let _ = writeln!(
             s,
             r##"<polyline points="{}" fill="none" stroke="#9b9b9b" stroke-width="0.8" stroke-dasharray="2,3"/>"##,
-            poly(&seq)
+            c.points(&seq)
         );
         if self.trace.len() >= 2 {
             let walked: Vec<[f64; 2]> = self.trace.iter().map(|t| [t.x_m, t.y_m]).collect();
             let _ = writeln!(
                 s,
                 r##"<polyline points="{}" fill="none" stroke="#222222" stroke-width="1.5"/>"##,
-                poly(&walked)
+                c.points(&walked)
             );
         }
         for (label, q, colour) in [("start", p.start, "#417505"), ("end", p.end, "#bd10e0")] {
-            let _ = writeln!(
-                s,
-                r##"<rect x="{:.1}" y="{:.1}" width="8" height="8" fill="{colour}"/><text x="{:.1}" y="{:.1}">{label}</text>"##,
-                tx(q[0]) - 4.0,
-                ty(q[1]) - 4.0,
-                tx(q[0]) + 6.0,
-                ty(q[1]) + 12.0
-            );
+            c.marker(&mut s, [q[0], q[1]], label, colour);
         }
         if let Some(f) = &self.fall {
             let _ = writeln!(
                 s,
                 r##"<text x="{:.1}" y="{:.1}" fill="#d0021b" font-weight="bold">X fall t={:.1} s</text>"##,
-                tx(f.base[0]),
-                ty(f.base[1]),
+                c.x(f.base[0]),
+                c.y(f.base[1]),
                 f.t_s
             );
         }
