@@ -22,8 +22,9 @@
 //!    collision model), the scan pose is held for `scan_settle_s` plus the dwell time, the scan
 //!    (the error measurement) running over the dwell (the pose re-solved from the measured base
 //!    every `retarget_every` ticks), and the arm returns to the carry pose, or, when the stance
-//!    serves another target and the moves keep clear, goes straight on to its scan pose
-//!    (`chain_scans`). The 7 right-arm joint commands of the controller are replaced by the
+//!    serves another target and the moves keep clear, goes on to its scan pose without the
+//!    return to carry: straight, or through the next target's via pose (`chain_scans`,
+//!    [`arm_motion::plan_chained_motion`]). The 7 right-arm joint commands of the controller are replaced by the
 //!    [`ArmCommander`]'s. Controller and commander use the model with the scanner's mass
 //!    ([`with_payload`]); the payload is also attached in the simulator.
 //! 4. **Walk** to the end pose. The trial stops on a fall or at the time limit.
@@ -135,9 +136,9 @@ pub struct InspectionSettings {
     /// Turn on the spot before walking on when the heading to walk at is more than this far off
     /// the robot's, rad (0: never). Default 1.0.
     pub turn_in_place_rad: f64,
-    /// At a stance that serves several targets, move the arm straight from one scan pose to the
-    /// next when both that move and the move back to carry keep clear of the car (otherwise
-    /// back to carry in between). Default true.
+    /// At a stance that serves several targets, move the arm from one scan pose to the next
+    /// without going back to carry in between, straight or through the next target's via pose,
+    /// when those moves keep clear of the car ([`arm_motion::plan_chained_motion`]). Default true.
     pub chain_scans: bool,
     /// Extra clearance of that walk beyond the planner's inflated footprint, m. Default 0.15
     /// (the walking controller's lateral tracking error on sideways walks is about 0.1 m).
@@ -1148,17 +1149,23 @@ impl Runner<'_> {
     /// planned joint-space path whose first IK goal is seeded with `seed_rad`, the planner's arm
     /// angles for the target), with the scan's settle time added to the hold. `Err(reason)` when
     /// no motion is found.
+    /// The scan motions' settings: the defaults with this arm's mirroring and the trial's via
+    /// move scale.
+    fn motion_settings(&self) -> ScanMotionSettings {
+        ScanMotionSettings {
+            mirror_via: self.mirror_via,
+            via_move_scale: self.cfg.settings.via_move_scale,
+            ..ScanMotionSettings::default()
+        }
+    }
+
     fn plan_motion(
         &mut self,
         base: &Isometry3<f64>,
         target: &ScanTarget,
         seed_rad: Option<&[f64]>,
     ) -> InspectionResult<Result<ScanMotion, String>> {
-        let settings = ScanMotionSettings {
-            mirror_via: self.mirror_via,
-            via_move_scale: self.cfg.settings.via_move_scale,
-            ..ScanMotionSettings::default()
-        };
+        let settings = self.motion_settings();
         match arm_motion::plan_scan_motion(
             &self.arm,
             base,
@@ -1234,20 +1241,30 @@ impl Runner<'_> {
         let every = self.cfg.settings.retarget_every;
         let settle = self.cfg.settings.scan_settle_s;
         let mut next_motion = None;
+        let mut chain_tried = false;
         for i in 0..steps {
             let tt = i as f64 * dt;
             if let Some(next) = next
                 && tt >= hold_to
+                && !chain_tried
             {
+                // Once, while the arm still rests on the scan pose the chained motion starts
+                // from.
+                chain_tried = true;
                 // The hold is over: on to the next target from here, if that keeps clear.
                 let base = self.world.state().world_from_base();
+                let settings = self.motion_settings();
+                let q_from_via = (motion.path_rad.len() > 1)
+                    .then(|| motion.path_rad.last().expect("non-empty").clone());
                 next_motion = arm_motion::plan_chained_motion(
                     &self.arm,
                     &base,
                     next,
                     &motion.q_scan_rad,
+                    q_from_via.as_deref(),
                     &self.q_carry,
                     &self.clearance,
+                    &settings,
                     &mut self.rng,
                 )?
                 .map(|mut m| {

@@ -128,12 +128,13 @@ pub enum MotionKind {
 pub enum ReturnMove {
     /// Back through the reach's poses to its first one, the segments in reverse order.
     Reverse,
-    /// One min-jerk move to `to_rad` taking `move_s` seconds (a chained scan's way back to carry).
-    Direct {
-        /// Where the arm goes, chain order, rad.
-        to_rad: Vec<f64>,
-        /// Duration of the move, s.
-        move_s: f64,
+    /// Min-jerk moves through `poses_rad` in turn, the last where the arm rests (a chained scan's
+    /// way back to carry: straight there, or back through its via pose).
+    Through {
+        /// The poses, chain order, rad (at least one).
+        poses_rad: Vec<Vec<f64>>,
+        /// Duration of the move to each pose, s.
+        move_s: Vec<f64>,
     },
 }
 
@@ -172,7 +173,8 @@ impl ScanMotion {
     pub fn return_s(&self) -> f64 {
         match &self.return_move {
             ReturnMove::Reverse => self.reach_s(),
-            ReturnMove::Direct { move_s, .. } => *move_s,
+            // Only pose-and-duration pairs count (the fields are public).
+            ReturnMove::Through { poses_rad, move_s } => move_s.iter().take(poses_rad.len()).sum(),
         }
     }
 
@@ -185,7 +187,7 @@ impl ScanMotion {
     pub fn end_pose_rad(&self) -> &[f64] {
         match &self.return_move {
             ReturnMove::Reverse => &self.path_rad[0],
-            ReturnMove::Direct { to_rad, .. } => to_rad,
+            ReturnMove::Through { poses_rad, .. } => poses_rad.last().unwrap_or(&self.q_scan_rad),
         }
     }
 
@@ -234,13 +236,23 @@ impl ScanMotion {
             )
         } else if t_s < t_hold + self.return_s() {
             match &self.return_move {
-                ReturnMove::Direct { to_rad, move_s } => (
-                    ArmPhase::Return,
-                    &self.q_scan_rad[..],
-                    &to_rad[..],
-                    (t_s - t_hold) / move_s,
-                    *move_s,
-                ),
+                ReturnMove::Through { poses_rad, move_s } => {
+                    // Non-empty here: the return takes time only with a pose and a duration.
+                    let n = poses_rad.len().min(move_s.len());
+                    let mut tk = t_s - t_hold;
+                    let mut k = 0;
+                    while k + 1 < n && tk >= move_s[k] {
+                        tk -= move_s[k];
+                        k += 1;
+                    }
+                    let from = if k == 0 {
+                        &self.q_scan_rad[..]
+                    } else {
+                        &poses_rad[k - 1][..]
+                    };
+                    let d = move_s[k];
+                    (ArmPhase::Return, from, &poses_rad[k][..], tk.min(d) / d, d)
+                }
                 // The return runs the reach's segments backwards.
                 ReturnMove::Reverse => {
                     let (k, tk) = self.segment_at(t_s - t_hold, true);
@@ -297,51 +309,21 @@ pub fn plan_scan_motion(
         Err(e @ Error::Unreachable { .. }) => e.to_string(),
         Err(e) => return Err(e),
     };
+    if let Some(m) = via_motion(
+        arm,
+        world_from_base,
+        target,
+        q_carry,
+        clearance,
+        settings,
+        rng,
+    )? {
+        return Ok(m);
+    }
     let chain = arm.chain();
     let n = chain.len();
     let world_from_root = arm.world_from_root(world_from_base);
     let scale = settings.via_move_scale;
-    for via in &settings.via_poses_rad {
-        if via.len() != n {
-            return Err(Error::DimensionMismatch {
-                what: "via pose",
-                expected: n,
-                got: via.len(),
-            });
-        }
-        let q_via: Vec<f64> = via
-            .iter()
-            .enumerate()
-            .map(|(k, &a)| {
-                let a = if settings.mirror_via && (k == 1 || k == 2) {
-                    -a
-                } else {
-                    a
-                };
-                a.clamp(chain.lower_rad[k], chain.upper_rad[k])
-            })
-            .collect();
-        if !arm.move_is_clear(&world_from_root, q_carry, &q_via, clearance) {
-            continue;
-        }
-        match arm.plan(world_from_base, target, &q_via, Some(clearance), rng) {
-            Ok(t) => {
-                return Ok(ScanMotion {
-                    move_s: vec![
-                        scale * arm.move_duration_s(q_carry, &q_via),
-                        scale * t.move_s,
-                    ],
-                    path_rad: vec![q_carry.to_vec(), q_via],
-                    q_scan_rad: t.q_scan_rad,
-                    dwell_s: t.dwell_s,
-                    kind: MotionKind::Via,
-                    return_move: ReturnMove::Reverse,
-                });
-            }
-            Err(Error::Unreachable { .. }) => continue,
-            Err(e) => return Err(e),
-        }
-    }
     // eqs. (cons6), (cons7): a planned joint-space path around the car to a clear scan pose.
     let (lower, upper) = (chain.lower_rad.clone(), chain.upper_rad.clone());
     let mut why = Vec::new();
@@ -411,43 +393,158 @@ pub fn plan_scan_motion(
     })
 }
 
-/// The next scan at the same stance, straight from the previous scan pose `q_from_rad`: the
-/// direct min-jerk move to a clear IK solution for `target` (from the measured base pose), the
-/// hold, then the direct move to `q_carry` (which a further chained scan may replace). `None`
-/// when either move would come within the clearance of the car or the target is out of reach
-/// from `q_from_rad`'s side: the caller then returns to carry and plans the target from there.
-/// Chaining saves the return to carry and the reach out again that a stance serving several
-/// targets would otherwise pay for each of them.
+/// The via stage of [`plan_scan_motion`]: carry -> the first via pose (mirrored for the left arm,
+/// clamped to the joint limits) whose move from `q_carry` keeps clear and from which `target` has
+/// a clear reach -> scan pose, returning the same way. `None` when no via pose does.
+fn via_motion(
+    arm: &ArmReach,
+    world_from_base: &Isometry3<f64>,
+    target: &ScanTarget,
+    q_carry: &[f64],
+    clearance: &dyn ArmClearance,
+    settings: &ScanMotionSettings,
+    rng: &mut impl Rng,
+) -> Result<Option<ScanMotion>> {
+    let chain = arm.chain();
+    let n = chain.len();
+    let world_from_root = arm.world_from_root(world_from_base);
+    let scale = settings.via_move_scale;
+    for via in &settings.via_poses_rad {
+        if via.len() != n {
+            return Err(Error::DimensionMismatch {
+                what: "via pose",
+                expected: n,
+                got: via.len(),
+            });
+        }
+        let q_via: Vec<f64> = via
+            .iter()
+            .enumerate()
+            .map(|(k, &a)| {
+                let a = if settings.mirror_via && (k == 1 || k == 2) {
+                    -a
+                } else {
+                    a
+                };
+                a.clamp(chain.lower_rad[k], chain.upper_rad[k])
+            })
+            .collect();
+        if !arm.move_is_clear(&world_from_root, q_carry, &q_via, clearance) {
+            continue;
+        }
+        match arm.plan(world_from_base, target, &q_via, Some(clearance), rng) {
+            Ok(t) => {
+                return Ok(Some(ScanMotion {
+                    move_s: vec![
+                        scale * arm.move_duration_s(q_carry, &q_via),
+                        scale * t.move_s,
+                    ],
+                    path_rad: vec![q_carry.to_vec(), q_via],
+                    q_scan_rad: t.q_scan_rad,
+                    dwell_s: t.dwell_s,
+                    kind: MotionKind::Via,
+                    return_move: ReturnMove::Reverse,
+                }));
+            }
+            Err(Error::Unreachable { .. }) => continue,
+            Err(e) => return Err(e),
+        }
+    }
+    Ok(None)
+}
+
+/// Calls of [`ArmReach::plan`] (each with its IK attempts) for a chained scan's direct move before
+/// the via pose is tried: from a scan pose beside the car few IK branches give a clear straight
+/// move, and on the sedan 40 random restarts were not always enough to find one.
+pub const CHAINED_DIRECT_TRIES: usize = 4;
+
+/// The next scan at the same stance, from the previous scan pose `q_from_rad` (the measured base
+/// pose `world_from_base`), without the return to carry and the reach out again that a stance
+/// serving several targets would otherwise pay for each of them. Tried in order:
+/// 1. the direct min-jerk move to a clear IK solution for `target`, the hold, then the direct
+///    move to `q_carry` (which a further chained scan may replace), when both moves keep clear
+///    ([`CHAINED_DIRECT_TRIES`] plans);
+/// 2. the target's via motion from carry ([`plan_scan_motion`]'s second stage) entered at its via
+///    pose: straight from `q_from_rad` to it, or back through `q_from_via_rad` (the previous
+///    scan's via pose, when it had one) and on to it, whichever first keeps clear; the return
+///    runs back through the via pose to carry.
+///
+/// `None` when neither keeps clear or the target is out of reach: the caller then returns to
+/// carry and plans the target from there.
 #[allow(clippy::too_many_arguments)]
 pub fn plan_chained_motion(
     arm: &ArmReach,
     world_from_base: &Isometry3<f64>,
     target: &ScanTarget,
     q_from_rad: &[f64],
+    q_from_via_rad: Option<&[f64]>,
     q_carry: &[f64],
     clearance: &dyn ArmClearance,
+    settings: &ScanMotionSettings,
     rng: &mut impl Rng,
 ) -> Result<Option<ScanMotion>> {
-    let t = match arm.plan(world_from_base, target, q_from_rad, Some(clearance), rng) {
-        Ok(t) => t,
-        Err(Error::Unreachable { .. }) => return Ok(None),
-        Err(e) => return Err(e),
-    };
+    settings.validate()?;
     let world_from_root = arm.world_from_root(world_from_base);
-    if !arm.move_is_clear(&world_from_root, &t.q_scan_rad, q_carry, clearance) {
-        return Ok(None);
+    for _ in 0..CHAINED_DIRECT_TRIES {
+        let t = match arm.plan(world_from_base, target, q_from_rad, Some(clearance), rng) {
+            Ok(t) => t,
+            Err(Error::Unreachable { .. }) => continue,
+            Err(e) => return Err(e),
+        };
+        if arm.move_is_clear(&world_from_root, &t.q_scan_rad, q_carry, clearance) {
+            let return_move = ReturnMove::Through {
+                poses_rad: vec![q_carry.to_vec()],
+                move_s: vec![arm.move_duration_s(&t.q_scan_rad, q_carry)],
+            };
+            return Ok(Some(ScanMotion {
+                path_rad: vec![q_from_rad.to_vec()],
+                q_scan_rad: t.q_scan_rad,
+                move_s: vec![t.move_s],
+                dwell_s: t.dwell_s,
+                kind: MotionKind::Direct,
+                return_move,
+            }));
+        }
     }
-    let return_move = ReturnMove::Direct {
-        to_rad: q_carry.to_vec(),
-        move_s: arm.move_duration_s(&t.q_scan_rad, q_carry),
+    let Some(via) = via_motion(
+        arm,
+        world_from_base,
+        target,
+        q_carry,
+        clearance,
+        settings,
+        rng,
+    )?
+    else {
+        return Ok(None);
     };
+    let q_via = via.path_rad[1].clone();
+    let scale = settings.via_move_scale;
+    let leg = |a: &[f64], b: &[f64]| scale * arm.move_duration_s(a, b);
+    // The way in: straight to the via pose, or back through the previous scan's via pose first.
+    let path_rad = if arm.move_is_clear(&world_from_root, q_from_rad, &q_via, clearance) {
+        vec![q_from_rad.to_vec(), q_via.clone()]
+    } else if let Some(prev) =
+        q_from_via_rad.filter(|p| p.len() == q_via.len() && *p != q_via.as_slice())
+        && arm.move_is_clear(&world_from_root, q_from_rad, prev, clearance)
+        && arm.move_is_clear(&world_from_root, prev, &q_via, clearance)
+    {
+        vec![q_from_rad.to_vec(), prev.to_vec(), q_via.clone()]
+    } else {
+        return Ok(None);
+    };
+    let mut move_s: Vec<f64> = path_rad.windows(2).map(|w| leg(&w[0], &w[1])).collect();
+    move_s.push(via.move_s[1]);
     Ok(Some(ScanMotion {
-        path_rad: vec![q_from_rad.to_vec()],
-        q_scan_rad: t.q_scan_rad,
-        move_s: vec![t.move_s],
-        dwell_s: t.dwell_s,
-        kind: MotionKind::Direct,
-        return_move,
+        path_rad,
+        q_scan_rad: via.q_scan_rad,
+        move_s,
+        dwell_s: via.dwell_s,
+        kind: MotionKind::Via,
+        return_move: ReturnMove::Through {
+            poses_rad: vec![q_via.clone(), q_carry.to_vec()],
+            move_s: vec![via.move_s[1], via.move_s[0]],
+        },
     }))
 }
 
@@ -463,9 +560,9 @@ mod tests {
             move_s: vec![1.0],
             dwell_s: 2.0,
             kind: MotionKind::Direct,
-            return_move: ReturnMove::Direct {
-                to_rad: vec![0.0, 0.0],
-                move_s: 1.5,
+            return_move: ReturnMove::Through {
+                poses_rad: vec![vec![0.0, 0.0]],
+                move_s: vec![1.5],
             },
         };
         assert!((m.duration_s() - 4.5).abs() < 1e-12);
@@ -477,6 +574,42 @@ mod tests {
         assert_eq!(end.phase, ArmPhase::Done);
         assert_eq!(end.q_rad, vec![0.0, 0.0]);
         assert_eq!(m.end_pose_rad(), &[0.0, 0.0][..]);
+    }
+
+    #[test]
+    fn return_through_a_via_pose_rests_there_then_ends_at_carry() {
+        let m = ScanMotion {
+            path_rad: vec![vec![0.2, 0.1], vec![1.0, 1.0]],
+            q_scan_rad: vec![-0.3, 0.7],
+            move_s: vec![1.0, 1.0],
+            dwell_s: 2.0,
+            kind: MotionKind::Via,
+            return_move: ReturnMove::Through {
+                poses_rad: vec![vec![1.0, 1.0], vec![0.0, 0.0]],
+                move_s: vec![1.0, 2.0],
+            },
+        };
+        assert!((m.return_s() - 3.0).abs() < 1e-12);
+        assert!((m.duration_s() - 7.0).abs() < 1e-12);
+        // At the via pose, at rest, at the end of the first return move.
+        let at_via = m.sample(4.0 + 1.0 - 1e-9);
+        assert_eq!(at_via.phase, ArmPhase::Return);
+        assert!((at_via.q_rad[0] - 1.0).abs() < 1e-6 && (at_via.q_rad[1] - 1.0).abs() < 1e-6);
+        assert!(at_via.qd_radps.iter().all(|v| v.abs() < 1e-5));
+        // Half way from the via pose to carry.
+        let mid = m.sample(5.0 + 1.0);
+        assert!((mid.q_rad[0] - 0.5).abs() < 1e-9 && (mid.q_rad[1] - 0.5).abs() < 1e-9);
+        let end = m.sample(7.0 + 1e-9);
+        assert_eq!(end.phase, ArmPhase::Done);
+        assert_eq!(m.end_pose_rad(), &[0.0, 0.0][..]);
+        // Public fields can disagree: only pose-and-duration pairs count.
+        let mut odd = m.clone();
+        odd.return_move = ReturnMove::Through {
+            poses_rad: vec![vec![0.0, 0.0]],
+            move_s: vec![1.0, 5.0],
+        };
+        assert!((odd.return_s() - 1.0).abs() < 1e-12);
+        assert_eq!(odd.sample(4.5).phase, ArmPhase::Return);
     }
 
     #[test]
