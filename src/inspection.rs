@@ -24,9 +24,9 @@
 //!    every `retarget_every` ticks), and the arm returns to the carry pose, or, when the stance
 //!    serves another target and the moves keep clear, goes on to its scan pose without the
 //!    return to carry: straight, or through the next target's via pose (`chain_scans`,
-//!    [`arm_motion::plan_chained_motion`]). The 7 right-arm joint commands of the controller are replaced by the
-//!    [`ArmCommander`]'s. Controller and commander use the model with the scanner's mass
-//!    ([`with_payload`]); the payload is also attached in the simulator.
+//!    [`arm_motion::plan_chained_motion`]). The 7 right-arm joint commands of the controller are
+//!    replaced by the [`ArmCommander`]'s. Controller and commander use the model with the
+//!    scanner's mass ([`with_payload`]); the payload is also attached in the simulator.
 //! 4. **Walk** to the end pose. The trial stops on a fall or at the time limit.
 
 use crate::planning::planning_problem;
