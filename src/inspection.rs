@@ -136,6 +136,14 @@ pub struct InspectionSettings {
     /// Turn on the spot before walking on when the heading to walk at is more than this far off
     /// the robot's, rad (0: never). Default 1.0.
     pub turn_in_place_rad: f64,
+    /// Walking to a stance, a turn to its heading of more than this is made on the spot at the
+    /// approach point (`approach_standoff_m` out from the stance) instead of on the last
+    /// `walk_forward_min_m` of the walk, rad (0: never). Default 2.0: on `sedan_seams14` the naive
+    /// plan's robot turned 2.6 rad on the spot beside the car's rear door on its way to the
+    /// trunk seam and touched the body with its elbow (82 ticks; none with 2.0). Deferring every
+    /// turn above `turn_in_place_rad` (1.0) made the `sedan_dts14` trials about 20 s longer
+    /// (stop, turn, settle at each approach point); with 2.0 they are 2.4 s shorter.
+    pub approach_turn_rad: f64,
     /// At a stance that serves several targets, move the arm from one scan pose to the next
     /// without going back to carry in between, straight or through the next target's via pose,
     /// when those moves keep clear of the car ([`arm_motion::plan_chained_motion`]). Default true.
@@ -170,6 +178,7 @@ impl Default for InspectionSettings {
             walk_forward_min_m: 1.2,
             approach_standoff_m: 0.4,
             turn_in_place_rad: 1.0,
+            approach_turn_rad: 2.0,
             chain_scans: true,
             fall_height_m: 0.55,
             fall_tilt_rad: 0.6,
@@ -189,6 +198,7 @@ impl InspectionSettings {
             ("walk_forward_min_m", self.walk_forward_min_m),
             ("approach_standoff_m", self.approach_standoff_m),
             ("turn_in_place_rad", self.turn_in_place_rad),
+            ("approach_turn_rad", self.approach_turn_rad),
             ("settle_s", self.settle_s),
             ("stop_wait_s", self.stop_wait_s),
             ("scan_settle_s", self.scan_settle_s),
@@ -1018,10 +1028,13 @@ impl Runner<'_> {
         let end = *path.last().expect("a path has points");
         let look = self.cfg.settings.lookahead_m;
         let turn_first = self.cfg.settings.turn_in_place_rad;
+        let turn_at_approach = self.cfg.settings.approach_turn_rad;
         let follow = Carrot::new(path);
         let mut s_along = 0.0;
         let mut final_goal = false;
         let mut turning = false;
+        // A big turn to the stance heading waits for the approach point (see below).
+        let mut final_turn_pending = false;
         let pose = |p: [f64; 2]| PlanarPose {
             x_m: p[0],
             y_m: p[1],
@@ -1035,18 +1048,33 @@ impl Runner<'_> {
                 && !stepping
                 && *self.ctl.goal_mode() != controller::walking::GoalMode::Velocity
             {
-                // Within the switch distance of the approach point (the gait is stopping):
-                // single steps onto the stance from wherever it comes to rest.
-                stepping = true;
-                let g = then_step_to.expect("an approach has a stance");
-                self.ctl.set_goal_by_single_steps(pose(g), self.est.t_s);
+                if final_turn_pending {
+                    // At the approach point: turn on the spot to the stance heading first.
+                    final_turn_pending = false;
+                    self.ctl.set_goal(pose(end));
+                } else {
+                    // Within the switch distance of the approach point (the gait is stopping):
+                    // single steps onto the stance from wherever it comes to rest.
+                    stepping = true;
+                    let g = then_step_to.expect("an approach has a stance");
+                    self.ctl.set_goal_by_single_steps(pose(g), self.est.t_s);
+                }
             }
             if !final_goal && k.is_multiple_of(20) {
                 let b = planar(&self.est.q);
                 s_along = follow.project([b[0], b[1]], s_along);
                 if s_along + look >= follow.length_m() {
                     final_goal = true;
-                    self.ctl.set_goal(pose(end));
+                    let off = controller::types::wrap_angle_rad(yaw_rad - b[2]).abs();
+                    final_turn_pending =
+                        then_step_to.is_some() && turn_at_approach > 0.0 && off > turn_at_approach;
+                    // With a big turn left, walk on to the approach point at the heading the
+                    // robot has, and turn there.
+                    self.ctl.set_goal(PlanarPose {
+                        x_m: end[0],
+                        y_m: end[1],
+                        yaw_rad: if final_turn_pending { b[2] } else { yaw_rad },
+                    });
                 } else {
                     let c = follow.point_at(s_along + look);
                     let remaining = follow.length_m() - s_along;
@@ -1054,15 +1082,22 @@ impl Runner<'_> {
                     // A long way to go: face along the path (forward walking is the gait's
                     // fastest and steadiest direction); turn to the stance heading on the last
                     // `walk_forward_min_m`.
+                    let here = follow.point_at(s_along);
+                    let along = (c[1] - here[1]).atan2(c[0] - here[0]);
+                    // A big turn to the stance heading is left for the approach point, clear of
+                    // the car (`approach_turn_rad`).
+                    let big_final_turn = then_step_to.is_some()
+                        && turn_at_approach > 0.0
+                        && controller::types::wrap_angle_rad(yaw_rad - along).abs()
+                            > turn_at_approach;
                     let heading = if let Some((len_m, yaw)) = retreat
                         && s_along < len_m
                     {
                         // Backing away from the car with the heading it was scanned at: no
                         // turning while an arm or a knee could sweep into the body.
                         yaw
-                    } else if fwd > 0.0 && remaining > fwd {
-                        let here = follow.point_at(s_along);
-                        (c[1] - here[1]).atan2(c[0] - here[0])
+                    } else if fwd > 0.0 && (remaining > fwd || big_final_turn) {
+                        along
                     } else {
                         yaw_rad
                     };
