@@ -27,6 +27,11 @@
 //! With Rapier patched to run those products on the non-zero columns only (vendor/rapier3d-f64,
 //! bit-identical results) and the MPC's iterative refinement at 1e-8: step 129-131 us at 1 ms and
 //! 143-145 us at 2 ms; walking loop 0.590 s per 3 s sample at 1 ms (real-time factor 5.1).
+//!
+//! With the mass matrix also factored along the kinematic tree and its inverse formed once per
+//! step (the constraint rows' solves become sums of a few of its columns), one quadform per link
+//! and block adds (vendor/rapier3d-f64/PATCHED.md): step 94.3 us at 1 ms and 105 us at 2 ms;
+//! walking loop 0.514 s per 3 s sample (real-time factor 5.8).
 
 use controller::VelocityCommand;
 use criterion::{Criterion, criterion_group, criterion_main};
