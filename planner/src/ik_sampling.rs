@@ -476,7 +476,7 @@ impl ArmModel {
         rng: &mut ChaCha8Rng,
         counts: &mut SamplingCounts,
     ) -> Option<ArmSolution> {
-        self.solve_at_filtered(
+        self.solve_at_with_margin(
             env,
             target,
             world_from_base,
@@ -489,36 +489,11 @@ impl ArmModel {
         )
     }
 
-    /// [`solve_at`](Self::solve_at) that also requires the solution to hold the reach margin
-    /// ([`holds_reach_margin`](Self::holds_reach_margin)): the attempts go on past clear
-    /// solutions that do not. What a stance's arm angles must meet.
+    /// [`solve_at`](Self::solve_at) that, with `margin`, also requires the solution to hold the
+    /// reach margin ([`holds_reach_margin`](Self::holds_reach_margin)): the attempts go on past
+    /// clear solutions that do not. What a stance's arm angles must meet.
     #[allow(clippy::too_many_arguments)]
-    pub fn solve_at_holding(
-        &self,
-        env: &dyn CollisionCheck,
-        target: &PlanTarget,
-        world_from_base: &Isometry3<f64>,
-        warm: Option<&[f64]>,
-        random_attempts: usize,
-        iterations: usize,
-        rng: &mut ChaCha8Rng,
-        counts: &mut SamplingCounts,
-    ) -> Option<ArmSolution> {
-        self.solve_at_filtered(
-            env,
-            target,
-            world_from_base,
-            warm,
-            random_attempts,
-            iterations,
-            true,
-            rng,
-            counts,
-        )
-    }
-
-    #[allow(clippy::too_many_arguments)]
-    fn solve_at_filtered(
+    pub fn solve_at_with_margin(
         &self,
         env: &dyn CollisionCheck,
         target: &PlanTarget,

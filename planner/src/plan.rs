@@ -463,19 +463,14 @@ pub fn plan_with_model(
                 let cell = lattice.index_of(*c);
                 let warm = regions[t].solutions.get(&cell).map(|q| q.as_slice());
                 let mut rng = ChaCha8Rng::seed_from_u64(mix(s.seed, k as u64, 1000 + t as u64));
-                let solve = if holding[t] {
-                    ArmModel::solve_at_holding
-                } else {
-                    ArmModel::solve_at
-                };
-                match solve(
-                    &arm,
+                match arm.solve_at_with_margin(
                     &env,
                     &problem.targets[t],
                     &base,
                     warm,
                     VERIFY_ATTEMPTS,
                     VERIFY_ITERATIONS,
+                    holding[t],
                     &mut rng,
                     &mut counts,
                 ) {
@@ -552,19 +547,14 @@ pub fn plan_with_model(
             let warm = regions[t].solutions.get(&(i, j)).map(|q| q.as_slice());
             let mut rng = ChaCha8Rng::seed_from_u64(mix(s.seed, 77 + k as u64, t as u64));
             let mut counts = Default::default();
-            let solve = if margin {
-                ArmModel::solve_at_holding
-            } else {
-                ArmModel::solve_at
-            };
-            if let Some(sol) = solve(
-                &arm,
+            if let Some(sol) = arm.solve_at_with_margin(
                 &env,
                 &problem.targets[t],
                 &base,
                 warm,
                 VERIFY_ATTEMPTS,
                 VERIFY_ITERATIONS,
+                margin,
                 &mut rng,
                 &mut counts,
             ) {
