@@ -7,10 +7,10 @@
 //! controller returns 26 joint commands, and the physics steps with them. The stages:
 //! 1. **Plan** with [`planner::plan_with_model`] (the chosen [`Method`]).
 //! 2. **Walk** to each stance in order. From a stance the robot first backs away from the car
-//!    at its scan heading (`approach_standoff_m`), then walks the planner's way around the car
-//!    ([`planner::travel::TravelMap::path`], followed by pure pursuit: the controller's goal is a
-//!    carrot on the path) to a point `approach_standoff_m` short of the next stance along its
-//!    heading, and covers the rest by single steps, straight on. It turns on the spot when the
+//!    (`approach_standoff_m` at its scan heading, out from the car), then walks the planner's
+//!    way around the car ([`planner::travel::TravelMap::path`], followed by pure pursuit: the
+//!    controller's goal is a carrot on the path) to an approach point `approach_standoff_m` out
+//!    from the next stance, and covers the rest by single steps. It turns on the spot when the
 //!    heading to walk at is more than `turn_in_place_rad` off, so it only turns away from the
 //!    car. A neighbouring stance (closer than the standoff, about the same heading) is reached by
 //!    single steps alone. A stance not reached within its timeout is reported and the robot scans
@@ -125,13 +125,14 @@ pub struct InspectionSettings {
     /// the long sideways walks at the 0.2 m/s lateral limit took twice as long and fell where
     /// forward walking did not.
     pub walk_forward_min_m: f64,
-    /// Approach and departure, m: the walk to a stance ends at a point this far short of it
-    /// along its heading, and single steps cover the rest, straight on; from a stance the robot
-    /// first backs this far away at its scan heading; a stance closer than this with about the
-    /// same heading is reached by single steps alone (0: velocity mode all the way, single steps
-    /// only inside the controller's switch distance). Default 0.4: walking in at speed while still turning to face the car carried
-    /// the robot up to 0.2 m past stances beside the bumpers and the doors, and the hand or a
-    /// knee touched the car.
+    /// Approach and departure, m: the walk to a stance ends at a point this far out from it
+    /// (straight back from its heading for a stance facing the car, out from the car for one
+    /// facing along or away from it: [`way_out`]), and single steps cover the rest; from a
+    /// stance the robot first backs this far the same way, at its scan heading; a stance closer
+    /// than this with about the same heading is reached by single steps alone (0: velocity mode
+    /// all the way, single steps only inside the controller's switch distance). Default 0.4:
+    /// walking in at speed while still turning to face the car carried the robot up to 0.2 m
+    /// past stances beside the bumpers and the doors, and the hand or a knee touched the car.
     pub approach_standoff_m: f64,
     /// Turn on the spot before walking on when the heading to walk at is more than this far off
     /// the robot's, rad (0: never). Default 1.0.
@@ -1012,14 +1013,14 @@ impl Runner<'_> {
     /// Returns whether it was reached. On the way the controller's goal is a carrot
     /// `lookahead_m` ahead of the robot's projection on the path (updated at 50 Hz), so the
     /// cross-track error is corrected all along; the stance itself becomes the goal once the
-    /// carrot reaches it. With `retreat = Some((length_m, yaw_rad))` the first `length_m` of the
-    /// path are walked at that heading (backing away from the car); with `then_step_to`, the
+    /// carrot reaches it. With a `retreat` the first `length_m` of the path are walked at its
+    /// heading (backing away from the car); with `then_step_to`, the
     /// path ends at an approach point and single steps go on from it to that stance.
     fn walk(
         &mut self,
         path: &[[f64; 2]],
         yaw_rad: f64,
-        retreat: Option<(f64, f64)>,
+        retreat: Option<Retreat>,
         then_step_to: Option<[f64; 2]>,
         timeout_s: f64,
     ) -> InspectionResult<Result<bool, Stop>> {
@@ -1090,12 +1091,12 @@ impl Runner<'_> {
                         && turn_at_approach > 0.0
                         && controller::types::wrap_angle_rad(yaw_rad - along).abs()
                             > turn_at_approach;
-                    let heading = if let Some((len_m, yaw)) = retreat
-                        && s_along < len_m
+                    let heading = if let Some(back) = retreat
+                        && s_along < back.length_m
                     {
                         // Backing away from the car with the heading it was scanned at: no
                         // turning while an arm or a knee could sweep into the body.
-                        yaw
+                        back.yaw_rad
                     } else if fwd > 0.0 && (remaining > fwd || big_final_turn) {
                         along
                     } else {
@@ -1354,18 +1355,51 @@ impl Runner<'_> {
     }
 }
 
-/// The walk from `here` to `goal`: with `retreat = Some((length_m, yaw_rad))` first backing
-/// `length_m` away at heading `yaw_rad`, then the planner's way around the car (`follow`) or the
-/// straight line.
+/// Leaving a stance: the first `length_m` of the walk go along `dir_m` (a unit vector away from
+/// the car) at heading `yaw_rad`, the heading the robot scanned with.
+#[derive(Clone, Copy, Debug)]
+struct Retreat {
+    dir_m: [f64; 2],
+    length_m: f64,
+    yaw_rad: f64,
+}
+
+/// Unit vector along which the robot leaves a stance at `p` with heading `yaw_rad`, and along
+/// which its approach point lies: halfway between straight out from the car
+/// ([`TravelMap::away_from_footprint`]) and backwards from the heading less any part of that
+/// towards the car. A stance facing the car is left and approached straight back, so single
+/// steps go straight on; for one that faces along the car or away from it (random targets), the
+/// approach point is never against the body, where the robot walked up to the car and turned on
+/// the spot into it, but at least `1/sqrt(2)` of the standoff further out than the stance.
+fn way_out(travel: &TravelMap, p: [f64; 2], yaw_rad: f64) -> [f64; 2] {
+    let back = [-yaw_rad.cos(), -yaw_rad.sin()];
+    let Some(out) = travel.away_from_footprint(p) else {
+        return back;
+    };
+    let toward = (back[0] * out[0] + back[1] * out[1]).min(0.0);
+    // Non-negative along `out`, so the sum is at least 1 along it and never zero.
+    let d = [
+        back[0] - toward * out[0] + out[0],
+        back[1] - toward * out[1] + out[1],
+    ];
+    let n = d[0].hypot(d[1]);
+    [d[0] / n, d[1] / n]
+}
+
+/// The walk from `here` to `goal`: with a `retreat`, first backing off its length along its
+/// direction, then the planner's way around the car (`follow`) or the straight line.
 fn walk_waypoints(
     travel: &TravelMap,
     follow: bool,
     here: [f64; 2],
-    retreat: Option<(f64, f64)>,
+    retreat: Option<Retreat>,
     goal: [f64; 2],
 ) -> Vec<[f64; 2]> {
     let start = match retreat {
-        Some((len, yaw)) => [here[0] - len * yaw.cos(), here[1] - len * yaw.sin()],
+        Some(b) => [
+            here[0] + b.length_m * b.dir_m[0],
+            here[1] + b.length_m * b.dir_m[1],
+        ],
         None => here,
     };
     let mut waypoints = vec![here];
@@ -1492,7 +1526,6 @@ pub fn run_inspection_trial(
         let here = planar(&r.est.q);
         let here = [here[0], here[1]];
         let from_yaw = planar(&r.est.q)[2];
-        let (sy, cy) = st.yaw_rad.sin_cos();
         let d_a = s.approach_standoff_m;
         let turn_rad = controller::types::wrap_angle_rad(st.yaw_rad - from_yaw).abs();
         let t0 = r.est.t_s;
@@ -1504,13 +1537,18 @@ pub fn run_inspection_trial(
             // A neighbouring stance with about the same heading: single steps only.
             r.step_to(st.centre_m, st.yaw_rad, s.stance_timeout_base_s)?
         } else {
-            // Back away from the car (from a stance), walk around it to a point `d_a` short of
-            // the stance along its heading, and single-step in from there: the robot turns only
-            // that far out, where no arm or knee sweeps into the body.
-            let retreat = (k > 0 && d_a > 0.0).then_some((d_a, from_yaw));
+            // Back away from the car (from a stance), walk around it to a point `d_a` straight
+            // out from the stance, and single-step in from there: the robot turns only that far
+            // out, where no arm or knee sweeps into the body.
+            let retreat = (k > 0 && d_a > 0.0).then(|| Retreat {
+                dir_m: way_out(&travel, here, from_yaw),
+                length_m: d_a,
+                yaw_rad: from_yaw,
+            });
             let (goal, then_step_to) = if d_a > 0.0 {
+                let out = way_out(&travel, st.centre_m, st.yaw_rad);
                 (
-                    [st.centre_m[0] - d_a * cy, st.centre_m[1] - d_a * sy],
+                    [st.centre_m[0] + d_a * out[0], st.centre_m[1] + d_a * out[1]],
                     Some(st.centre_m),
                 )
             } else {
@@ -1623,7 +1661,11 @@ pub fn run_inspection_trial(
         let here = [here[0], here[1]];
         let d_a = s.approach_standoff_m;
         let from_yaw = planar(&r.est.q)[2];
-        let retreat = (n_stances > 0 && d_a > 0.0).then_some((d_a, from_yaw));
+        let retreat = (n_stances > 0 && d_a > 0.0).then(|| Retreat {
+            dir_m: way_out(&travel, here, from_yaw),
+            length_m: d_a,
+            yaw_rad: from_yaw,
+        });
         let waypoints = walk_waypoints(&travel, s.follow_travel_path, here, retreat, goal);
         let leg_m: f64 = waypoints.windows(2).map(|w| dist2(w[0], w[1])).sum();
         let timeout = s.stance_timeout_base_s + s.stance_timeout_per_m_s * leg_m;
@@ -1736,4 +1778,50 @@ pub fn run_inspection_trial(
         wall_s: wall.elapsed().as_secs_f64(),
         trace: std::mem::take(&mut r.trace),
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use planner::TravelDistance;
+    use robot::{Geometry, PlacedShape};
+    use std::f64::consts::FRAC_PI_2;
+
+    /// A 4 x 2 m box car centred on the origin.
+    fn box_car() -> TravelMap {
+        let car = [PlacedShape {
+            pose: Isometry3::translation(0.0, 0.0, 0.7),
+            geometry: Geometry::Box {
+                half_extents: Vector3::new(2.0, 1.0, 0.6),
+            },
+        }];
+        TravelMap::new(&car, 0.5, TravelDistance::AroundBody)
+    }
+
+    fn close(u: [f64; 2], v: [f64; 2]) -> bool {
+        (u[0] - v[0]).abs() < 1e-9 && (u[1] - v[1]).abs() < 1e-9
+    }
+
+    #[test]
+    fn way_out_is_straight_back_facing_the_car_and_out_from_it_otherwise() {
+        let m = box_car();
+        let beside = [0.5, -1.4];
+        let h = std::f64::consts::FRAC_1_SQRT_2;
+        // Facing the car's side (+y): straight back.
+        assert!(close(way_out(&m, beside, FRAC_PI_2), [0.0, -1.0]));
+        // Facing away from it: still out from the car, never towards it.
+        assert!(close(way_out(&m, beside, -FRAC_PI_2), [0.0, -1.0]));
+        // Facing along the side (+x): halfway between backwards and out.
+        assert!(close(way_out(&m, beside, 0.0), [-h, -h]));
+        // Whatever the heading, the way out never leads closer to the car.
+        for k in 0..64 {
+            let yaw = k as f64 * std::f64::consts::TAU / 64.0;
+            let d = way_out(&m, beside, yaw);
+            assert!((d[0].hypot(d[1]) - 1.0).abs() < 1e-12);
+            assert!(d[1] <= -h + 1e-12, "yaw {yaw}: {d:?}");
+        }
+        // Without a car: backwards.
+        let none = TravelMap::new(&[], 0.5, TravelDistance::AroundBody);
+        assert!(close(way_out(&none, beside, 0.0), [-1.0, 0.0]));
+    }
 }

@@ -79,6 +79,48 @@ roll_free = true
     path
 }
 
+/// The sedan's body with one random target (`inspect scenario random --targets 14 --seed 1`,
+/// its `random_14`) that the arm reaches only with the robot's back to the car: the stance is
+/// beside the front right wheel, facing away from the body. Written to `dir/facing_away.toml`.
+fn facing_away_scenario(dir: &Path) -> PathBuf {
+    let sedan = std::fs::read_to_string(sedan_dts14_path()).unwrap();
+    let head = &sedan[..sedan.find("[[targets]]").unwrap()];
+    let urdf = repo().join("scenarios/robots/kuavo_4pro.urdf");
+    let head = head
+        .replace(
+            "urdf = \"../robots/kuavo_4pro.urdf\"",
+            &format!("urdf = {:?}", urdf.to_str().unwrap()),
+        )
+        .replace(
+            "start = { x_m = -3.8, y_m = 2.2, yaw_rad = 0.0 }",
+            "start = { x_m = 1.0, y_m = -2.3, yaw_rad = 0.0 }",
+        )
+        .replace(
+            "end = { x_m = -3.8, y_m = -2.2, yaw_rad = 0.0 }",
+            "end = { x_m = 1.0, y_m = -2.3, yaw_rad = 0.0 }",
+        );
+    assert!(
+        head.contains("y_m = -2.3"),
+        "the sedan's start line changed"
+    );
+    let target = r#"
+[[targets]]
+id = "random_14"
+kind = "flush"
+position = [2.1218249880070243, -1.9118994987238438, 1.5755988940843677]
+normal = [0.2027174120237633, 0.4368112552398529, -0.8764140449343403]
+standoff_m = 0.12
+dwell_s = 1.0
+
+[targets.pose]
+position = [2.146151077449876, -1.8594821480950614, 1.4704292086922468]
+rpy_rad = [-0.4222732780278379, -0.28087903824300314, 2.154292584910962]
+"#;
+    let path = dir.join("facing_away.toml");
+    std::fs::write(&path, format!("{head}{target}")).unwrap();
+    path
+}
+
 fn trial(scenario: &Path, seed: u64, max_time_s: f64) -> (InspectionReport, Vec<TrialProgress>) {
     let sc = Scenario::load(scenario).unwrap();
     let mut cfg = InspectionTrialConfig::new(sc, Method::Mip);
@@ -319,6 +361,30 @@ fn run_cli_rejects_bad_input_and_writes_nothing() {
     assert_eq!(o.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&o.stderr).contains("--max-time"));
     assert!(!out.exists());
+}
+
+/// A stance that faces away from the car is approached and left without touching it: the
+/// approach point and the first metres of the walk away lie out from the body, not behind the
+/// robot (where the robot used to walk up against the front wheel and turn on the spot into
+/// the body).
+#[test]
+fn stance_facing_away_from_the_car_is_reached_without_contact() {
+    let dir = temp_dir("facing-away");
+    let path = facing_away_scenario(&dir);
+    let (r, _) = trial(&path, 0, 120.0);
+    print(&r);
+    assert_eq!(r.plan.stances.len(), 1);
+    let st = &r.plan.stances[0];
+    // The robot's back is to the car's right side (y = -0.925 m).
+    assert!(st.centre_m[1] < -1.2 && st.yaw_rad.sin() < -0.9, "{st:?}");
+    assert!(r.fall.is_none(), "fell: {:?}", r.fall);
+    assert_eq!(r.body_contacts.ticks, 0, "{:?}", r.body_contacts);
+    assert!(r.completed && r.targets_scanned == 1);
+    assert!(
+        r.targets[0].position_error_max_m <= 5e-3,
+        "{:?}",
+        r.targets[0]
+    );
 }
 
 /// The issue's acceptance test: the sedan with the MIP plan, no fall, no body contact, every

@@ -338,6 +338,41 @@ impl TravelMap {
         Some(best.1)
     }
 
+    /// Unit vector pointing away from the raw footprint at `p`: from the footprint's boundary
+    /// point nearest to `p` towards `p` (the outward normal of the nearest edge, or the
+    /// direction from the nearest corner). The way to back off from the car, or to approach a
+    /// stance from, whichever way the robot faces there. `None` without a footprint, or when
+    /// `p` is on or inside it.
+    pub fn away_from_footprint(&self, p: [f64; 2]) -> Option<[f64; 2]> {
+        let n = self.footprint.len();
+        if n < 3 {
+            return None;
+        }
+        let inside = (0..n).all(|k| cross(self.footprint[k], self.footprint[(k + 1) % n], p) > 0.0);
+        if inside {
+            return None;
+        }
+        let mut best = (f64::INFINITY, p);
+        for k in 0..n {
+            let a = self.footprint[k];
+            let b = self.footprint[(k + 1) % n];
+            let (dx, dy) = (b[0] - a[0], b[1] - a[1]);
+            let l2 = dx * dx + dy * dy;
+            let t = if l2 > 0.0 {
+                (((p[0] - a[0]) * dx + (p[1] - a[1]) * dy) / l2).clamp(0.0, 1.0)
+            } else {
+                0.0
+            };
+            let q = [a[0] + t * dx, a[1] + t * dy];
+            let d = dist(p, q);
+            if d < best.0 {
+                best = (d, q);
+            }
+        }
+        let (d, q) = best;
+        (d > EPS).then(|| [(p[0] - q[0]) / d, (p[1] - q[1]) / d])
+    }
+
     /// Principal axis of the footprint (heading of its longest extent), rad.
     pub fn principal_axis_rad(&self) -> f64 {
         let n = self.footprint.len();
@@ -384,6 +419,30 @@ mod tests {
         assert!(m.inside_obstacle([2.49, 0.0]));
         assert!(!m.inside_obstacle([2.53, 0.0]));
         assert!(inflated.len() > 8);
+    }
+
+    #[test]
+    fn away_from_footprint_is_the_outward_normal_or_the_corner_direction() {
+        let m = TravelMap::new(&car(), 0.4, TravelDistance::AroundBody);
+        let close = |u: Option<[f64; 2]>, v: [f64; 2]| {
+            let u = u.expect("outside the footprint");
+            (u[0] - v[0]).abs() < 1e-9 && (u[1] - v[1]).abs() < 1e-9
+        };
+        // Beside the long sides and the ends: the edge normals.
+        assert!(close(m.away_from_footprint([0.5, -1.6]), [0.0, -1.0]));
+        assert!(close(m.away_from_footprint([-0.3, 1.2]), [0.0, 1.0]));
+        assert!(close(m.away_from_footprint([2.7, 0.4]), [1.0, 0.0]));
+        // Off a corner: from the corner, whichever way the point lies.
+        let h = std::f64::consts::FRAC_1_SQRT_2;
+        assert!(close(m.away_from_footprint([2.5, -1.5]), [h, -h]));
+        // On or inside the footprint there is no way out.
+        assert!(m.away_from_footprint([0.0, 0.0]).is_none());
+        assert!(m.away_from_footprint([2.0, 0.3]).is_none());
+        assert!(
+            TravelMap::new(&[], 0.4, TravelDistance::AroundBody)
+                .away_from_footprint([5.0, 5.0])
+                .is_none()
+        );
     }
 
     #[test]
