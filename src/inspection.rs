@@ -149,8 +149,11 @@ pub struct InspectionSettings {
     /// without going back to carry in between, straight or through the next target's via pose,
     /// when those moves keep clear of the car ([`arm_motion::plan_chained_motion`]). Default true.
     pub chain_scans: bool,
-    /// Extra clearance of that walk beyond the planner's inflated footprint, m. Default 0.15
-    /// (the walking controller's lateral tracking error on sideways walks is about 0.1 m).
+    /// Extra clearance of that walk beyond the planner's inflated footprint, m. Default 0.25:
+    /// the walking controller's lateral tracking error is about 0.1 m on sideways walks and up
+    /// to 0.15 m just after a corner of the path, and the carried scanner hand swings out to
+    /// 0.4 m beside the base; with 0.15 the hand brushed the bumpers on 2 of 3 random 14-target
+    /// sets (5 and 119 contact ticks), none with 0.25; the sedan trials are 0.1-0.5 s longer.
     pub travel_extra_margin_m: f64,
     /// Fall: base height below this, m. Default 0.55.
     pub fall_height_m: f64,
@@ -175,7 +178,7 @@ impl Default for InspectionSettings {
             scan_settle_s: 0.5,
             trace_every: 100,
             follow_travel_path: true,
-            travel_extra_margin_m: 0.15,
+            travel_extra_margin_m: 0.25,
             walk_forward_min_m: 1.2,
             approach_standoff_m: 0.4,
             turn_in_place_rad: 1.0,
