@@ -361,6 +361,10 @@ pub struct StanceReport {
     pub inside_tolerance: bool,
     /// Time spent walking to the stance, s.
     pub walking_s: f64,
+    /// Whether it was reached by single steps alone from the previous stance (a neighbour:
+    /// closer than `approach_standoff_m`, about the same heading), without backing out and
+    /// walking round to an approach point.
+    pub single_steps_only: bool,
     /// Time spent standing (settling and scanning) at it, s.
     pub standing_s: f64,
     /// Simulated time of arrival, s.
@@ -1532,11 +1536,11 @@ pub fn run_inspection_trial(
         let d_a = s.approach_standoff_m;
         let turn_rad = controller::types::wrap_angle_rad(st.yaw_rad - from_yaw).abs();
         let t0 = r.est.t_s;
-        let walked = if d_a > 0.0
+        let single_steps_only = d_a > 0.0
             && k > 0
             && dist2(here, st.centre_m) < d_a
-            && turn_rad < NEIGHBOUR_STANCE_TURN_RAD
-        {
+            && turn_rad < NEIGHBOUR_STANCE_TURN_RAD;
+        let walked = if single_steps_only {
             // A neighbouring stance with about the same heading: single steps only.
             r.step_to(st.centre_m, st.yaw_rad, s.stance_timeout_base_s)?
         } else {
@@ -1593,6 +1597,7 @@ pub fn run_inspection_trial(
             base_error_rad: controller::types::wrap_angle_rad(b[2] - st.yaw_rad),
             inside_tolerance: base_error_m <= st.tolerance_radius_m,
             walking_s,
+            single_steps_only,
             standing_s: 0.0,
             arrival_t_s,
             contact_ticks: 0,

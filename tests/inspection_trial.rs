@@ -185,6 +185,18 @@ fn two_target_trial_runs_end_to_end() {
     assert!(r.fall.is_none(), "fell: {:?}", r.fall);
     assert!(r.completed, "the trial did not complete");
     assert_eq!(r.targets_scanned, 2);
+    // Walking to each stance, standing at it and walking to the end account for the task time.
+    let accounted = r
+        .stances
+        .iter()
+        .map(|s| s.walking_s + s.standing_s)
+        .sum::<f64>()
+        + r.end.as_ref().expect("the end was walked to").walking_s;
+    assert!(
+        (accounted - r.task_time_s).abs() < 1e-6,
+        "{accounted} s of {} s",
+        r.task_time_s
+    );
     for st in &r.stances {
         assert!(st.reached && st.inside_tolerance, "{st:?}");
     }
@@ -298,11 +310,21 @@ fn compare_cli_runs_both_plans() {
     let stdout = String::from_utf8_lossy(&o.stdout);
     assert_eq!(o.status.code(), Some(1), "{stdout}");
     assert!(stdout.contains("task time, measured (s)"), "{stdout}");
+    assert!(stdout.contains("stances by single steps only"), "{stdout}");
     assert!(stdout.contains("n/a"), "{stdout}");
     let c: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(out.join("compare.json")).unwrap()).unwrap();
     assert!(c["task_time_reduction_percent"].is_null());
     assert_eq!(c["mip"]["targets"], 2);
+    for m in ["mip", "naive"] {
+        for f in ["walking_s", "at_stances_s", "single_step_moves"] {
+            assert!(
+                c[m][f].as_f64().is_some_and(|x| x >= 0.0),
+                "{m}.{f}: {}",
+                c[m][f]
+            );
+        }
+    }
     for m in ["mip", "naive"] {
         for f in ["trial.json", "trial.svg", "trace.csv"] {
             assert!(out.join(m).join(f).is_file(), "{m}/{f} missing");

@@ -42,6 +42,13 @@ pub struct Column {
     pub planned_objective_s: f64,
     /// Measured task time, s.
     pub task_time_s: f64,
+    /// Measured time walking: to every stance and to the end pose, s.
+    pub walking_s: f64,
+    /// Measured time at the stances (settling and scanning), s.
+    pub at_stances_s: f64,
+    /// Stances reached by single steps alone from the previous one (neighbours), without a
+    /// walk round to an approach point.
+    pub single_step_moves: usize,
     /// Whether the trial completed.
     pub completed: bool,
     /// Falls (0 or 1: a fall ends the trial).
@@ -73,6 +80,10 @@ impl Column {
             planned_walk_m: r.plan.path_length_m,
             planned_objective_s: r.plan.objective_s,
             task_time_s: r.task_time_s,
+            walking_s: r.stances.iter().map(|s| s.walking_s).sum::<f64>()
+                + r.end.as_ref().map_or(0.0, |e| e.walking_s),
+            at_stances_s: r.stances.iter().map(|s| s.standing_s).sum(),
+            single_step_moves: r.stances.iter().filter(|s| s.single_steps_only).count(),
             completed: r.completed,
             falls: usize::from(r.fell),
             fall_t_s: r.fall.as_ref().map(|f| f.t_s),
@@ -136,6 +147,21 @@ pub fn table(c: &Comparison) -> String {
         "task time, measured (s)",
         format!("{:.1}", m.task_time_s),
         format!("{:.1}", n.task_time_s),
+    );
+    s += &row(
+        "  walking (s)",
+        format!("{:.1}", m.walking_s),
+        format!("{:.1}", n.walking_s),
+    );
+    s += &row(
+        "  at stances (s)",
+        format!("{:.1}", m.at_stances_s),
+        format!("{:.1}", n.at_stances_s),
+    );
+    s += &row(
+        "stances by single steps only",
+        m.single_step_moves.to_string(),
+        n.single_step_moves.to_string(),
     );
     s += &row(
         "completed",
