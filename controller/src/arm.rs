@@ -23,7 +23,10 @@ use crate::settings::ControllerSettings;
 use crate::{Error, Result};
 use rand::Rng;
 use robot::math::{DVector, Isometry3, Unit, Vector3};
-use robot::{Data, IkChain, IkSettings, IkTarget, JointCommand, Model, OrientationTarget};
+use robot::{
+    Data, IkChain, IkSettings, IkTarget, JointCommand, Model, ON_LIMIT_TOLERANCE_RAD,
+    OrientationTarget,
+};
 
 /// Arm reaching settings. Public fields with units and defaults.
 #[derive(Clone, Debug, PartialEq)]
@@ -301,9 +304,6 @@ pub struct ArmReach {
 
 /// Name of the chain root frame (on the floating base).
 pub const ARM_CHAIN_ROOT: &str = "base_link";
-
-/// A joint this close to a limit counts as on it (the IK clamps onto the limit exactly), rad.
-const LIMIT_TOL_RAD: f64 = 1e-9;
 
 /// What the IK attempts do with a converged solution.
 enum Accept {
@@ -593,9 +593,11 @@ impl ArmReach {
 
     /// Whether the scan pose `q_arm` stays re-solvable ([`retarget`](Self::retarget) converges
     /// within tolerance) when the base moves by `sway_m` along each of its own axes, either way,
-    /// or turns by `sway_rad` about its vertical axis, either way, from `world_from_base`: a scan
-    /// pose on the edge of the arm's reach (joints on their limits) loses the target when the base
-    /// settles a centimetre away during a long reach, and then scans off target for the whole hold.
+    /// or turns by `sway_rad` about its vertical axis, either way, from `world_from_base`
+    /// ([`robot::sway_offsets`], in its order; with a zero amount of either kind, the unmoved base
+    /// is re-solved first): a scan pose on the edge of the arm's reach (joints on their limits)
+    /// loses the target when the base settles a centimetre away during a long reach, and then
+    /// scans off target for the whole hold.
     pub fn holds_under_sway(
         &self,
         world_from_base: &Isometry3<f64>,
@@ -611,24 +613,16 @@ impl ArmReach {
                 problem: format!("must be finite and >= 0, got {sway_m} m, {sway_rad} rad"),
             });
         }
-        let shifts: [Vector3<f64>; 6] = [
-            Vector3::x(),
-            -Vector3::x(),
-            Vector3::y(),
-            -Vector3::y(),
-            Vector3::z(),
-            -Vector3::z(),
-        ];
-        for d in shifts {
-            let moved =
-                world_from_base * Isometry3::translation(sway_m * d.x, sway_m * d.y, sway_m * d.z);
-            if !self.resolve(&moved, target, q_arm, rng)?.1 {
-                return Ok(false);
-            }
-        }
-        for yaw in [sway_rad, -sway_rad] {
-            let turned = world_from_base * Isometry3::rotation(Vector3::z() * yaw);
-            if !self.resolve(&turned, target, q_arm, rng)?.1 {
+        // Without a sway of some kind the pose must still re-solve at the measured base itself.
+        let unmoved = (sway_m == 0.0 || sway_rad == 0.0).then(Isometry3::identity);
+        for offset in unmoved
+            .into_iter()
+            .chain(robot::sway_offsets(sway_m, sway_m, sway_rad))
+        {
+            if !self
+                .resolve(&(world_from_base * offset), target, q_arm, rng)?
+                .1
+            {
                 return Ok(false);
             }
         }
@@ -636,8 +630,8 @@ impl ArmReach {
     }
 
     /// The warm re-solve of [`retarget`](Self::retarget): the better result of the free and (when
-    /// joints sit on a limit) the limit-held solve, whether it converged, and its weighted error
-    /// (position + `orientation_weight_m` x orientation), m.
+    /// joints sit on a limit) the limit-held solve ([`IkChain::solve_with_limit_retry`]), whether
+    /// it converged, and its weighted error (position + `orientation_weight_m` x orientation), m.
     fn resolve(
         &self,
         world_from_base: &Isometry3<f64>,
@@ -656,33 +650,13 @@ impl ArmReach {
             max_restarts: 0,
             ..self.settings.ik
         };
-        let w = one.orientation_weight_m;
         let ik_target = self.ik_target(world_from_base, target);
-        let r = self.chain.solve(&ik_target, q_arm, None, &one, rng)?;
-        let free_cost = r.position_error_m + w * r.orientation_error_rad;
-        if r.success {
-            return Ok((r.q, true, free_cost));
-        }
-        // Joints on a limit stall the clamped least-squares step whenever the correction pushes
-        // them outwards (the step is computed as if they moved, then clamped): solve again with
-        // them held on the limit, so that the other joints make the whole correction.
-        let locked: Vec<bool> = q_arm
-            .iter()
-            .zip(self.chain.lower_rad.iter().zip(&self.chain.upper_rad))
-            .map(|(&q, (&lo, &hi))| q <= lo + LIMIT_TOL_RAD || q >= hi - LIMIT_TOL_RAD)
-            .collect();
-        if !locked.contains(&true) {
-            return Ok((r.q, false, free_cost));
-        }
-        let h = self
+        let best = self
             .chain
-            .solve(&ik_target, q_arm, Some(&locked), &one, rng)?;
-        let held_cost = h.position_error_m + w * h.orientation_error_rad;
-        Ok(if h.success || held_cost < free_cost {
-            (h.q, h.success, held_cost)
-        } else {
-            (r.q, false, free_cost)
-        })
+            .solve_with_limit_retry(&ik_target, q_arm, ON_LIMIT_TOLERANCE_RAD, &one, rng)?
+            .into_best();
+        let cost = best.weighted_error_m(one.orientation_weight_m);
+        Ok((best.q, best.success, cost))
     }
 
     /// Whether the min-jerk move `a -> b` keeps clear of the car, checked at

@@ -17,7 +17,7 @@ use crate::target::{PlanTarget, PlanningProblem};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use robot::math::{Isometry3, Translation3, Unit, UnitQuaternion, Vector3};
-use robot::{IkChain, IkSettings, IkTarget, Model, OrientationTarget};
+use robot::{IkChain, IkSettings, IkTarget, Model, ON_LIMIT_TOLERANCE_RAD, OrientationTarget};
 use std::collections::{BTreeMap, VecDeque};
 
 /// Root frame of the virtual arm chain.
@@ -35,8 +35,6 @@ const PROBE_CONTINUE_ORIENTATION_RAD: f64 = 0.2;
 /// during a hold (near a joint limit or the edge of reach the step is short, and 40 iterations
 /// left interior cells of the sedan's regions failing the check).
 const MARGIN_ITERATIONS: usize = 150;
-/// A joint this close to a limit counts as on it (the IK clamps onto the limit exactly), rad.
-const LIMIT_TOL_RAD: f64 = 1e-9;
 
 /// How hard the sampler tries at each cell.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -294,42 +292,31 @@ impl ArmModel {
             max_restarts: 0,
             ..IkSettings::default()
         };
-        let mut offsets: Vec<Isometry3<f64>> = Vec::with_capacity(6);
-        if m > 0.0 {
-            // Horizontal offsets only: the walking controller holds the base height, and the
-            // sedan's low door seams, which a base 1 cm higher no longer reaches, are scanned
-            // within 0.8 mm.
-            for (dx, dy) in [(m, 0.0), (-m, 0.0), (0.0, m), (0.0, -m)] {
-                offsets.push(Isometry3::translation(dx, dy, 0.0));
-            }
-        }
-        if a > 0.0 {
-            for s in [a, -a] {
-                offsets.push(Isometry3::rotation(Vector3::z() * s));
-            }
-        }
-        // Joints on a limit stall the clamped least-squares step whenever the correction pushes
-        // them outwards: a failed re-solve is tried once more with them held on the limit, so
-        // that the other joints make the whole correction (as the arm's hold re-solve does).
-        let on_limit: Vec<bool> = q_rad
-            .iter()
-            .zip(self.chain.lower_rad.iter().zip(&self.chain.upper_rad))
-            .map(|(&q, (&lo, &hi))| q <= lo + LIMIT_TOL_RAD || q >= hi - LIMIT_TOL_RAD)
-            .collect();
-        let held = on_limit.contains(&true).then_some(on_limit.as_slice());
-        offsets.iter().all(|offset| {
+        // Horizontal offsets only: the walking controller holds the base height, and the sedan's
+        // low door seams, which a base 1 cm higher no longer reaches, are scanned within 0.8 mm.
+        robot::sway_offsets(m, 0.0, a).iter().all(|offset| {
             let moved = world_from_base * offset;
             let ik_target = self.ik_target(target, &moved);
-            let mut solve = |locked: Option<&[bool]>| {
-                counts.ik_attempts += 1;
-                self.chain
-                    .solve(&ik_target, q_rad, locked, &settings, rng)
-                    .is_ok_and(|r| {
-                        counts.ik_iterations += r.iterations;
-                        r.success
-                    })
-            };
-            solve(None) || held.is_some_and(|l| solve(Some(l)))
+            // Joints on a limit stall the clamped least-squares step: a failed re-solve is tried
+            // once more with them held on the limit (as the arm's hold re-solve does).
+            match self.chain.solve_with_limit_retry(
+                &ik_target,
+                q_rad,
+                ON_LIMIT_TOLERANCE_RAD,
+                &settings,
+                rng,
+            ) {
+                Ok(r) => {
+                    counts.ik_attempts += r.solves();
+                    counts.ik_iterations += r.iterations();
+                    r.success()
+                }
+                // Refused (q_rad not of the chain's length): the pose does not hold.
+                Err(_) => {
+                    counts.ik_attempts += 1;
+                    false
+                }
+            }
         })
     }
 

@@ -98,6 +98,89 @@ pub struct IkResult {
     pub attempts: usize,
 }
 
+impl IkResult {
+    /// Weighted error `position_error_m + orientation_weight_m * orientation_error_rad`, m: the
+    /// cost by which [`IkChain::solve`] ranks its attempts.
+    pub fn weighted_error_m(&self, orientation_weight_m: f64) -> f64 {
+        self.position_error_m + orientation_weight_m * self.orientation_error_rad
+    }
+}
+
+/// A joint this close to one of its limits counts as on it, rad: the solver clamps a joint onto
+/// its limit exactly, so only rounding separates a clamped joint from the limit.
+pub const ON_LIMIT_TOLERANCE_RAD: f64 = 1e-9;
+
+/// Outcome of [`IkChain::solve_with_limit_retry`]: the free solve and, when it ran, the retry
+/// with the joints on a limit held there.
+#[derive(Clone, Debug, PartialEq)]
+pub struct LimitRetryResult {
+    /// The solve from `q_init` with every joint free.
+    pub free: IkResult,
+    /// The solve from `q_init` with the joints that sit on a limit locked there: run only when
+    /// the free solve failed and at least one joint of `q_init` is on a limit.
+    pub held: Option<IkResult>,
+    /// Orientation weight of the settings both solves used, m/rad.
+    orientation_weight_m: f64,
+}
+
+impl LimitRetryResult {
+    /// Whether either solve met both tolerances.
+    pub fn success(&self) -> bool {
+        self.free.success || self.held.as_ref().is_some_and(|h| h.success)
+    }
+
+    /// Number of solves run (1, or 2 with the limit-held retry).
+    pub fn solves(&self) -> usize {
+        1 + usize::from(self.held.is_some())
+    }
+
+    /// Iterations of both solves together.
+    pub fn iterations(&self) -> usize {
+        self.free.iterations + self.held.as_ref().map_or(0, |h| h.iterations)
+    }
+
+    /// The better of the two results: the free one when it succeeded or no retry ran; else the
+    /// held one when it succeeded or has the lower weighted error
+    /// ([`IkResult::weighted_error_m`] at the solves' orientation weight); else the free one.
+    pub fn into_best(self) -> IkResult {
+        let w = self.orientation_weight_m;
+        match self.held {
+            Some(h)
+                if !self.free.success
+                    && (h.success || h.weighted_error_m(w) < self.free.weighted_error_m(w)) =>
+            {
+                h
+            }
+            _ => self.free,
+        }
+    }
+}
+
+/// Base displacements for a sway check, in the base frame, in this order: `+x, -x, +y, -y` by
+/// `horizontal_m`, `+z, -z` by `vertical_m`, then turns about `+z` by `+yaw_rad` and `-yaw_rad`.
+/// A kind whose amount is not positive (zero, negative or NaN) contributes no displacement, so
+/// the list has 0 to 8 entries. Apply one as `world_from_base * offset`.
+pub fn sway_offsets(horizontal_m: f64, vertical_m: f64, yaw_rad: f64) -> Vec<Isometry3<f64>> {
+    let mut offsets = Vec::with_capacity(8);
+    if horizontal_m > 0.0 {
+        let m = horizontal_m;
+        for (dx, dy) in [(m, 0.0), (-m, 0.0), (0.0, m), (0.0, -m)] {
+            offsets.push(Isometry3::translation(dx, dy, 0.0));
+        }
+    }
+    if vertical_m > 0.0 {
+        for dz in [vertical_m, -vertical_m] {
+            offsets.push(Isometry3::translation(0.0, 0.0, dz));
+        }
+    }
+    if yaw_rad > 0.0 {
+        for yaw in [yaw_rad, -yaw_rad] {
+            offsets.push(Isometry3::rotation(Vector3::z() * yaw));
+        }
+    }
+    offsets
+}
+
 #[derive(Clone, Copy, Debug)]
 enum Element {
     Fixed(Isometry3<f64>),
@@ -316,6 +399,42 @@ impl IkChain {
         Ok(best)
     }
 
+    /// Solves for `target` from `q_init` like [`solve`](Self::solve) and, when that fails and some
+    /// joints of `q_init` are within `limit_tolerance_rad` of a limit, once more from `q_init`
+    /// with those joints locked. Joints on a limit stall the clamped least-squares step whenever
+    /// the correction pushes them outwards (the step is computed as if they moved, then
+    /// clamped); held there, the other joints make the whole correction. Both results are
+    /// returned ([`LimitRetryResult::into_best`] picks one). Use [`ON_LIMIT_TOLERANCE_RAD`] as
+    /// the tolerance unless a caller needs another.
+    pub fn solve_with_limit_retry(
+        &self,
+        target: &IkTarget,
+        q_init: &[f64],
+        limit_tolerance_rad: f64,
+        settings: &IkSettings,
+        rng: &mut impl Rng,
+    ) -> Result<LimitRetryResult, Error> {
+        let free = self.solve(target, q_init, None, settings, rng)?;
+        let mut held = None;
+        if !free.success {
+            let on_limit: Vec<bool> = q_init
+                .iter()
+                .zip(self.lower_rad.iter().zip(&self.upper_rad))
+                .map(|(&q, (&lo, &hi))| {
+                    q <= lo + limit_tolerance_rad || q >= hi - limit_tolerance_rad
+                })
+                .collect();
+            if on_limit.contains(&true) {
+                held = Some(self.solve(target, q_init, Some(&on_limit), settings, rng)?);
+            }
+        }
+        Ok(LimitRetryResult {
+            free,
+            held,
+            orientation_weight_m: settings.orientation_weight_m,
+        })
+    }
+
     fn descend(
         &self,
         target: &IkTarget,
@@ -414,4 +533,114 @@ fn error_vector(t: &Isometry3<f64>, target: &IkTarget) -> (Vector6<f64>, Matrix3
         OrientationTarget::Free => (Vector3::zeros(), Matrix3::zeros()),
     };
     (Vector6::new(dp.x, dp.y, dp.z, dw.x, dw.y, dw.z), proj)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::SeedableRng;
+    use rand_chacha::ChaCha8Rng;
+
+    fn right_arm() -> IkChain {
+        let m = crate::kuavo_4pro().unwrap();
+        IkChain::new(&m, "base_link", "zarm_r7_end_effector").unwrap()
+    }
+
+    /// One warm attempt, as the sway checks make it.
+    fn warm() -> IkSettings {
+        IkSettings {
+            max_restarts: 0,
+            ..IkSettings::default()
+        }
+    }
+
+    #[test]
+    fn a_joint_on_its_limit_stalls_the_free_re_solve_and_the_held_retry_converges() {
+        let chain = right_arm();
+        // The wrist yaw on its lower limit; the base 5 mm back, so the correction pushes the
+        // wrist yaw outwards and the clamped step stalls.
+        let q = [-0.6, -0.4, 0.2, -1.0, 0.3, 0.1, chain.lower_rad[6]];
+        let moved = Isometry3::translation(-0.005, 0.0, 0.0);
+        let target = IkTarget::pose(&(moved.inverse() * chain.forward(&q)));
+        let mut rng = ChaCha8Rng::seed_from_u64(1);
+        let r = chain
+            .solve_with_limit_retry(&target, &q, ON_LIMIT_TOLERANCE_RAD, &warm(), &mut rng)
+            .unwrap();
+        assert!(!r.free.success, "{:?}", r.free);
+        assert!(r.free.position_error_m > 1e-3, "{:?}", r.free);
+        let held = r.held.clone().expect("a joint is on its limit");
+        assert!(held.success, "{held:?}");
+        assert_eq!(held.q[6], chain.lower_rad[6]);
+        assert!(r.success());
+        assert_eq!(r.solves(), 2);
+        assert_eq!(r.iterations(), r.free.iterations + held.iterations);
+        // The plain solve from the same start is the free result: the retry is what converges.
+        let plain = chain.solve(&target, &q, None, &warm(), &mut rng).unwrap();
+        assert_eq!(plain, r.free);
+        assert_eq!(r.into_best(), held);
+    }
+
+    #[test]
+    fn no_retry_when_the_free_solve_converges_or_no_joint_is_on_a_limit() {
+        let chain = right_arm();
+        let mut rng = ChaCha8Rng::seed_from_u64(2);
+        // Converges from its own angles: one solve.
+        let q = [-0.6, -0.4, 0.2, -1.0, 0.3, 0.1, chain.lower_rad[6]];
+        let here = IkTarget::pose(&chain.forward(&q));
+        let r = chain
+            .solve_with_limit_retry(&here, &q, ON_LIMIT_TOLERANCE_RAD, &warm(), &mut rng)
+            .unwrap();
+        assert!(r.free.success && r.held.is_none() && r.solves() == 1);
+        // Out of reach with every joint inside its limits: the free result, no retry.
+        let inner = [-0.6, -0.4, 0.2, -1.0, 0.3, 0.1, 0.2];
+        let far = IkTarget::pose(&Isometry3::translation(2.0, 0.0, 0.0));
+        let r = chain
+            .solve_with_limit_retry(&far, &inner, ON_LIMIT_TOLERANCE_RAD, &warm(), &mut rng)
+            .unwrap();
+        assert!(!r.success() && r.held.is_none());
+        assert_eq!(r.clone().into_best(), r.free);
+        // Out of reach with a joint on a limit: both fail, the lower weighted error is kept.
+        let r = chain
+            .solve_with_limit_retry(&far, &q, ON_LIMIT_TOLERANCE_RAD, &warm(), &mut rng)
+            .unwrap();
+        let held = r.held.clone().expect("retried");
+        assert!(!r.success());
+        let w = warm().orientation_weight_m;
+        let lower = if held.weighted_error_m(w) < r.free.weighted_error_m(w) {
+            held
+        } else {
+            r.free.clone()
+        };
+        assert_eq!(r.into_best(), lower);
+        // A wrongly sized start is refused.
+        assert!(matches!(
+            chain.solve_with_limit_retry(&far, &q[..6], ON_LIMIT_TOLERANCE_RAD, &warm(), &mut rng),
+            Err(Error::DimensionMismatch { .. })
+        ));
+    }
+
+    #[test]
+    fn sway_offsets_come_in_a_fixed_order_and_skip_kinds_without_an_amount() {
+        let all = sway_offsets(0.01, 0.02, 0.03);
+        let t: Vec<[f64; 3]> = all.iter().map(|o| o.translation.vector.into()).collect();
+        let yaw: Vec<f64> = all.iter().map(|o| o.rotation.scaled_axis().z).collect();
+        assert_eq!(
+            &t[..6],
+            &[
+                [0.01, 0.0, 0.0],
+                [-0.01, 0.0, 0.0],
+                [0.0, 0.01, 0.0],
+                [0.0, -0.01, 0.0],
+                [0.0, 0.0, 0.02],
+                [0.0, 0.0, -0.02],
+            ]
+        );
+        assert!(all[..6].iter().all(|o| o.rotation.angle() == 0.0));
+        assert!(t[6..].iter().all(|v| *v == [0.0; 3]));
+        assert!((yaw[6] - 0.03).abs() < 1e-15 && (yaw[7] + 0.03).abs() < 1e-15);
+        assert_eq!(sway_offsets(0.01, 0.0, 0.03).len(), 6);
+        assert_eq!(sway_offsets(0.0, 0.0, 0.03), all[6..].to_vec());
+        assert_eq!(sway_offsets(0.01, 0.0, -1.0), all[..4].to_vec());
+        assert!(sway_offsets(0.0, f64::NAN, 0.0).is_empty());
+    }
 }

@@ -40,7 +40,10 @@ pub use configuration::{difference, integrate, neutral, random_configuration};
 pub use crba::crba;
 pub use data::Data;
 pub use error::Error;
-pub use ik::{IkChain, IkResult, IkSettings, IkTarget, OrientationTarget};
+pub use ik::{
+    IkChain, IkResult, IkSettings, IkTarget, LimitRetryResult, ON_LIMIT_TOLERANCE_RAD,
+    OrientationTarget, sway_offsets,
+};
 pub use jacobian::{ReferenceFrame, frame_jacobian};
 pub use kinematics::forward_kinematics;
 pub use model::{Body, Collision, Frame, Geometry, Inertia, Joint, Model, PlacedShape};
