@@ -19,9 +19,11 @@
 //!    stays set, so the controller's standing reference is the support of the feet), the arm
 //!    motion is planned from the *measured* base pose ([`controller::arm_motion`]: the direct
 //!    min-jerk move, a via pose or a planned joint-space path, clear of the car by the planner's
-//!    collision model), the scan pose is held for `scan_settle_s` plus the dwell time, the scan
-//!    (the error measurement) running over the dwell (the pose re-solved from the measured base
-//!    every `retarget_every` ticks), and the arm returns to the carry pose, or, when the stance
+//!    collision model), the scan pose is held for `scan_settle_s`, then until the scanner is
+//!    steady (`scan_start_error_m` for `scan_start_steady_s`, at most `scan_start_wait_max_s`),
+//!    then for the dwell time, the scan (the error measurement) running over the dwell (the
+//!    pose re-solved from the measured base every `retarget_every` ticks), and the arm returns
+//!    to the carry pose, or, when the stance
 //!    serves another target and the moves keep clear, goes on to its scan pose without the
 //!    return to carry: straight, or through the next target's via pose (`chain_scans`,
 //!    [`arm_motion::plan_chained_motion`]). The 7 right-arm joint commands of the controller are
@@ -116,6 +118,19 @@ pub struct InspectionSettings {
     /// walking controller balancing, the error after the move decays from about 8 mm to under
     /// 1 mm in 0.6 s).
     pub scan_settle_s: f64,
+    /// After `scan_settle_s`, the dwell starts only once the scanner has stayed within this of
+    /// its pose for `scan_start_steady_s`, m (0: at once). Default 0.001. The arm's move leaves
+    /// the base swaying, and on random targets the error at the start of the dwell was up to
+    /// 3 mm, decaying to 0.1-0.5 mm over the next second, even when it had passed under 1 mm
+    /// for a moment; a scanner operator starts the scan once the sensor is steady. The error is
+    /// the one the state estimate gives, which in this simulator is the true state.
+    pub scan_start_error_m: f64,
+    /// ... for this long, s (counted from the last part of the settle time, so a scanner that
+    /// is already steady starts on time). Default 0.2.
+    pub scan_start_steady_s: f64,
+    /// ... waiting at most this long past the settle time, s; then the dwell starts regardless.
+    /// Default 1.0.
+    pub scan_start_wait_max_s: f64,
     /// Record a trace sample every this many ticks (0 = none). Default 100 (10 Hz at 1 ms).
     pub trace_every: usize,
     /// Follow the planner's walk around the car (true) or go straight to each stance. Default true.
@@ -176,6 +191,9 @@ impl Default for InspectionSettings {
             via_move_scale: 1.5,
             retarget_every: 10,
             scan_settle_s: 0.5,
+            scan_start_error_m: 0.001,
+            scan_start_steady_s: 0.2,
+            scan_start_wait_max_s: 1.0,
             trace_every: 100,
             follow_travel_path: true,
             travel_extra_margin_m: 0.25,
@@ -206,6 +224,9 @@ impl InspectionSettings {
             ("settle_s", self.settle_s),
             ("stop_wait_s", self.stop_wait_s),
             ("scan_settle_s", self.scan_settle_s),
+            ("scan_start_error_m", self.scan_start_error_m),
+            ("scan_start_steady_s", self.scan_start_steady_s),
+            ("scan_start_wait_max_s", self.scan_start_wait_max_s),
             ("fall_height_m", self.fall_height_m),
             ("fall_tilt_rad", self.fall_tilt_rad),
             ("travel_extra_margin_m", self.travel_extra_margin_m),
@@ -408,6 +429,9 @@ pub struct TargetReport {
     /// Reached straight from the previous target's scan pose (a chained scan at a stance that
     /// serves several targets) instead of from the carry pose.
     pub chained: bool,
+    /// Time the dwell waited, after the settle time, for the scanner to hold within
+    /// `scan_start_error_m` of its pose, s.
+    pub scan_wait_s: f64,
 }
 
 /// Walk to the end pose.
@@ -1258,6 +1282,7 @@ impl Runner<'_> {
             path_waypoints: 0,
             position_error_by_tenth_m: [0.0; 10],
             chained: chained.is_some(),
+            scan_wait_s: 0.0,
         };
         let mut motion = match chained {
             Some(m) => m,
@@ -1283,10 +1308,21 @@ impl Runner<'_> {
         let (mut sum_p, mut max_p, mut max_o, mut n) = (0.0, 0.0f64, 0.0f64, 0usize);
         let every = self.cfg.settings.retarget_every;
         let settle = self.cfg.settings.scan_settle_s;
+        let start_error_m = self.cfg.settings.scan_start_error_m;
+        let max_wait_ticks = (self.cfg.settings.scan_start_wait_max_s / dt).round() as usize;
+        let steady_s = self.cfg.settings.scan_start_steady_s;
+        let steady_ticks = (steady_s / dt).round() as usize;
+        // Consecutive ticks with the scanner within `start_error_m`, counted from `steady_s`
+        // before the end of the settle time.
+        let mut steady = 0usize;
         let mut next_motion = None;
         let mut chain_tried = false;
-        for i in 0..steps {
-            let tt = i as f64 * dt;
+        // Ticks of the motion's clock (`m`) and of the loop (`i`): the clock stands still on
+        // the scan pose while the dwell waits for the scanner to settle.
+        let (mut m, mut i) = (0usize, 0usize);
+        let (mut waited, mut dwelling) = (0usize, false);
+        while m < steps {
+            let tt = m as f64 * dt;
             if let Some(next) = next
                 && tt >= hold_to
                 && !chain_tried
@@ -1337,9 +1373,28 @@ impl Runner<'_> {
                 finish(&mut rep, sum_p, max_p, max_o, n);
                 return Ok(Err((stop, rep)));
             }
+            i += 1;
             let t_after = tt + dt;
-            if sample.phase == ArmPhase::Hold && t_after >= hold_from + settle && t_after < hold_to
+            let holding = sample.phase == ArmPhase::Hold && t_after < hold_to;
+            if holding
+                && !dwelling
+                && start_error_m > 0.0
+                && t_after >= hold_from + settle - steady_s
             {
+                let (pe, _) = self
+                    .arm
+                    .scanner_error(&self.world.state().world_from_end_effector, target);
+                steady = if pe <= start_error_m { steady + 1 } else { 0 };
+            }
+            if holding && t_after >= hold_from + settle {
+                if !dwelling {
+                    if start_error_m > 0.0 && steady < steady_ticks && waited < max_wait_ticks {
+                        waited += 1;
+                        continue;
+                    }
+                    dwelling = true;
+                    rep.scan_wait_s = waited as f64 * dt;
+                }
                 let (pe, oe) = self
                     .arm
                     .scanner_error(&self.world.state().world_from_end_effector, target);
@@ -1351,6 +1406,7 @@ impl Runner<'_> {
                 let bin = (((t_after - hold_from - settle) / span * 10.0) as usize).min(9);
                 rep.position_error_by_tenth_m[bin] = rep.position_error_by_tenth_m[bin].max(pe);
             }
+            m += 1;
         }
         self.reaching = next_motion.is_some();
         rep.scanned = true;
@@ -1711,6 +1767,7 @@ pub fn run_inspection_trial(
                     path_waypoints: 0,
                     position_error_by_tenth_m: [0.0; 10],
                     chained: false,
+                    scan_wait_s: 0.0,
                 });
             }
         }

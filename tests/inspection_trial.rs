@@ -3,7 +3,7 @@
 //!
 //! The small scenario is the sedan's body with two door-gap targets on its left side, written
 //! into a temporary directory by the test; it completes (both scanned, max scanner error about
-//! 1 mm) in about 37 s of simulated time. The sedan acceptance test at the bottom runs the
+//! 0.3 mm) in about 42 s of simulated time. The sedan acceptance test at the bottom runs the
 //! whole 14-target MIP trial (about 300 s simulated, 60-120 s wall).
 
 use inspect::inspection::{
@@ -201,12 +201,17 @@ fn two_target_trial_runs_end_to_end() {
         assert!(st.reached && st.inside_tolerance, "{st:?}");
     }
     for t in &r.targets {
+        // The dwell starts once the scanner has held within 1 mm for 0.2 s: 0.34 and 0.27 mm
+        // with that, 0.69 and 0.52 mm when the dwell started right after the settle time.
         assert!(
-            t.position_error_max_m <= 5e-3,
+            t.position_error_max_m <= 0.5e-3,
             "{}: scanner error {} m",
             t.id,
             t.position_error_max_m
         );
+        // Waiting for a steady scanner does not shorten the 1 s dwell.
+        assert_eq!(t.hold_samples, 1000, "{}", t.id);
+        assert!(t.scan_wait_s > 0.0 && t.scan_wait_s <= 1.0, "{t:?}");
     }
 }
 
