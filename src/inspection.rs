@@ -140,14 +140,16 @@ pub struct InspectionSettings {
     /// the long sideways walks at the 0.2 m/s lateral limit took twice as long and fell where
     /// forward walking did not.
     pub walk_forward_min_m: f64,
-    /// Approach and departure, m: the walk to a stance ends at a point this far out from it
-    /// (straight back from its heading for a stance facing the car, out from the car for one
-    /// facing along or away from it: [`way_out`]), and single steps cover the rest; from a
-    /// stance the robot first backs this far the same way, at its scan heading; a stance closer
-    /// than this with about the same heading is reached by single steps alone (0: velocity mode
-    /// all the way, single steps only inside the controller's switch distance). Default 0.4:
-    /// walking in at speed while still turning to face the car carried the robot up to 0.2 m
-    /// past stances beside the bumpers and the doors, and the hand or a knee touched the car.
+    /// Approach and departure, m: the walk to a stance ends at a point this far out from it,
+    /// and single steps cover the rest; from a stance the robot first backs this far the same
+    /// way, at its scan heading. "Out" is halfway between straight back from the stance heading
+    /// (less any part towards the car) and straight out from the car's footprint: straight back
+    /// for a stance facing the car, never towards the car for one facing along or away from it.
+    /// A stance closer than this with about the same heading is reached by single steps alone
+    /// (0: velocity mode all the way, single steps only inside the controller's switch
+    /// distance). Default 0.4: walking in at speed while still turning to face the car carried
+    /// the robot up to 0.2 m past stances beside the bumpers and the doors, and the hand or a
+    /// knee touched the car.
     pub approach_standoff_m: f64,
     /// Turn on the spot before walking on when the heading to walk at is more than this far off
     /// the robot's, rad (0: never). Default 1.0.
