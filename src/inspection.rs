@@ -10,9 +10,11 @@
 //!    (`approach_standoff_m` at its scan heading, out from the car), then walks the planner's
 //!    way around the car ([`planner::travel::TravelMap::path`], followed by pure pursuit: the
 //!    controller's goal is a carrot on the path) to an approach point `approach_standoff_m` out
-//!    from the next stance, and covers the rest by single steps. It turns on the spot when the
-//!    heading to walk at is more than `turn_in_place_rad` off, so it only turns away from the
-//!    car. A neighbouring stance (closer than the standoff, about the same heading) is reached by
+//!    from the next stance, and covers the rest by single steps. A short shift at about the
+//!    same heading goes straight to the approach point, backing out and stepping sideways in
+//!    one diagonal move, when that line leads away from the car all the way. It turns on the
+//!    spot when the heading to walk at is more than `turn_in_place_rad` off, so it only turns
+//!    away from the car. A neighbouring stance (closer than the standoff, about the same heading) is reached by
 //!    single steps alone. A stance not reached within its timeout is reported and the robot scans
 //!    from where it stopped.
 //! 3. **Reach** each of the stance's targets in order: once the robot stands at the goal (which
@@ -1451,6 +1453,18 @@ fn way_out(travel: &TravelMap, p: [f64; 2], yaw_rad: f64) -> [f64; 2] {
     [d[0] / n, d[1] / n]
 }
 
+/// Whether the straight line from `a` to `b` never comes closer to the car's footprint than `a`
+/// is (to 1 cm, checked every 2 cm).
+fn leads_away_from_car(travel: &TravelMap, a: [f64; 2], b: [f64; 2]) -> bool {
+    let d0 = travel.footprint_distance_m(a);
+    let n = ((dist2(a, b) / 0.02).ceil() as usize).max(1);
+    (1..=n).all(|k| {
+        let t = k as f64 / n as f64;
+        let p = [a[0] + t * (b[0] - a[0]), a[1] + t * (b[1] - a[1])];
+        travel.footprint_distance_m(p) >= d0 - 0.01
+    })
+}
+
 /// The walk from `here` to `goal`: with a `retreat`, first backing off its length along its
 /// direction, then the planner's way around the car (`follow`) or the straight line.
 fn walk_waypoints(
@@ -1619,7 +1633,36 @@ pub fn run_inspection_trial(
             } else {
                 (st.centre_m, None)
             };
-            let waypoints = walk_waypoints(&travel, s.follow_travel_path, here, retreat, goal);
+            // A short shift at about the same heading whose straight line to the approach point
+            // leads away from the car all the way: walked in one diagonal move at the scan
+            // heading, backing out and stepping sideways at once. No more sideways than the
+            // walk would go at the stance heading anyway (`walk_forward_min_m`): on
+            // `sedan_seams14` a 1.36 m sideways shift behind the car ended in a fall.
+            let (sy, cy) = from_yaw.sin_cos();
+            let sideways_m = (-sy * (goal[0] - here[0]) + cy * (goal[1] - here[1])).abs();
+            let diagonal = retreat.is_some()
+                && s.follow_travel_path
+                && turn_rad < NEIGHBOUR_STANCE_TURN_RAD
+                && sideways_m <= s.walk_forward_min_m
+                && dist2(here, goal) <= s.walk_forward_min_m + d_a
+                && leads_away_from_car(&travel, here, goal);
+            let (waypoints, retreat) = if diagonal {
+                let len = dist2(here, goal);
+                let dir = [(goal[0] - here[0]) / len, (goal[1] - here[1]) / len];
+                (
+                    vec![here, goal],
+                    Some(Retreat {
+                        dir_m: dir,
+                        length_m: len,
+                        yaw_rad: from_yaw,
+                    }),
+                )
+            } else {
+                (
+                    walk_waypoints(&travel, s.follow_travel_path, here, retreat, goal),
+                    retreat,
+                )
+            };
             let leg_m: f64 = waypoints.windows(2).map(|w| dist2(w[0], w[1])).sum();
             let timeout = s.stance_timeout_base_s + s.stance_timeout_per_m_s * (leg_m + d_a);
             r.walk(&waypoints, st.yaw_rad, retreat, then_step_to, timeout)?
@@ -1890,5 +1933,17 @@ mod tests {
         // Without a car: backwards.
         let none = TravelMap::new(&[], 0.5, TravelDistance::AroundBody);
         assert!(close(way_out(&none, beside, 0.0), [-1.0, 0.0]));
+    }
+
+    #[test]
+    fn a_diagonal_shift_must_lead_away_from_the_car() {
+        let m = box_car();
+        // Beside the car's right side (y = -1), out and along it: away all the way.
+        assert!(leads_away_from_car(&m, [0.5, -1.4], [1.6, -1.8]));
+        // Straight along the side, at the same distance: allowed (to 1 cm).
+        assert!(leads_away_from_car(&m, [0.5, -1.4], [1.5, -1.4]));
+        // In towards the side, or round the corner closer to the end: not.
+        assert!(!leads_away_from_car(&m, [0.5, -1.8], [1.5, -1.4]));
+        assert!(!leads_away_from_car(&m, [1.8, -1.6], [2.3, -0.5]));
     }
 }

@@ -373,6 +373,25 @@ impl TravelMap {
         (d > EPS).then(|| [(p[0] - q[0]) / d, (p[1] - q[1]) / d])
     }
 
+    /// Distance from `p` to the raw footprint, m (0 on or inside it; infinite without one).
+    pub fn footprint_distance_m(&self, p: [f64; 2]) -> f64 {
+        let n = self.footprint.len();
+        if n < 3 {
+            return f64::INFINITY;
+        }
+        if (0..n).all(|k| cross(self.footprint[k], self.footprint[(k + 1) % n], p) > 0.0) {
+            return 0.0;
+        }
+        (0..n)
+            .map(|k| {
+                crate::region::segment_distance(
+                    p,
+                    &[self.footprint[k], self.footprint[(k + 1) % n]],
+                )
+            })
+            .fold(f64::INFINITY, f64::min)
+    }
+
     /// Principal axis of the footprint (heading of its longest extent), rad.
     pub fn principal_axis_rad(&self) -> f64 {
         let n = self.footprint.len();
@@ -443,6 +462,17 @@ mod tests {
                 .away_from_footprint([5.0, 5.0])
                 .is_none()
         );
+    }
+
+    #[test]
+    fn footprint_distance_is_to_the_nearest_edge_or_corner() {
+        let m = TravelMap::new(&car(), 0.4, TravelDistance::AroundBody);
+        assert!((m.footprint_distance_m([0.5, -1.6]) - 0.6).abs() < 1e-12);
+        assert!((m.footprint_distance_m([2.3, 0.2]) - 0.3).abs() < 1e-12);
+        assert!((m.footprint_distance_m([2.3, 1.4]) - 0.5).abs() < 1e-12);
+        assert_eq!(m.footprint_distance_m([0.0, 0.5]), 0.0);
+        let none = TravelMap::new(&[], 0.4, TravelDistance::AroundBody);
+        assert_eq!(none.footprint_distance_m([0.0, 0.0]), f64::INFINITY);
     }
 
     #[test]
