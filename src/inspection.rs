@@ -812,13 +812,8 @@ impl Carrot {
         for k in 0..self.pts.len().saturating_sub(1) {
             let (a, b) = (self.pts[k], self.pts[k + 1]);
             let (dx, dy) = (b[0] - a[0], b[1] - a[1]);
-            let l2 = dx * dx + dy * dy;
-            let t = if l2 > 0.0 {
-                (((p[0] - a[0]) * dx + (p[1] - a[1]) * dy) / l2).clamp(0.0, 1.0)
-            } else {
-                0.0
-            };
-            let s = self.cum_m[k] + t * l2.sqrt();
+            let t = planner::region::segment_parameter(p, &[a, b]);
+            let s = self.cum_m[k] + t * (dx * dx + dy * dy).sqrt();
             if s < s_prev - 0.05 || s > s_prev + 1.0 {
                 continue;
             }

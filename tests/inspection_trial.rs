@@ -30,28 +30,32 @@ fn temp_dir(name: &str) -> PathBuf {
     d
 }
 
-/// The sedan's body and settings with only two targets (front door and rear quarter gaps on the
-/// left side, 1 s dwell), the start and end beside them; written to `dir/two_targets.toml`.
-fn two_target_scenario(dir: &Path) -> PathBuf {
+/// The sedan scenario up to its targets, with the robot model's absolute path and the given
+/// `start = ...` and `end = ...` lines in place of the sedan's.
+fn sedan_head(start: &str, end: &str) -> String {
     let sedan = std::fs::read_to_string(sedan_dts14_path()).unwrap();
     let head = &sedan[..sedan.find("[[targets]]").unwrap()];
     let urdf = repo().join("scenarios/robots/kuavo_4pro.urdf");
-    let head = head
-        .replace(
-            "urdf = \"../robots/kuavo_4pro.urdf\"",
-            &format!("urdf = {:?}", urdf.to_str().unwrap()),
-        )
-        .replace(
-            "start = { x_m = -3.8, y_m = 2.2, yaw_rad = 0.0 }",
-            "start = { x_m = 1.3, y_m = 1.75, yaw_rad = -1.5707963267948966 }",
-        )
-        .replace(
-            "end = { x_m = -3.8, y_m = -2.2, yaw_rad = 0.0 }",
-            "end = { x_m = -0.9, y_m = 1.75, yaw_rad = -1.5707963267948966 }",
-        );
+    let start_line = "start = { x_m = -3.8, y_m = 2.2, yaw_rad = 0.0 }";
+    let end_line = "end = { x_m = -3.8, y_m = -2.2, yaw_rad = 0.0 }";
     assert!(
-        head.contains("y_m = 1.75"),
-        "the sedan's start line changed"
+        head.contains(start_line) && head.contains(end_line),
+        "the sedan's start or end line changed"
+    );
+    head.replace(
+        "urdf = \"../robots/kuavo_4pro.urdf\"",
+        &format!("urdf = {:?}", urdf.to_str().unwrap()),
+    )
+    .replace(start_line, start)
+    .replace(end_line, end)
+}
+
+/// The sedan's body and settings with only two targets (front door and rear quarter gaps on the
+/// left side, 1 s dwell), the start and end beside them; written to `dir/two_targets.toml`.
+fn two_target_scenario(dir: &Path) -> PathBuf {
+    let head = sedan_head(
+        "start = { x_m = 1.3, y_m = 1.75, yaw_rad = -1.5707963267948966 }",
+        "end = { x_m = -0.9, y_m = 1.75, yaw_rad = -1.5707963267948966 }",
     );
     let targets = r#"
 [[targets]]
@@ -83,25 +87,9 @@ roll_free = true
 /// its `random_14`) that the arm reaches only with the robot's back to the car: the stance is
 /// beside the front right wheel, facing away from the body. Written to `dir/facing_away.toml`.
 fn facing_away_scenario(dir: &Path) -> PathBuf {
-    let sedan = std::fs::read_to_string(sedan_dts14_path()).unwrap();
-    let head = &sedan[..sedan.find("[[targets]]").unwrap()];
-    let urdf = repo().join("scenarios/robots/kuavo_4pro.urdf");
-    let head = head
-        .replace(
-            "urdf = \"../robots/kuavo_4pro.urdf\"",
-            &format!("urdf = {:?}", urdf.to_str().unwrap()),
-        )
-        .replace(
-            "start = { x_m = -3.8, y_m = 2.2, yaw_rad = 0.0 }",
-            "start = { x_m = 1.0, y_m = -2.3, yaw_rad = 0.0 }",
-        )
-        .replace(
-            "end = { x_m = -3.8, y_m = -2.2, yaw_rad = 0.0 }",
-            "end = { x_m = 1.0, y_m = -2.3, yaw_rad = 0.0 }",
-        );
-    assert!(
-        head.contains("y_m = -2.3"),
-        "the sedan's start line changed"
+    let head = sedan_head(
+        "start = { x_m = 1.0, y_m = -2.3, yaw_rad = 0.0 }",
+        "end = { x_m = 1.0, y_m = -2.3, yaw_rad = 0.0 }",
     );
     let target = r#"
 [[targets]]

@@ -261,17 +261,24 @@ impl EdgePolygon {
     }
 }
 
-/// Distance from point `p` to segment `s`, m.
-pub fn segment_distance(p: [f64; 2], s: &Segment) -> f64 {
+/// Where on segment `s` (from 0 at its start to 1 at its end) the point nearest to `p` lies
+/// (0 for a segment of zero length).
+pub fn segment_parameter(p: [f64; 2], s: &Segment) -> f64 {
     let [a, b] = *s;
     let (dx, dy) = (b[0] - a[0], b[1] - a[1]);
     let l2 = dx * dx + dy * dy;
-    let t = if l2 > 0.0 {
+    if l2 > 0.0 {
         (((p[0] - a[0]) * dx + (p[1] - a[1]) * dy) / l2).clamp(0.0, 1.0)
     } else {
         0.0
-    };
-    (p[0] - a[0] - t * dx).hypot(p[1] - a[1] - t * dy)
+    }
+}
+
+/// Distance from point `p` to segment `s`, m.
+pub fn segment_distance(p: [f64; 2], s: &Segment) -> f64 {
+    let [a, b] = *s;
+    let t = segment_parameter(p, s);
+    (p[0] - a[0] - t * (b[0] - a[0])).hypot(p[1] - a[1] - t * (b[1] - a[1]))
 }
 
 /// Signed area of a ring (counter-clockwise positive), m^2.

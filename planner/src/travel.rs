@@ -20,6 +20,23 @@ fn dist(a: [f64; 2], b: [f64; 2]) -> f64 {
     (a[0] - b[0]).hypot(a[1] - b[1])
 }
 
+/// Distance from `p` to the closed polygon `ring` and its nearest boundary point, m (infinite
+/// and `p` for an empty ring).
+fn nearest_on_ring(ring: &[[f64; 2]], p: [f64; 2]) -> (f64, [f64; 2]) {
+    let n = ring.len();
+    let mut best = (f64::INFINITY, p);
+    for k in 0..n {
+        let (a, b) = (ring[k], ring[(k + 1) % n]);
+        let t = crate::region::segment_parameter(p, &[a, b]);
+        let q = [a[0] + t * (b[0] - a[0]), a[1] + t * (b[1] - a[1])];
+        let d = dist(p, q);
+        if d < best.0 {
+            best = (d, q);
+        }
+    }
+    best
+}
+
 /// Convex hull (counter-clockwise, no repeated point) of a point set (Andrew's monotone chain).
 pub fn convex_hull(points: &[[f64; 2]]) -> Vec<[f64; 2]> {
     let mut p: Vec<[f64; 2]> = points
@@ -212,25 +229,7 @@ impl TravelMap {
 
     /// Nearest point of the inflated footprint's boundary to `p`.
     fn nearest_on_boundary(&self, p: [f64; 2]) -> [f64; 2] {
-        let n = self.obstacle.len();
-        let mut best = (f64::INFINITY, p);
-        for k in 0..n {
-            let a = self.obstacle[k];
-            let b = self.obstacle[(k + 1) % n];
-            let (dx, dy) = (b[0] - a[0], b[1] - a[1]);
-            let l2 = dx * dx + dy * dy;
-            let t = if l2 > 0.0 {
-                (((p[0] - a[0]) * dx + (p[1] - a[1]) * dy) / l2).clamp(0.0, 1.0)
-            } else {
-                0.0
-            };
-            let q = [a[0] + t * dx, a[1] + t * dy];
-            let d = dist(p, q);
-            if d < best.0 {
-                best = (d, q);
-            }
-        }
-        best.1
+        nearest_on_ring(&self.obstacle, p).1
     }
 
     /// Boundary arc length between obstacle vertices `u` and `w`, the shorter way, and its
@@ -344,52 +343,29 @@ impl TravelMap {
     /// stance from, whichever way the robot faces there. `None` without a footprint, or when
     /// `p` is on or inside it.
     pub fn away_from_footprint(&self, p: [f64; 2]) -> Option<[f64; 2]> {
-        let n = self.footprint.len();
-        if n < 3 {
+        if self.footprint.len() < 3 || self.inside_footprint(p) {
             return None;
         }
-        let inside = (0..n).all(|k| cross(self.footprint[k], self.footprint[(k + 1) % n], p) > 0.0);
-        if inside {
-            return None;
-        }
-        let mut best = (f64::INFINITY, p);
-        for k in 0..n {
-            let a = self.footprint[k];
-            let b = self.footprint[(k + 1) % n];
-            let (dx, dy) = (b[0] - a[0], b[1] - a[1]);
-            let l2 = dx * dx + dy * dy;
-            let t = if l2 > 0.0 {
-                (((p[0] - a[0]) * dx + (p[1] - a[1]) * dy) / l2).clamp(0.0, 1.0)
-            } else {
-                0.0
-            };
-            let q = [a[0] + t * dx, a[1] + t * dy];
-            let d = dist(p, q);
-            if d < best.0 {
-                best = (d, q);
-            }
-        }
-        let (d, q) = best;
+        let (d, q) = nearest_on_ring(&self.footprint, p);
         (d > EPS).then(|| [(p[0] - q[0]) / d, (p[1] - q[1]) / d])
     }
 
     /// Distance from `p` to the raw footprint, m (0 on or inside it; infinite without one).
     pub fn footprint_distance_m(&self, p: [f64; 2]) -> f64 {
-        let n = self.footprint.len();
-        if n < 3 {
-            return f64::INFINITY;
+        if self.footprint.len() < 3 {
+            f64::INFINITY
+        } else if self.inside_footprint(p) {
+            0.0
+        } else {
+            nearest_on_ring(&self.footprint, p).0
         }
-        if (0..n).all(|k| cross(self.footprint[k], self.footprint[(k + 1) % n], p) > 0.0) {
-            return 0.0;
-        }
-        (0..n)
-            .map(|k| {
-                crate::region::segment_distance(
-                    p,
-                    &[self.footprint[k], self.footprint[(k + 1) % n]],
-                )
-            })
-            .fold(f64::INFINITY, f64::min)
+    }
+
+    /// Whether `p` lies strictly inside the raw footprint (which has at least 3 corners).
+    fn inside_footprint(&self, p: [f64; 2]) -> bool {
+        let f = &self.footprint;
+        let n = f.len();
+        (0..n).all(|k| cross(f[k], f[(k + 1) % n], p) > 0.0)
     }
 
     /// Principal axis of the footprint (heading of its longest extent), rad.
