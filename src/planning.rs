@@ -13,6 +13,7 @@ pub fn planning_problem(s: &Scenario) -> PlanningProblem {
             id: t.id.clone(),
             scanner_pose_in_world: t.scanner_pose(),
             roll_free: t.roll_free,
+            dwell_s: t.dwell_s,
         })
         .collect();
     let mut p = PlanningProblem::new(

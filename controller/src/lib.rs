@@ -8,6 +8,7 @@
 //! - [`mpc`]: the convex centroidal MPC on Clarabel (50 Hz, 10 x 0.1 s);
 //! - [`single_step`]: the single-step planner near a stance goal (footholds onto the exact pose);
 //! - [`wbc`]: the 1 kHz low level (stance torques `-J^T W` + RNEA feed-forward + joint PD);
+//! - [`navigation`]: the route follower that tracks the planner's timed legs (omnidirectional);
 //! - [`walking`]: [`WalkingController`], which runs them all from a [`StateEstimate`];
 //! - [`arm`]: arm reaching at a stance (IK from the measured base, min-jerk move, hold, return);
 //! - [`arm_path`]: RRT-Connect joint-space paths around the vehicle when the direct move collides;
@@ -22,6 +23,7 @@ pub mod foothold;
 pub mod gait;
 pub mod leg_ik;
 pub mod mpc;
+pub mod navigation;
 pub mod settings;
 pub mod single_step;
 pub mod swing;

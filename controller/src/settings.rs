@@ -60,6 +60,8 @@ pub struct ControllerSettings {
     pub single_step_max_dyaw_rad: f64,
     /// Duration of an arm motion to or from a scan pose, s. Default 2.0.
     pub arm_move_duration_s: f64,
+    /// The route follower and the walking limits of the planned legs (`[controller.navigation]`).
+    pub navigation: crate::navigation::NavigationSettings,
 }
 
 impl Default for ControllerSettings {
@@ -88,6 +90,7 @@ impl Default for ControllerSettings {
             single_step_max_dy_m: 0.10,
             single_step_max_dyaw_rad: 60f64.to_radians(),
             arm_move_duration_s: 2.0,
+            navigation: crate::navigation::NavigationSettings::default(),
         }
     }
 }
@@ -173,6 +176,7 @@ impl ControllerSettings {
                 ),
             ));
         }
+        out.extend(self.navigation.validate());
         if !(0.0..=1.5).contains(&self.friction_mu) {
             out.push((
                 "friction_mu",

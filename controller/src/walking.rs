@@ -17,6 +17,7 @@ use crate::mpc::problem::layout;
 use crate::mpc::{
     CentroidalProblem, MpcNode, MpcSettings, MpcSolution, MpcSolver, MpcStats, MpcWeights, NX,
 };
+use crate::navigation::{CommandLimits, RouteFollower};
 use crate::settings::ControllerSettings;
 use crate::single_step::{Footstep, SingleStepPlanner, SingleStepSettings, StandingFeet};
 use crate::swing::SwingTrajectory;
@@ -63,6 +64,8 @@ pub enum GoalMode {
         /// Single-step rounds run so far, this one included.
         rounds: usize,
     },
+    /// Following a planned leg ([`WalkingController::follow_route`]) toward the goal.
+    Following,
     /// Standing at the goal.
     Done,
 }
@@ -105,6 +108,7 @@ pub struct WalkingController {
     pub reference_ramp_lateral: f64,
     gait: GaitSchedule,
     planner: VelocityPlanner,
+    command_limits: CommandLimits,
     mpc: MpcSolver,
     leg_ik: LegIk,
     sole_ids: [usize; 2],
@@ -122,6 +126,7 @@ pub struct WalkingController {
     stats: WalkingStats,
     last_problem: Option<CentroidalProblem>,
     mode: GoalMode,
+    route: Option<RouteFollower>,
     single_step: Option<SingleStepPlanner>,
     /// The CoM's standing offset from the base, heading frame, m (captured on the first tick).
     com_in_base_m: Vector2<f64>,
@@ -201,6 +206,15 @@ impl WalkingController {
             step_s: settings.step_duration_s,
             swing_s: settings.swing_duration_s,
         };
+        let command_limits = CommandLimits {
+            forward_mps: settings.max_vx_mps,
+            backward_mps: settings
+                .navigation
+                .max_backward_mps
+                .min(settings.max_vx_mps),
+            sideways_mps: settings.max_vy_mps,
+            yaw_rate_radps: settings.max_yaw_rate_radps,
+        };
         let sole_ids = [
             model.frame_id(SOLE_FRAMES[0])?,
             model.frame_id(SOLE_FRAMES[1])?,
@@ -224,6 +238,7 @@ impl WalkingController {
                 g
             },
             planner,
+            command_limits,
             mpc,
             sole_ids,
             goal: None,
@@ -239,6 +254,7 @@ impl WalkingController {
             stats: WalkingStats::default(),
             last_problem: None,
             mode: GoalMode::Velocity,
+            route: None,
             single_step: None,
             com_in_base_m: Vector2::zeros(),
         })
@@ -246,11 +262,28 @@ impl WalkingController {
 
     /// Walk toward `goal` in velocity mode (the velocity planner sets the command).
     pub fn set_goal(&mut self, goal: PlanarPose) {
-        if self.goal != Some(goal) {
+        if self.goal != Some(goal) || self.route.is_some() {
             self.mode = GoalMode::Velocity;
         }
         self.goal = Some(goal);
         self.manual = None;
+        self.route = None;
+    }
+
+    /// Walk a planned leg: the route follower ([`crate::navigation`]) tracks its timed path, and
+    /// near its goal (the last sample, inside the single-step switch distance and angle, once
+    /// the follower's clock is at the end) single steps put the base on the goal, as after
+    /// [`Self::set_goal`]. Without single-step control the velocity planner finishes the walk.
+    pub fn follow_route(&mut self, follower: RouteFollower) {
+        self.goal = Some(follower.goal());
+        self.manual = None;
+        self.route = Some(follower);
+        self.mode = GoalMode::Following;
+    }
+
+    /// The route follower of the leg being walked, if any.
+    pub fn route_follower(&self) -> Option<&RouteFollower> {
+        self.route.as_ref()
     }
 
     /// Walk to `goal` by single steps only, from the current stance (no velocity-mode phase):
@@ -265,6 +298,7 @@ impl WalkingController {
         }
         self.goal = Some(goal);
         self.manual = None;
+        self.route = None;
         self.mode = GoalMode::Settling {
             since_s: t_s,
             rounds: 0,
@@ -280,6 +314,7 @@ impl WalkingController {
     pub fn set_velocity_command(&mut self, cmd: VelocityCommand) {
         self.manual = Some(cmd);
         self.goal = None;
+        self.route = None;
         self.mode = GoalMode::Velocity;
     }
 
@@ -424,6 +459,25 @@ impl WalkingController {
         let dyaw = wrap_angle_rad(goal.yaw_rad - base.yaw_rad).abs();
         let sw_d = self.settings.single_step_switch_distance_m;
         let sw_a = self.settings.single_step_switch_angle_rad;
+        if self.mode == GoalMode::Following
+            && let Some(follower) = self.route.as_mut()
+        {
+            if !follower.at_end() || dist >= sw_d || dyaw >= sw_a {
+                return follower.command(base, dt_mpc, &self.command_limits);
+            }
+            // The hand-over: single steps from where the walk comes to rest (or the velocity
+            // planner without single-step control).
+            self.route = None;
+            if !self.settings.single_step_enabled {
+                self.mode = GoalMode::Velocity;
+                return self.planner.update(base, goal, dt_mpc);
+            }
+            self.mode = GoalMode::Settling {
+                since_s: t,
+                rounds: 0,
+            };
+            return VelocityCommand::default();
+        }
         if !self.settings.single_step_enabled {
             return self.planner.update(base, goal, dt_mpc);
         }
@@ -485,6 +539,11 @@ impl WalkingController {
                     };
                 }
                 VelocityCommand::default()
+            }
+            GoalMode::Following => {
+                // The follower was replaced without a new mode: walk on in velocity mode.
+                self.mode = GoalMode::Velocity;
+                self.planner.update(base, goal, dt_mpc)
             }
             GoalMode::Done => {
                 if dist > 2.0 * sw_d || dyaw > 2.0 * sw_a {
@@ -559,7 +618,10 @@ impl WalkingController {
         } else {
             Foot::Left
         };
-        if matches!(self.mode, GoalMode::Velocity | GoalMode::Settling { .. }) {
+        if matches!(
+            self.mode,
+            GoalMode::Velocity | GoalMode::Following | GoalMode::Settling { .. }
+        ) {
             self.gait.request_walk(!self.cmd.is_zero(), t, first);
         }
 
@@ -589,7 +651,7 @@ impl WalkingController {
         let stepping_ref = self.goal.is_some()
             && self.manual.is_none()
             && self.settings.single_step_enabled
-            && self.mode != GoalMode::Velocity;
+            && !matches!(self.mode, GoalMode::Velocity | GoalMode::Following);
         let mut first_node_yaw = None;
         // The CoM's offset from the base: the standing one captured at the start while steps are
         // planned or taken (a swinging leg moves the CoM), the measured one once the robot stands

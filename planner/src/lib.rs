@@ -14,6 +14,8 @@ pub mod ik_sampling;
 pub mod overlap;
 pub mod plan;
 pub mod region;
+pub mod route;
+mod select_stage;
 pub mod selection;
 pub mod settings;
 pub mod stats;
@@ -25,6 +27,8 @@ pub mod travel;
 
 pub use error::Error;
 pub use plan::{Method, Plan, Stance, StanceSequence, plan, plan_with_model, region_iou};
-pub use settings::{PlannerSettings, TravelDistance};
+pub use route::trajectory::WalkingLimits;
+pub use route::{Route, RouteLeg, RouteStance};
+pub use settings::{CostModel, PlannerSettings, RouteSettings, TravelDistance};
 pub use stats::PlannerStats;
 pub use target::{PlanTarget, PlanningProblem, Pose2};

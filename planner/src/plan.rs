@@ -6,10 +6,10 @@ use crate::error::Error;
 use crate::ik_sampling::{ArmModel, SamplingEffort};
 use crate::overlap::{Arrangement, Piece, Region};
 use crate::region::{CellMask, EdgePolygon, Lattice};
-use crate::selection::baseline::{NaiveCost, naive_cost};
-use crate::selection::mip::{Formulation, MipLimits};
-use crate::selection::{Selection, SelectionInstance, heuristic, mip};
-use crate::settings::TravelDistance;
+use crate::route::Route;
+use crate::select_stage::{NaiveStance, SelectInput};
+use crate::selection::baseline::NaiveCost;
+use crate::settings::{CostModel, TravelDistance};
 use crate::stats::PlannerStats;
 use crate::target::{PlanningProblem, Pose2};
 use crate::tolerance_circle::{Candidate, CandidateOrigin, pole_of_inaccessibility};
@@ -18,6 +18,7 @@ use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use rayon::prelude::*;
 use robot::Model;
+use robot::timing::MoveLimits;
 use serde::Serialize;
 use std::collections::BTreeMap;
 use std::f64::consts::FRAC_PI_2;
@@ -110,10 +111,12 @@ pub struct InstanceOut {
     pub distance_m: Vec<Vec<f64>>,
     /// How distances were measured.
     pub travel_distance: TravelDistance,
-    /// `alpha`, s.
-    pub alpha_s: f64,
-    /// `v`, m/s.
-    pub v_mps: f64,
+    /// What the costs are.
+    pub cost_model: CostModel,
+    /// Travel time matrix, s (same nodes as `distance_m`).
+    pub travel_time_s: Vec<Vec<f64>>,
+    /// Cost of a stop at each candidate, s.
+    pub stop_time_s: Vec<f64>,
     /// `lambda`, s.
     pub lambda_s: f64,
 }
@@ -145,7 +148,10 @@ pub struct Plan {
     pub proven_optimal: bool,
     /// The naive baseline's cost on the same problem (for comparison).
     pub naive: NaiveCost,
-    /// The full walk as a polyline, m.
+    /// The route the trial walks: each leg's timed path, each stance's work, and the predicted
+    /// task time.
+    pub route: Route,
+    /// The full walk as a polyline (the route's legs), m.
     pub path_m: Vec<[f64; 2]>,
     /// Walked distance, m.
     pub path_length_m: f64,
@@ -576,7 +582,7 @@ pub fn plan_with_model(
     }
     stats.circles_s = t_c.elapsed().as_secs_f64();
 
-    // Stage 4: travel costs and selection.
+    // Stage 4: travel costs, selection and the route.
     progress(&format!("MIP: {} candidate stances", candidates.len()));
     let t_m = Instant::now();
     let mut in_instance: Vec<usize> = (0..candidates.len())
@@ -600,135 +606,52 @@ pub fn plan_with_model(
     }
     in_instance.sort_unstable();
     in_instance.dedup();
-    let mut points = vec![problem.start.xy()];
-    points.extend(in_instance.iter().map(|&k| candidates[k].centre_m));
-    points.push(problem.end.xy());
-    let dist_m: Vec<Vec<f64>> = points
-        .par_iter()
-        .map(|&a| points.iter().map(|&b| travel.distance_m(a, b)).collect())
+    let naive: Vec<NaiveStance> = (0..n)
+        .map(|t| {
+            let (c, r) = naive_circles[t];
+            let arm_q_rad = naive_candidate[t]
+                .and_then(|k| {
+                    let cand = &candidates[k];
+                    cand.targets
+                        .iter()
+                        .position(|&x| x == t)
+                        .map(|p| cand.arm_q_rad[p].clone())
+                })
+                .or_else(|| regions[t].solutions.get(&lattice.index_of(c)).cloned())
+                .unwrap_or_default();
+            NaiveStance {
+                centre_m: c,
+                yaw_rad: regions[t].yaw_rad,
+                radius_m: (r - half_cell).max(0.0),
+                arm_q_rad,
+            }
+        })
         .collect();
-    let inst = SelectionInstance {
-        n_targets: n,
-        cover: in_instance
-            .iter()
-            .map(|&k| candidates[k].targets.clone())
-            .collect(),
-        in_overlap: in_instance
-            .iter()
-            .map(|&k| candidates[k].in_overlap)
-            .collect(),
-        dist_m,
-        stop_cost_s: s.stop_cost_s,
-        walking_speed_mps: s.walking_speed_mps,
-        overlap_bonus_s: s.overlap_bonus_fraction * s.stop_cost_s,
-    };
-    stats.candidates = inst.m();
-    let limits = MipLimits {
-        time_limit_s: s.mip_time_limit_s,
-        relative_gap: s.mip_relative_gap,
-    };
-    // The naive baseline (always computed, for comparison).
-    let naive_points: Vec<[f64; 2]> = naive_circles.iter().map(|&(c, _)| c).collect();
-    let naive = naive_cost(
-        problem.start.xy(),
-        &naive_points,
-        problem.end.xy(),
-        s.stop_cost_s,
-        s.walking_speed_mps,
-        |a, b| travel.distance_m(a, b),
-    );
-    let (stances, objective, bound, gap, proven, route_points) = match method {
-        Method::Naive => {
-            let h = heuristic::solve(&inst)?;
-            let best = mip::solve(&inst, Formulation::CutLoop, Some(&h.route), &limits)?;
-            stats.mip_solves = best.solves;
-            let stances: Vec<Stance> = (0..n)
-                .map(|t| {
-                    let (c, r) = naive_circles[t];
-                    let r = (r - half_cell).max(0.0);
-                    let q = naive_candidate[t]
-                        .and_then(|k| {
-                            let cand = &candidates[k];
-                            cand.targets
-                                .iter()
-                                .position(|&x| x == t)
-                                .map(|p| cand.arm_q_rad[p].clone())
-                        })
-                        .or_else(|| regions[t].solutions.get(&lattice.index_of(c)).cloned())
-                        .unwrap_or_default();
-                    Stance {
-                        centre_m: c,
-                        yaw_rad: regions[t].yaw_rad,
-                        tolerance_radius_m: r,
-                        targets: vec![t],
-                        target_ids: vec![problem.targets[t].id.clone()],
-                        arm_q_rad: vec![q],
-                    }
-                })
-                .collect();
-            let sel = Selection::new(Vec::new(), naive.objective, best.bound, false, "naive");
-            (
-                stances,
-                naive.objective,
-                sel.bound,
-                sel.gap,
-                false,
-                naive_points.clone(),
-            )
-        }
-        _ => {
-            let h = heuristic::solve(&inst)?;
-            let sel = match method {
-                Method::Heuristic => h,
-                Method::MipMtz => mip::solve(&inst, Formulation::Mtz, Some(&h.route), &limits)?,
-                _ => mip::solve(&inst, Formulation::CutLoop, Some(&h.route), &limits)?,
-            };
-            stats.mip_solves = sel.solves;
-            let stances: Vec<Stance> = sel
-                .route
-                .iter()
-                .map(|&r| {
-                    let c = &candidates[in_instance[r]];
-                    Stance {
-                        centre_m: c.centre_m,
-                        yaw_rad: c.yaw_rad,
-                        tolerance_radius_m: c.radius_m,
-                        targets: c.targets.clone(),
-                        target_ids: c
-                            .targets
-                            .iter()
-                            .map(|&t| problem.targets[t].id.clone())
-                            .collect(),
-                        arm_q_rad: c.arm_q_rad.clone(),
-                    }
-                })
-                .collect();
-            let pts = stances.iter().map(|s| s.centre_m).collect();
-            (
-                stances,
-                sel.objective,
-                sel.bound,
-                sel.gap,
-                sel.proven_optimal,
-                pts,
-            )
-        }
-    };
-    let mut path_m = vec![problem.start.xy()];
-    let mut prev = problem.start.xy();
-    for p in route_points
-        .iter()
-        .copied()
-        .chain(std::iter::once(problem.end.xy()))
-    {
-        let seg = travel.path(prev, p);
-        path_m.extend(seg.into_iter().skip(1));
-        prev = p;
+    let arm_moves = problem.arm_moves.clone().unwrap_or_else(|| {
+        MoveLimits::hardware(
+            model,
+            &arm.chain().joints,
+            robot::timing::DEFAULT_VELOCITY_FRACTION,
+            robot::timing::DEFAULT_ACCEL_RADPS2,
+            robot::timing::DEFAULT_MIN_MOVE_S,
+        )
+    });
+    let selected = SelectInput {
+        problem,
+        travel: &travel,
+        candidates: &candidates,
+        in_instance: in_instance.clone(),
+        naive,
+        arm_carry_rad: vec![0.0; arm.chain().joints.len()],
+        arm_moves,
+        method,
     }
-    let path_length_m = path_m
-        .windows(2)
-        .map(|w| (w[1][0] - w[0][0]).hypot(w[1][1] - w[0][1]))
-        .sum();
+    .run()?;
+    stats.candidates = selected.inst.m();
+    stats.mip_solves = selected.mip_solves;
+    let inst = &selected.inst;
+    let path_m = selected.route.path_m();
+    let path_length_m = selected.route.length_m();
     stats.mip_s = t_m.elapsed().as_secs_f64();
     stats.overall_s = t_all.elapsed().as_secs_f64();
 
@@ -769,25 +692,27 @@ pub fn plan_with_model(
             .flat_map(|a| a.pieces.into_iter().map(|(p, _)| p))
             .collect(),
         instance: InstanceOut {
-            candidates: in_instance.clone(),
+            candidates: in_instance,
             coverage: inst.coverage_matrix(),
             distance_m: inst.dist_m.clone(),
             travel_distance: s.travel_distance,
-            alpha_s: inst.stop_cost_s,
-            v_mps: inst.walking_speed_mps,
+            cost_model: s.cost_model,
+            travel_time_s: inst.travel_time_s.clone(),
+            stop_time_s: inst.stop_time_s.clone(),
             lambda_s: inst.overlap_bonus_s,
         },
         candidates,
         stances: StanceSequence {
             start: problem.start,
-            stances,
+            stances: selected.stances,
             end: problem.end,
         },
-        objective,
-        bound,
-        gap,
-        proven_optimal: proven,
-        naive,
+        objective: selected.objective,
+        bound: selected.bound,
+        gap: selected.gap,
+        proven_optimal: selected.proven_optimal,
+        naive: selected.naive,
+        route: selected.route,
         path_m,
         path_length_m,
         footprint_m: travel.footprint.clone(),

@@ -14,17 +14,115 @@ pub enum TravelDistance {
     StraightLine,
 }
 
+/// What the selection's costs are.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum CostModel {
+    /// The route's predicted times: each leg's from its trajectory, each stance's from its scans
+    /// and arm moves ([`crate::route::time_model`]). The objective is the predicted task time
+    /// (less the overlap bonus).
+    #[default]
+    Route,
+    /// The paper's constants: `stop_cost_s` per stance and `distance / walking_speed_mps` per
+    /// walk.
+    Constant,
+}
+
+/// How the route's legs are built ([`crate::route::geometry`]).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct RouteSettings {
+    /// Largest distance between consecutive poses of a leg, m. Default 0.05.
+    pub pose_spacing_m: f64,
+    /// Largest heading step between consecutive poses of a turn on the spot, rad. Default 0.05.
+    pub turn_spacing_rad: f64,
+    /// Longest direct shift between two stances, m. Default 1.5.
+    pub direct_max_m: f64,
+    /// Largest heading change of a direct shift, rad. Default 0.3.
+    pub direct_max_turn_rad: f64,
+    /// A direct shift may come this much closer to the car than the nearer of its two stances,
+    /// m. Default 0.01.
+    pub clearance_tolerance_m: f64,
+    /// Walking round the car facing along the path, the turn from a stance's heading to the
+    /// path's (and back to the next stance's) is spread over this much path per radian, m/rad.
+    /// Default 0.5.
+    pub turn_blend_m_per_rad: f64,
+    /// Period of the trajectory samples the plan stores and the route follower tracks, s.
+    /// Default 0.1.
+    pub sample_period_s: f64,
+}
+
+impl Default for RouteSettings {
+    fn default() -> Self {
+        Self {
+            pose_spacing_m: 0.05,
+            turn_spacing_rad: 0.05,
+            direct_max_m: 1.5,
+            direct_max_turn_rad: 0.3,
+            clearance_tolerance_m: 0.01,
+            turn_blend_m_per_rad: 0.5,
+            sample_period_s: 0.1,
+        }
+    }
+}
+
+impl RouteSettings {
+    /// Checks every value's range.
+    pub fn validate(&self) -> Vec<(&'static str, String)> {
+        let mut out = Vec::new();
+        for (name, v, lo, hi) in [
+            ("route.pose_spacing_m", self.pose_spacing_m, 0.005, 0.5),
+            ("route.turn_spacing_rad", self.turn_spacing_rad, 0.005, 0.5),
+            ("route.direct_max_m", self.direct_max_m, 0.0, 5.0),
+            (
+                "route.direct_max_turn_rad",
+                self.direct_max_turn_rad,
+                0.0,
+                3.2,
+            ),
+            (
+                "route.clearance_tolerance_m",
+                self.clearance_tolerance_m,
+                0.0,
+                0.2,
+            ),
+            (
+                "route.turn_blend_m_per_rad",
+                self.turn_blend_m_per_rad,
+                0.0,
+                5.0,
+            ),
+            ("route.sample_period_s", self.sample_period_s, 0.01, 1.0),
+        ] {
+            if !(v.is_finite() && (lo..=hi).contains(&v)) {
+                out.push((name, format!("must be in [{lo}, {hi}], got {v:e}")));
+            }
+        }
+        out
+    }
+}
+
 /// Planner settings. Field docs give the unit and the default.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct PlannerSettings {
-    /// Cost of one stop, `alpha` in the paper's objective, s. Default 10.0.
+    /// What the selection's costs are. Default `route` (the predicted times).
+    pub cost_model: CostModel,
+    /// The time model of the route's legs and stances (`[planner.time_model]`).
+    pub time_model: crate::route::time_model::TimeModel,
+    /// How the route's legs are built (`[planner.route]`).
+    pub route: RouteSettings,
+    /// Cost of one stop, `alpha` in the paper's objective, with `cost_model = "constant"`, s.
+    /// Default 10.0.
     pub stop_cost_s: f64,
-    /// Mean walking speed `v` that turns distance into time, m/s. Default 0.3.
+    /// Mean walking speed `v` that turns distance into time with `cost_model = "constant"`,
+    /// m/s. Default 0.3.
     pub walking_speed_mps: f64,
     /// Smallest tolerance-circle radius kept as a candidate stance, m. Default 0.05.
     pub min_tolerance_radius_m: f64,
-    /// Overlap bonus `lambda` as a fraction of `alpha` (paper: 10 %). Default 0.1.
+    /// Overlap bonus `lambda` as a fraction of the stop cost (paper: 10 % of `alpha`; with the
+    /// route's costs, of the time model's `leg_overhead_s + stance_overhead_s`, the part of a
+    /// stance that a stance saved saves). Default 0.1.
     pub overlap_bonus_fraction: f64,
     /// Height of the base (pelvis) frame above the ground while standing, m. Default 0.78.
     pub base_height_m: f64,
@@ -48,9 +146,12 @@ pub struct PlannerSettings {
     /// Base turn about the vertical a stance must tolerate, either way, rad. Default 0.02 (the
     /// heading's sway during a hold); checked with `reach_margin_m`. 0 turns the turn check off.
     pub reach_margin_rad: f64,
-    /// Half width of the walking robot for footprint inflation, m. Default 0.3.
+    /// Half width of the walking robot for footprint inflation, m. Default 0.4: the carried
+    /// scanner hand hangs 0.32 m beside the base with a 0.05 m collision radius (the arms at
+    /// zero in the standing posture), the widest part of the walking robot.
     pub robot_half_width_m: f64,
-    /// Extra margin added to the inflated footprint, m. Default 0.1.
+    /// Extra margin added to the inflated footprint, m: the one clearance of the walk round the
+    /// car, for the route follower's tracking error and the arm's sway. Default 0.2.
     pub footprint_margin_m: f64,
     /// How `d_ij` is measured. Default `around_body`.
     pub travel_distance: TravelDistance,
@@ -65,6 +166,9 @@ pub struct PlannerSettings {
 impl Default for PlannerSettings {
     fn default() -> Self {
         Self {
+            cost_model: CostModel::Route,
+            time_model: crate::route::time_model::TimeModel::default(),
+            route: RouteSettings::default(),
             stop_cost_s: 10.0,
             walking_speed_mps: 0.3,
             min_tolerance_radius_m: 0.05,
@@ -75,8 +179,8 @@ impl Default for PlannerSettings {
             leg_clearance_m: 0.08,
             reach_margin_m: 0.015,
             reach_margin_rad: 0.02,
-            robot_half_width_m: 0.3,
-            footprint_margin_m: 0.1,
+            robot_half_width_m: 0.4,
+            footprint_margin_m: 0.2,
             travel_distance: TravelDistance::AroundBody,
             mip_time_limit_s: 30.0,
             mip_relative_gap: 1e-3,
@@ -139,6 +243,10 @@ impl PlannerSettings {
                 "mip_relative_gap",
                 format!("must be in [0, 1), got {}", self.mip_relative_gap),
             ));
+        }
+        out.extend(self.route.validate());
+        if let Err(e) = self.time_model.validate() {
+            out.push(e);
         }
         if self.grid_cell_m > 0.2 {
             out.push((

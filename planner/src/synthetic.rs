@@ -85,6 +85,7 @@ pub fn box_car_problem(n_targets: usize, seed: u64, settings: PlannerSettings) -
             id: format!("T{:02}", k + 1),
             scanner_pose_in_world: scanner_pose(p, n, 0.1),
             roll_free: true,
+            dwell_s: 2.0,
         });
     }
     let mut p = PlanningProblem::new(

@@ -2,9 +2,11 @@
 //! ([`PlanningProblem`]).
 
 use crate::error::Error;
+use crate::route::trajectory::WalkingLimits;
 use crate::settings::PlannerSettings;
 use robot::PlacedShape;
 use robot::math::{Isometry3, Unit, Vector3};
+use robot::timing::MoveLimits;
 use serde::{Deserialize, Serialize};
 
 /// A planar pose of the robot's base on the ground.
@@ -39,6 +41,8 @@ pub struct PlanTarget {
     pub scanner_pose_in_world: Isometry3<f64>,
     /// Whether the rotation about the scanner's optical axis is free.
     pub roll_free: bool,
+    /// How long the scanner holds still on it, s (the stance's predicted time counts it).
+    pub dwell_s: f64,
 }
 
 /// Everything [`crate::plan`] needs besides the method.
@@ -60,6 +64,13 @@ pub struct PlanningProblem {
     pub flange_from_scanner: Isometry3<f64>,
     /// The scanner's optical axis in its tool frame (the free roll axis when `roll_free`).
     pub optical_axis_in_scanner: Unit<Vector3<f64>>,
+    /// The walking controller's command limits, which the route's trajectories keep. Default:
+    /// Kuavo's ([`WalkingLimits::default`]).
+    pub walking: WalkingLimits,
+    /// Limits of the scanner arm's moves, chain order (shoulder first), for the stances'
+    /// predicted times. Default: empty, which [`crate::plan_with_model`] fills with the
+    /// hardware limits at `robot::timing`'s default fraction, acceleration and shortest move.
+    pub arm_moves: Option<MoveLimits>,
 }
 
 impl PlanningProblem {
@@ -80,6 +91,8 @@ impl PlanningProblem {
             hand_frame: crate::ik_sampling::CHAIN_TIP.to_string(),
             flange_from_scanner: Isometry3::identity(),
             optical_axis_in_scanner: Vector3::z_axis(),
+            walking: WalkingLimits::default(),
+            arm_moves: None,
         }
     }
 
@@ -91,9 +104,12 @@ impl PlanningProblem {
         if self.targets.is_empty() {
             return Err(Error::NoTargets);
         }
+        if let Err((field, problem)) = self.walking.validate() {
+            return Err(Error::Setting { field, problem });
+        }
         for t in &self.targets {
             let m = t.scanner_pose_in_world.to_homogeneous();
-            if m.iter().any(|v| !v.is_finite()) {
+            if m.iter().any(|v| !v.is_finite()) || !(t.dwell_s.is_finite() && t.dwell_s >= 0.0) {
                 return Err(Error::BadTarget {
                     target: t.id.clone(),
                 });

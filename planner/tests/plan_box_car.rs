@@ -67,25 +67,55 @@ fn box_car_plan_is_covered_verified_and_beats_naive() {
     assert!(plan.proven_optimal);
     assert!(plan.gap <= 1e-3);
     assert!(plan.objective <= plan.naive.objective + 1e-9);
-    // The walk never enters the raw footprint, and leaves the inflated band only by spurs.
+    // The walk never enters the raw footprint, and inside the inflated band it does not turn:
+    // it leaves and approaches each stance at the stance's heading (a direct shift between
+    // neighbours turns by at most `direct_max_turn_rad`).
     let travel = TravelMap::new(
         &problem.vehicle,
         problem.settings.robot_half_width_m + problem.settings.footprint_margin_m,
         problem.settings.travel_distance,
     );
     let raw = TravelMap::new(&problem.vehicle, 0.0, problem.settings.travel_distance);
-    let centres: Vec<[f64; 2]> = plan.stances.stances.iter().map(|s| s.centre_m).collect();
     for w in plan.path_m.windows(2) {
         assert!(
             !raw.segment_blocked(w[0], w[1]),
             "segment {w:?} crosses the car"
         );
-        let spur = centres.contains(&w[0]) || centres.contains(&w[1]);
-        assert!(
-            spur || !travel.segment_blocked(w[0], w[1]),
-            "segment {w:?} crosses the band"
-        );
     }
+    assert_eq!(plan.route.legs.len(), plan.stances.stances.len() + 1);
+    let wrap = |a: f64| {
+        (a + std::f64::consts::PI).rem_euclid(std::f64::consts::TAU) - std::f64::consts::PI
+    };
+    for leg in &plan.route.legs {
+        let max_turn = problem.settings.route.direct_max_turn_rad;
+        for smp in &leg.trajectory {
+            if !travel.inside_obstacle([smp.x_m, smp.y_m]) {
+                continue;
+            }
+            let off = wrap(smp.yaw_rad - leg.from.yaw_rad)
+                .abs()
+                .min(wrap(smp.yaw_rad - leg.to.yaw_rad).abs());
+            let allowed = if leg.kind == planner::route::geometry::LegKind::Direct {
+                max_turn
+            } else {
+                1e-9
+            };
+            assert!(
+                off <= allowed + 1e-9,
+                "{:?} turns {off} rad in the band",
+                leg.kind
+            );
+        }
+    }
+    // The plan's forecast is the route's.
+    let sum: f64 = plan.route.legs.iter().map(|l| l.predicted_s).sum::<f64>()
+        + plan
+            .route
+            .stances
+            .iter()
+            .map(|s| s.predicted_s)
+            .sum::<f64>();
+    assert!((plan.route.predicted_task_time_s - sum).abs() < 1e-9);
 }
 
 /// The legs keep `leg_clearance_m` from the car, the rest of the body the collision margin: in

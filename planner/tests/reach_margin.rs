@@ -55,6 +55,7 @@ fn trunk_quarter_left() -> PlanTarget {
             UnitQuaternion::from_rotation_matrix(&rot),
         ),
         roll_free: true,
+        dwell_s: 2.0,
     }
 }
 

@@ -16,6 +16,7 @@
 
 pub extern crate nalgebra as na;
 
+pub mod actuators;
 pub mod centroidal;
 pub mod com;
 pub mod command;
@@ -31,6 +32,7 @@ pub mod model;
 pub mod rnea;
 pub mod spatial;
 pub mod standing;
+pub mod timing;
 mod urdf;
 
 pub use centroidal::{centroidal_momentum, centroidal_momentum_matrix};

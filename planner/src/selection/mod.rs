@@ -21,12 +21,13 @@ pub struct SelectionInstance {
     pub cover: Vec<Vec<usize>>,
     /// Whether each candidate lies in an overlapped region (the set `O`).
     pub in_overlap: Vec<bool>,
-    /// Node-to-node travel distance `d_ij`, m, `(m + 2) x (m + 2)`.
+    /// Node-to-node travel distance `d_ij` (obstacle-aware), m, `(m + 2) x (m + 2)`.
     pub dist_m: Vec<Vec<f64>>,
-    /// Cost of one stop `alpha`, s.
-    pub stop_cost_s: f64,
-    /// Walking speed `v`, m/s.
-    pub walking_speed_mps: f64,
+    /// Node-to-node travel time, s, `(m + 2) x (m + 2)`: the route's predicted leg times, or the
+    /// paper's `d_ij / v`.
+    pub travel_time_s: Vec<Vec<f64>>,
+    /// Cost of stopping at each candidate, s: its predicted stance time, or the paper's `alpha`.
+    pub stop_time_s: Vec<f64>,
     /// Bonus `lambda` for a stop in `O`, s.
     pub overlap_bonus_s: f64,
 }
@@ -91,16 +92,24 @@ impl SelectionInstance {
                 m + 2
             )));
         }
-        if self
-            .dist_m
-            .iter()
-            .flatten()
-            .any(|d| !d.is_finite() || *d < 0.0)
+        if self.travel_time_s.len() != m + 2 || self.travel_time_s.iter().any(|r| r.len() != m + 2)
         {
+            return Err(Error::Instance(format!(
+                "travel time matrix must be {0} x {0}",
+                m + 2
+            )));
+        }
+        if self.stop_time_s.len() != m {
+            return Err(Error::Instance(
+                "stop_time_s length differs from candidates".into(),
+            ));
+        }
+        let bad = |v: &f64| !v.is_finite() || *v < 0.0;
+        if self.dist_m.iter().flatten().any(bad) {
             return Err(Error::Instance("distances must be finite and >= 0".into()));
         }
-        if self.walking_speed_mps.is_nan() || self.walking_speed_mps <= 0.0 {
-            return Err(Error::Instance("walking speed must be positive".into()));
+        if self.travel_time_s.iter().flatten().any(bad) || self.stop_time_s.iter().any(bad) {
+            return Err(Error::Instance("times must be finite and >= 0".into()));
         }
         let mut covered = vec![false; self.n_targets];
         for c in &self.cover {
@@ -117,9 +126,10 @@ impl SelectionInstance {
         Ok(())
     }
 
-    /// Cost of stopping at candidate `k`: `alpha` less the overlap bonus when `k` is in `O`, s.
+    /// Cost of stopping at candidate `k`: its stop time less the overlap bonus when `k` is in
+    /// `O`, s.
     pub fn stop_cost(&self, k: usize) -> f64 {
-        self.stop_cost_s
+        self.stop_time_s[k]
             - if self.in_overlap[k] {
                 self.overlap_bonus_s
             } else {
@@ -129,11 +139,13 @@ impl SelectionInstance {
 
     /// Travel time between nodes, s.
     pub fn travel_s(&self, a: usize, b: usize) -> f64 {
-        self.dist_m[a][b] / self.walking_speed_mps
+        self.travel_time_s[a][b]
     }
 
     /// Objective of visiting `route` (candidates in order) from the start to the end:
-    /// `alpha * sum z + (1 / v) * sum o_ij d_ij - lambda * sum_{i in O} z_i`, s.
+    /// `sum_i stop_i z_i + sum o_ij t_ij - lambda * sum_{i in O} z_i`, s (the paper's
+    /// `alpha * sum z + (1 / v) * sum o_ij d_ij - lambda * sum_{i in O} z_i` with the constant
+    /// costs).
     pub fn objective(&self, route: &[usize]) -> f64 {
         let end = self.m() + 1;
         let mut prev = 0;
@@ -168,6 +180,14 @@ impl SelectionInstance {
     }
 }
 
+/// The paper's travel times `d_ij / v`, s.
+pub fn constant_travel_times(dist_m: &[Vec<f64>], walking_speed_mps: f64) -> Vec<Vec<f64>> {
+    dist_m
+        .iter()
+        .map(|r| r.iter().map(|d| d / walking_speed_mps).collect())
+        .collect()
+}
+
 /// Random selection instances for tests and benches.
 pub mod testing {
     use super::*;
@@ -200,7 +220,7 @@ pub mod testing {
         }
         pts.push([rng.gen_range(-3.0..3.0), rng.gen_range(-3.0..3.0)]);
         let n = pts.len();
-        let dist_m = (0..n)
+        let dist_m: Vec<Vec<f64>> = (0..n)
             .map(|a| {
                 (0..n)
                     .map(|b| (pts[a][0] - pts[b][0]).hypot(pts[a][1] - pts[b][1]))
@@ -208,13 +228,14 @@ pub mod testing {
             })
             .collect();
         let in_overlap = cover.iter().map(|c| c.len() >= 2).collect();
+        let travel_time_s = constant_travel_times(&dist_m, 0.3);
         SelectionInstance {
             n_targets,
+            stop_time_s: vec![10.0; cover.len()],
             cover,
             in_overlap,
             dist_m,
-            stop_cost_s: 10.0,
-            walking_speed_mps: 0.3,
+            travel_time_s,
             overlap_bonus_s: 1.0,
         }
     }

@@ -1,0 +1,285 @@
+//! [`RouteFollower`]: tracking a timed path with omnidirectional velocity commands.
+//!
+//! At reference time `tau`, with the reference pose `(p_r, psi_r)` and velocity `(v_r, omega_r)`:
+//! `v_world = v_r + k_p (p_r - p)`, `omega = omega_r + k_psi wrap(psi_r - psi)`; `v_world` is
+//! turned into the heading frame (`vx = cos psi v_x + sin psi v_y`, `vy = -sin psi v_x + cos psi
+//! v_y`) and scaled down as a whole until each axis is inside its limit (the direction is kept),
+//! and `omega` is clipped. `tau` advances by `r dt` with `r = 1` while `|p_r - p| <= e_slow`,
+//! `r = 0` from `e_stop` on, linear between.
+
+use super::{NavigationSettings, TimedPose};
+use crate::error::{Error, Result};
+use crate::types::{PlanarPose, VelocityCommand, wrap_angle_rad};
+
+/// Command limits of the gait: `[forward, backward, sideways]` in m/s and the yaw rate in rad/s.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct CommandLimits {
+    /// Forward speed, m/s.
+    pub forward_mps: f64,
+    /// Backward speed, m/s.
+    pub backward_mps: f64,
+    /// Sideways speed, m/s.
+    pub sideways_mps: f64,
+    /// Yaw rate, rad/s.
+    pub yaw_rate_radps: f64,
+}
+
+/// Follows one timed path.
+#[derive(Clone, Debug, PartialEq)]
+pub struct RouteFollower {
+    path: Vec<TimedPose>,
+    clock_s: f64,
+    settings: NavigationSettings,
+}
+
+impl RouteFollower {
+    /// A follower of `path` (at least one sample, times non-decreasing, every value finite).
+    pub fn new(path: Vec<TimedPose>, settings: NavigationSettings) -> Result<Self> {
+        if path.is_empty() {
+            return Err(Error::Settings {
+                field: "route",
+                problem: "a leg needs at least one sample".into(),
+            });
+        }
+        let finite = |p: &TimedPose| {
+            [
+                p.t_s,
+                p.x_m,
+                p.y_m,
+                p.yaw_rad,
+                p.vx_mps,
+                p.vy_mps,
+                p.yaw_rate_radps,
+            ]
+            .iter()
+            .all(|v| v.is_finite())
+        };
+        if !path.iter().all(finite) || path.windows(2).any(|w| w[1].t_s < w[0].t_s) {
+            return Err(Error::Settings {
+                field: "route",
+                problem: "samples must be finite with non-decreasing times".into(),
+            });
+        }
+        if let Some((field, problem)) = settings.validate().into_iter().next() {
+            return Err(Error::Settings { field, problem });
+        }
+        Ok(Self {
+            path,
+            clock_s: 0.0,
+            settings,
+        })
+    }
+
+    /// The leg's goal: its last sample's pose.
+    pub fn goal(&self) -> PlanarPose {
+        let last = self.path[self.path.len() - 1];
+        PlanarPose {
+            x_m: last.x_m,
+            y_m: last.y_m,
+            yaw_rad: wrap_angle_rad(last.yaw_rad),
+        }
+    }
+
+    /// The reference clock, s from the start of the leg.
+    pub fn clock_s(&self) -> f64 {
+        self.clock_s
+    }
+
+    /// The leg's duration, s.
+    pub fn duration_s(&self) -> f64 {
+        self.path[self.path.len() - 1].t_s
+    }
+
+    /// The samples.
+    pub fn path(&self) -> &[TimedPose] {
+        &self.path
+    }
+
+    /// The reference at the clock (linear interpolation between samples).
+    pub fn reference(&self) -> TimedPose {
+        let p = &self.path;
+        let t = self.clock_s;
+        let k = p.partition_point(|s| s.t_s <= t);
+        if k == 0 {
+            return p[0];
+        }
+        if k >= p.len() {
+            return p[p.len() - 1];
+        }
+        let (a, b) = (&p[k - 1], &p[k]);
+        let span = b.t_s - a.t_s;
+        let f = if span > 0.0 { (t - a.t_s) / span } else { 1.0 };
+        let lerp = |x: f64, y: f64| x + f * (y - x);
+        TimedPose {
+            t_s: t,
+            x_m: lerp(a.x_m, b.x_m),
+            y_m: lerp(a.y_m, b.y_m),
+            yaw_rad: lerp(a.yaw_rad, b.yaw_rad),
+            vx_mps: lerp(a.vx_mps, b.vx_mps),
+            vy_mps: lerp(a.vy_mps, b.vy_mps),
+            yaw_rate_radps: lerp(a.yaw_rate_radps, b.yaw_rate_radps),
+        }
+    }
+
+    /// Whether the reference clock has reached the end of the leg.
+    pub fn at_end(&self) -> bool {
+        self.clock_s >= self.duration_s()
+    }
+
+    /// The command for a robot at `base`, `dt_s` after the previous call (which the clock then
+    /// advances by, slowed when the robot is behind).
+    pub fn command(
+        &mut self,
+        base: &PlanarPose,
+        dt_s: f64,
+        limits: &CommandLimits,
+    ) -> VelocityCommand {
+        let s = &self.settings;
+        let r = self.reference();
+        let (ex, ey) = (r.x_m - base.x_m, r.y_m - base.y_m);
+        let e_yaw = wrap_angle_rad(r.yaw_rad - base.yaw_rad);
+        let vwx = r.vx_mps + s.position_gain_per_s * ex;
+        let vwy = r.vy_mps + s.position_gain_per_s * ey;
+        let (sn, cs) = base.yaw_rad.sin_cos();
+        let mut vx = cs * vwx + sn * vwy;
+        let mut vy = -sn * vwx + cs * vwy;
+        let vx_limit = if vx >= 0.0 {
+            limits.forward_mps
+        } else {
+            limits.backward_mps
+        };
+        let over = (vx.abs() / vx_limit)
+            .max(vy.abs() / limits.sideways_mps)
+            .max(1.0);
+        vx /= over;
+        vy /= over;
+        let w = (r.yaw_rate_radps + s.heading_gain_per_s * e_yaw)
+            .clamp(-limits.yaw_rate_radps, limits.yaw_rate_radps);
+        let err = ex.hypot(ey);
+        let rate = ((s.clock_stop_m - err) / (s.clock_stop_m - s.clock_slow_m)).clamp(0.0, 1.0);
+        self.clock_s = (self.clock_s + rate * dt_s.max(0.0)).min(self.duration_s());
+        VelocityCommand {
+            vx_mps: vx,
+            vy_mps: vy,
+            yaw_rate_radps: w,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn limits() -> CommandLimits {
+        CommandLimits {
+            forward_mps: 0.4,
+            backward_mps: 0.2,
+            sideways_mps: 0.2,
+            yaw_rate_radps: 0.4,
+        }
+    }
+
+    /// A straight walk along world +x at 0.3 m/s for 10 s, heading `yaw`.
+    fn line(yaw: f64) -> Vec<TimedPose> {
+        (0..=100)
+            .map(|k| {
+                let t = k as f64 * 0.1;
+                TimedPose {
+                    t_s: t,
+                    x_m: 0.3 * t,
+                    y_m: 0.0,
+                    yaw_rad: yaw,
+                    vx_mps: 0.3,
+                    vy_mps: 0.0,
+                    yaw_rate_radps: 0.0,
+                }
+            })
+            .collect()
+    }
+
+    #[test]
+    fn on_the_path_the_command_is_the_paths_velocity_in_the_heading_frame() {
+        let mut f = RouteFollower::new(line(std::f64::consts::FRAC_PI_2), Default::default())
+            .expect("valid");
+        let c = f.command(
+            &PlanarPose {
+                x_m: 0.0,
+                y_m: 0.0,
+                yaw_rad: std::f64::consts::FRAC_PI_2,
+            },
+            0.02,
+            &limits(),
+        );
+        // Facing +y, moving along +x: to the robot's right, scaled into the 0.2 m/s limit.
+        assert!(c.vx_mps.abs() < 1e-12, "{c:?}");
+        assert!((c.vy_mps + 0.2).abs() < 1e-12, "{c:?}");
+        assert!((f.clock_s() - 0.02).abs() < 1e-15);
+    }
+
+    #[test]
+    fn errors_are_corrected_and_the_clock_waits_for_a_robot_that_is_behind() {
+        let settings = NavigationSettings::default();
+        let mut f = RouteFollower::new(line(0.0), settings.clone()).expect("valid");
+        // 10 cm to the right of the start: pulled left.
+        let c = f.command(
+            &PlanarPose {
+                x_m: 0.0,
+                y_m: -0.1,
+                yaw_rad: 0.0,
+            },
+            0.02,
+            &limits(),
+        );
+        assert!(c.vy_mps > 0.09, "{c:?}");
+        // Far behind: the clock stands still.
+        let mut f = RouteFollower::new(line(0.0), settings.clone()).expect("valid");
+        for _ in 0..100 {
+            f.command(
+                &PlanarPose {
+                    x_m: -1.0,
+                    y_m: 0.0,
+                    yaw_rad: 0.0,
+                },
+                0.02,
+                &limits(),
+            );
+        }
+        assert_eq!(f.clock_s(), 0.0);
+        // Heading error: turned back at up to the yaw limit.
+        let c = f.command(
+            &PlanarPose {
+                x_m: 0.0,
+                y_m: 0.0,
+                yaw_rad: 1.0,
+            },
+            0.02,
+            &limits(),
+        );
+        assert_eq!(c.yaw_rate_radps, -0.4);
+    }
+
+    #[test]
+    fn the_clock_ends_at_the_goal_and_bad_paths_are_refused() {
+        let mut f = RouteFollower::new(line(0.0), Default::default()).expect("valid");
+        for k in 0..600 {
+            let r = f.reference();
+            let _ = k;
+            f.command(
+                &PlanarPose {
+                    x_m: r.x_m,
+                    y_m: r.y_m,
+                    yaw_rad: r.yaw_rad,
+                },
+                0.02,
+                &limits(),
+            );
+        }
+        assert!(f.at_end());
+        assert_eq!(f.clock_s(), 10.0);
+        assert!((f.goal().x_m - 3.0).abs() < 1e-12);
+        assert!(RouteFollower::new(Vec::new(), Default::default()).is_err());
+        let mut bad = line(0.0);
+        bad[3].t_s = 0.0;
+        assert!(RouteFollower::new(bad, Default::default()).is_err());
+    }
+}

@@ -1,0 +1,126 @@
+//! Navigation: the route follower that walks the robot along a planned leg with omnidirectional
+//! walking (it walks, turns and steps sideways at once), and its settings.
+//!
+//! A leg arrives as a timed path ([`TimedPose`] samples from the start of the leg to its goal, the
+//! planner's time-optimal trajectory under the same walking limits). [`RouteFollower`] tracks it
+//! at the MPC rate: the command is the trajectory's velocity at the follower's reference clock
+//! plus a proportional correction of the pose error, in the robot's heading frame, scaled into
+//! the command limits. The reference clock runs at real time while the robot keeps up and slows
+//! down, to a stop, as the robot falls behind, so the reference never runs away from a robot that
+//! was held back. Near the goal the walking controller hands over to single steps (the paper's
+//! hybrid switch), which put the base on the stance exactly.
+
+mod follower;
+
+pub use follower::{CommandLimits, RouteFollower};
+
+use serde::{Deserialize, Serialize};
+
+/// One sample of a timed path: the pose at `t_s` after the start of the leg and the velocity
+/// there, world frame.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct TimedPose {
+    /// Time from the start of the leg, s.
+    pub t_s: f64,
+    /// x, m.
+    pub x_m: f64,
+    /// y, m.
+    pub y_m: f64,
+    /// Heading, rad (may be unwrapped along the leg).
+    pub yaw_rad: f64,
+    /// Velocity along world x, m/s.
+    pub vx_mps: f64,
+    /// Velocity along world y, m/s.
+    pub vy_mps: f64,
+    /// Yaw rate, rad/s.
+    pub yaw_rate_radps: f64,
+}
+
+/// Settings of the route follower and the walking limits the planner's trajectories keep
+/// (`[controller.navigation]`).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct NavigationSettings {
+    /// Largest backward speed, m/s. Default 0.2.
+    pub max_backward_mps: f64,
+    /// Largest linear acceleration of the planned trajectories, m/s^2. Default 0.25 (the
+    /// velocity planner's slew limit).
+    pub max_accel_mps2: f64,
+    /// Largest yaw acceleration of the planned trajectories, rad/s^2. Default 0.8.
+    pub max_yaw_accel_radps2: f64,
+    /// At a corner of a planned path the command may jump by what the accelerations give in
+    /// this time, s. Default 0.3 (the MPC's reference ramp).
+    pub corner_time_s: f64,
+    /// Gain on the position error, 1/s. Default 1.0.
+    pub position_gain_per_s: f64,
+    /// Gain on the heading error, 1/s. Default 1.0.
+    pub heading_gain_per_s: f64,
+    /// The reference clock runs at real time while the position error is below this, m ...
+    /// Default 0.15.
+    pub clock_slow_m: f64,
+    /// ... slows down linearly above it, and stands still from this error on, m. Default 0.35.
+    pub clock_stop_m: f64,
+}
+
+impl Default for NavigationSettings {
+    fn default() -> Self {
+        Self {
+            max_backward_mps: 0.2,
+            max_accel_mps2: 0.25,
+            max_yaw_accel_radps2: 0.8,
+            corner_time_s: 0.3,
+            position_gain_per_s: 1.0,
+            heading_gain_per_s: 1.0,
+            clock_slow_m: 0.15,
+            clock_stop_m: 0.35,
+        }
+    }
+}
+
+impl NavigationSettings {
+    /// Checks every value's range; `(field, problem)` for each one out of range.
+    pub fn validate(&self) -> Vec<(&'static str, String)> {
+        let mut out = Vec::new();
+        for (name, v, lo, hi) in [
+            (
+                "navigation.max_backward_mps",
+                self.max_backward_mps,
+                0.01,
+                0.4,
+            ),
+            ("navigation.max_accel_mps2", self.max_accel_mps2, 0.01, 2.0),
+            (
+                "navigation.max_yaw_accel_radps2",
+                self.max_yaw_accel_radps2,
+                0.01,
+                5.0,
+            ),
+            ("navigation.corner_time_s", self.corner_time_s, 0.01, 2.0),
+            (
+                "navigation.position_gain_per_s",
+                self.position_gain_per_s,
+                0.0,
+                10.0,
+            ),
+            (
+                "navigation.heading_gain_per_s",
+                self.heading_gain_per_s,
+                0.0,
+                10.0,
+            ),
+            ("navigation.clock_slow_m", self.clock_slow_m, 0.0, 2.0),
+            ("navigation.clock_stop_m", self.clock_stop_m, 0.0, 5.0),
+        ] {
+            if !(v.is_finite() && (lo..=hi).contains(&v)) {
+                out.push((name, format!("must be in [{lo}, {hi}], got {v:e}")));
+            }
+        }
+        if self.clock_stop_m <= self.clock_slow_m {
+            out.push((
+                "navigation.clock_stop_m",
+                "must be larger than navigation.clock_slow_m".to_string(),
+            ));
+        }
+        out
+    }
+}

@@ -1,0 +1,223 @@
+//! The route: what the robot walks from the start through every stance to the end, and what each
+//! part is predicted to take.
+//!
+//! A [`Route`] has one [`RouteLeg`] per walk (start to the first stance, stance to stance, the
+//! last stance to the end) and one [`RouteStance`] per stance. A leg is a timed path
+//! ([`trajectory`]) built on the leg geometry of [`geometry`] (leave the stance, walk round the
+//! car, approach the next one, or a direct shift between neighbours), the fastest of the kinds
+//! that are allowed. Its predicted time and each stance's come from the [`time_model`]. The
+//! selection's travel costs are these predicted leg times, so the MIP optimises what the trial
+//! executes; the walking controller's route follower tracks the legs' trajectories.
+
+pub mod geometry;
+pub mod time_model;
+pub mod trajectory;
+
+use crate::settings::RouteSettings;
+use crate::target::Pose2;
+use crate::travel::TravelMap;
+use geometry::{LegKind, leg_poses};
+use serde::Serialize;
+use time_model::{StanceWork, TimeModel};
+use trajectory::{TrajectorySample, WalkingLimits, duration_s, resample, time_parametrize};
+
+/// One walk of the route.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct RouteLeg {
+    /// Where it starts.
+    pub from: Pose2,
+    /// Where it ends.
+    pub to: Pose2,
+    /// How its path and headings were built.
+    pub kind: LegKind,
+    /// Length of its path, m.
+    pub length_m: f64,
+    /// Duration of its trajectory, s.
+    pub motion_s: f64,
+    /// Its predicted time ([`TimeModel::leg_s`]), s.
+    pub predicted_s: f64,
+    /// The trajectory, sampled every [`RouteSettings::sample_period_s`] (and at its end).
+    pub trajectory: Vec<TrajectorySample>,
+}
+
+/// One stance of the route.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct RouteStance {
+    /// What it does.
+    pub work: StanceWork,
+    /// Its predicted time ([`TimeModel::stance_s`]), s.
+    pub predicted_s: f64,
+}
+
+/// The whole route.
+#[derive(Clone, Debug, Default, PartialEq, Serialize)]
+pub struct Route {
+    /// The walks, start to end (`stances.len() + 1` of them).
+    pub legs: Vec<RouteLeg>,
+    /// The stances, in visiting order.
+    pub stances: Vec<RouteStance>,
+    /// Sum of the legs' and the stances' predicted times, s.
+    pub predicted_task_time_s: f64,
+}
+
+impl Route {
+    /// Total length of the legs, m.
+    pub fn length_m(&self) -> f64 {
+        self.legs.iter().map(|l| l.length_m).sum()
+    }
+
+    /// The walked path as one polyline (the legs' trajectory samples), m.
+    pub fn path_m(&self) -> Vec<[f64; 2]> {
+        let mut out: Vec<[f64; 2]> = Vec::new();
+        for l in &self.legs {
+            out.extend(l.trajectory.iter().map(|s| [s.x_m, s.y_m]));
+        }
+        out.dedup();
+        out
+    }
+}
+
+/// Builds legs and predicts their times: the travel map, the route settings, the walking limits
+/// and the time model together.
+#[derive(Clone, Copy, Debug)]
+pub struct RoutePlanner<'a> {
+    /// Where the walk may go.
+    pub travel: &'a TravelMap,
+    /// How legs are built.
+    pub settings: &'a RouteSettings,
+    /// The walking controller's limits.
+    pub limits: &'a WalkingLimits,
+    /// The time model.
+    pub time_model: &'a TimeModel,
+}
+
+impl RoutePlanner<'_> {
+    /// The fastest allowed leg from `a` to `b`: its kind and its full-resolution trajectory (one
+    /// sample per pose). Ties go to the kind listed first (direct, forward, backward, sideways).
+    pub fn fastest(&self, a: &Pose2, b: &Pose2) -> (LegKind, Vec<TrajectorySample>) {
+        let mut best: Option<(LegKind, Vec<TrajectorySample>)> = None;
+        for kind in [
+            LegKind::Direct,
+            LegKind::Forward,
+            LegKind::Backward,
+            LegKind::Sideways,
+        ] {
+            let Some(poses) = leg_poses(self.travel, a, b, kind, self.settings) else {
+                continue;
+            };
+            let tr = time_parametrize(&poses, self.limits);
+            if best
+                .as_ref()
+                .is_none_or(|(_, b)| duration_s(&tr) < duration_s(b))
+            {
+                best = Some((kind, tr));
+            }
+        }
+        best.expect("the walk round is always allowed")
+    }
+
+    /// The predicted time of the fastest leg from `a` to `b`, s.
+    pub fn leg_time_s(&self, a: &Pose2, b: &Pose2) -> f64 {
+        self.time_model.leg_s(duration_s(&self.fastest(a, b).1))
+    }
+
+    /// The fastest leg from `a` to `b`, resampled for the plan.
+    pub fn leg(&self, a: &Pose2, b: &Pose2) -> RouteLeg {
+        let (kind, tr) = self.fastest(a, b);
+        let motion_s = duration_s(&tr);
+        let length_m = tr
+            .windows(2)
+            .map(|w| (w[1].x_m - w[0].x_m).hypot(w[1].y_m - w[0].y_m))
+            .sum();
+        RouteLeg {
+            from: *a,
+            to: *b,
+            kind,
+            length_m,
+            motion_s,
+            predicted_s: self.time_model.leg_s(motion_s),
+            trajectory: resample(&tr, self.settings.sample_period_s),
+        }
+    }
+
+    /// The route from `start` through `stances` (pose and work each) to `end`.
+    pub fn route(&self, start: &Pose2, stances: &[(Pose2, StanceWork)], end: &Pose2) -> Route {
+        let mut poses = vec![*start];
+        poses.extend(stances.iter().map(|s| s.0));
+        poses.push(*end);
+        let legs: Vec<RouteLeg> = poses.windows(2).map(|w| self.leg(&w[0], &w[1])).collect();
+        let stances: Vec<RouteStance> = stances
+            .iter()
+            .map(|(_, work)| RouteStance {
+                work: *work,
+                predicted_s: self.time_model.stance_s(work),
+            })
+            .collect();
+        let predicted_task_time_s = legs.iter().map(|l| l.predicted_s).sum::<f64>()
+            + stances.iter().map(|s| s.predicted_s).sum::<f64>();
+        Route {
+            legs,
+            stances,
+            predicted_task_time_s,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::TravelDistance;
+    use robot::math::{Isometry3, Vector3};
+    use robot::{Geometry, PlacedShape};
+    use std::f64::consts::FRAC_PI_2;
+
+    fn box_car() -> TravelMap {
+        let car = [PlacedShape {
+            pose: Isometry3::translation(0.0, 0.0, 0.7),
+            geometry: Geometry::Box {
+                half_extents: Vector3::new(2.0, 1.0, 0.6),
+            },
+        }];
+        TravelMap::new(&car, 0.5, TravelDistance::AroundBody)
+    }
+
+    #[test]
+    fn neighbours_shift_directly_and_far_stances_walk_round_forward() {
+        let travel = box_car();
+        let settings = RouteSettings::default();
+        let limits = WalkingLimits::default();
+        let model = TimeModel::default();
+        let rp = RoutePlanner {
+            travel: &travel,
+            settings: &settings,
+            limits: &limits,
+            time_model: &model,
+        };
+        let a = Pose2::new(0.0, -1.3, FRAC_PI_2);
+        let near = Pose2::new(0.6, -1.3, FRAC_PI_2);
+        let leg = rp.leg(&a, &near);
+        assert_eq!(leg.kind, LegKind::Direct);
+        // 0.6 m sideways at 0.2 m/s with the ramps.
+        let expected = 0.6 / limits.sideways_mps + limits.sideways_mps / limits.accel_mps2;
+        assert!((leg.motion_s - expected).abs() < 1e-6, "{}", leg.motion_s);
+        assert!((leg.predicted_s - model.leg_s(leg.motion_s)).abs() < 1e-12);
+        let far = Pose2::new(-1.0, 1.3, -FRAC_PI_2);
+        let leg = rp.leg(&a, &far);
+        assert_eq!(leg.kind, LegKind::Forward);
+        assert!(leg.length_m > 4.0);
+        // The stored trajectory runs from the start to the goal.
+        let (s0, s1) = (leg.trajectory[0], *leg.trajectory.last().unwrap());
+        assert!((s0.x_m - a.x_m).abs() < 1e-12 && (s1.y_m - far.y_m).abs() < 1e-12);
+        assert!((s1.t_s - leg.motion_s).abs() < 1e-9);
+        let work = StanceWork {
+            targets: 1,
+            dwell_s: 2.0,
+            arm_moves_s: 1.0,
+        };
+        let route = rp.route(&a, &[(near, work)], &far);
+        assert_eq!(route.legs.len(), 2);
+        let sum: f64 =
+            route.legs.iter().map(|l| l.predicted_s).sum::<f64>() + route.stances[0].predicted_s;
+        assert!((route.predicted_task_time_s - sum).abs() < 1e-9);
+    }
+}

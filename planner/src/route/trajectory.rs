@@ -1,0 +1,407 @@
+//! The time parametrisation of a walked path: the fastest way along a polyline of planar poses
+//! (position and heading) that keeps the walking controller's command limits.
+//!
+//! Between two consecutive poses the base moves on a straight line and turns at a constant rate.
+//! With `delta = (dx_b, dy_b, dyaw)` the piece's displacement in the heading frame of its middle
+//! heading, its *full-speed time* is
+//! `l = max(|dx_b| / vx_max(sign dx_b), |dy_b| / vy_max, |dyaw| / yaw_rate_max)`: the time the
+//! piece takes when the axis that binds is at its limit. A path parameter `sigma` that grows by
+//! `l` over each piece has a rate `sigma_dot in [0, 1]` (1: some axis at its limit), so the
+//! body-frame command is `sigma_dot * delta / l`. The accelerations `sigma_ddot * delta / l` are
+//! kept within `accel_mps2` (linear) and `yaw_accel_radps2`, and at each pose the command may
+//! jump by no more than what those accelerations give in `corner_time_s` (a corner of the path, or
+//! a change of the binding axis). The result is the classic forward-backward pass on
+//! `sigma_dot^2` (time-optimal path parametrisation with velocity and acceleration bounds): start
+//! and end at rest, accelerate as hard as allowed, cruise, brake as late as allowed.
+
+use serde::{Deserialize, Serialize};
+
+/// The walking controller's command limits, as the route's time model sees them.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct WalkingLimits {
+    /// Largest forward speed, m/s (Kuavo's command limit: 0.4).
+    pub forward_mps: f64,
+    /// Largest backward speed, m/s.
+    pub backward_mps: f64,
+    /// Largest sideways speed, m/s (Kuavo: 0.2).
+    pub sideways_mps: f64,
+    /// Largest yaw rate, rad/s (Kuavo: 0.4).
+    pub yaw_rate_radps: f64,
+    /// Largest linear acceleration of the command, m/s^2.
+    pub accel_mps2: f64,
+    /// Largest yaw acceleration of the command, rad/s^2.
+    pub yaw_accel_radps2: f64,
+    /// A jump of the command at a pose of the path may be what the accelerations give in this
+    /// time, s.
+    pub corner_time_s: f64,
+}
+
+impl Default for WalkingLimits {
+    fn default() -> Self {
+        Self {
+            forward_mps: 0.4,
+            backward_mps: 0.2,
+            sideways_mps: 0.2,
+            yaw_rate_radps: 0.4,
+            accel_mps2: 0.25,
+            yaw_accel_radps2: 0.8,
+            corner_time_s: 0.3,
+        }
+    }
+}
+
+impl WalkingLimits {
+    /// Checks every value: finite and positive.
+    pub fn validate(&self) -> Result<(), (&'static str, String)> {
+        for (name, v) in [
+            ("forward_mps", self.forward_mps),
+            ("backward_mps", self.backward_mps),
+            ("sideways_mps", self.sideways_mps),
+            ("yaw_rate_radps", self.yaw_rate_radps),
+            ("accel_mps2", self.accel_mps2),
+            ("yaw_accel_radps2", self.yaw_accel_radps2),
+            ("corner_time_s", self.corner_time_s),
+        ] {
+            if !(v.is_finite() && v > 0.0) {
+                return Err((name, format!("must be a positive number, got {v:e}")));
+            }
+        }
+        Ok(())
+    }
+}
+
+/// A planar pose on a path; the heading is unwrapped along the path (it may leave `[-pi, pi]`),
+/// so that consecutive poses turn the short way or the way the path means.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct PathPose {
+    /// x in the world, m.
+    pub x_m: f64,
+    /// y in the world, m.
+    pub y_m: f64,
+    /// Heading, rad (unwrapped along the path).
+    pub yaw_rad: f64,
+}
+
+/// One sample of a timed path: where the base is at `t_s` and how fast it moves (world frame).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct TrajectorySample {
+    /// Time from the start of the leg, s.
+    pub t_s: f64,
+    /// x, m.
+    pub x_m: f64,
+    /// y, m.
+    pub y_m: f64,
+    /// Heading, rad (unwrapped).
+    pub yaw_rad: f64,
+    /// Velocity along world x, m/s.
+    pub vx_mps: f64,
+    /// Velocity along world y, m/s.
+    pub vy_mps: f64,
+    /// Yaw rate, rad/s.
+    pub yaw_rate_radps: f64,
+}
+
+/// One piece between two poses: its full-speed time and the bound on `sigma_ddot`.
+struct Piece {
+    /// Full-speed time `l`, s.
+    full_speed_s: f64,
+    /// Bound on `sigma_ddot`, 1/s.
+    accel_bound: f64,
+    /// World displacement per unit of `sigma`: `(dx, dy, dyaw) / l`.
+    rate: [f64; 3],
+}
+
+fn pieces(poses: &[PathPose], limits: &WalkingLimits) -> Vec<Piece> {
+    poses
+        .windows(2)
+        .map(|w| {
+            let (dx, dy, dyaw) = (
+                w[1].x_m - w[0].x_m,
+                w[1].y_m - w[0].y_m,
+                w[1].yaw_rad - w[0].yaw_rad,
+            );
+            let (s, c) = (0.5 * (w[0].yaw_rad + w[1].yaw_rad)).sin_cos();
+            let dxb = c * dx + s * dy;
+            let dyb = -s * dx + c * dy;
+            let vx = if dxb >= 0.0 {
+                limits.forward_mps
+            } else {
+                limits.backward_mps
+            };
+            let l = (dxb.abs() / vx)
+                .max(dyb.abs() / limits.sideways_mps)
+                .max(dyaw.abs() / limits.yaw_rate_radps);
+            if l <= 0.0 {
+                return Piece {
+                    full_speed_s: 0.0,
+                    accel_bound: f64::INFINITY,
+                    rate: [0.0; 3],
+                };
+            }
+            let lin = dx.hypot(dy) / l;
+            let ang = dyaw.abs() / l;
+            let mut accel_bound = f64::INFINITY;
+            if lin > 0.0 {
+                accel_bound = accel_bound.min(limits.accel_mps2 / lin);
+            }
+            if ang > 0.0 {
+                accel_bound = accel_bound.min(limits.yaw_accel_radps2 / ang);
+            }
+            Piece {
+                full_speed_s: l,
+                accel_bound,
+                rate: [dx / l, dy / l, dyaw / l],
+            }
+        })
+        .collect()
+}
+
+/// The bound on `sigma_dot` at the pose between pieces `a` and `b`: the command's jump there
+/// stays within what the accelerations give in `corner_time_s`.
+fn corner_bound(a: &Piece, b: &Piece, limits: &WalkingLimits) -> f64 {
+    let jump_lin = (a.rate[0] - b.rate[0]).hypot(a.rate[1] - b.rate[1]);
+    let jump_ang = (a.rate[2] - b.rate[2]).abs();
+    let mut u: f64 = 1.0;
+    if jump_lin > 0.0 {
+        u = u.min(limits.accel_mps2 * limits.corner_time_s / jump_lin);
+    }
+    if jump_ang > 0.0 {
+        u = u.min(limits.yaw_accel_radps2 * limits.corner_time_s / jump_ang);
+    }
+    u
+}
+
+/// Time to cover a piece of full-speed time `l` entering at rate `u0` and leaving at `u1` with
+/// `|sigma_ddot| <= a` and `sigma_dot <= 1`: accelerate, cruise if the cap is reached, brake.
+fn piece_time_s(l: f64, u0: f64, u1: f64, a: f64) -> f64 {
+    if l <= 0.0 {
+        return 0.0;
+    }
+    if !a.is_finite() {
+        return l;
+    }
+    let peak_sq = (2.0 * a * l + u0 * u0 + u1 * u1) / 2.0;
+    if peak_sq <= 1.0 {
+        let peak = peak_sq.sqrt();
+        (peak - u0) / a + (peak - u1) / a
+    } else {
+        let d_acc = (1.0 - u0 * u0) / (2.0 * a);
+        let d_dec = (1.0 - u1 * u1) / (2.0 * a);
+        (1.0 - u0) / a + (1.0 - u1) / a + (l - d_acc - d_dec).max(0.0)
+    }
+}
+
+/// The fastest timing of `poses` (the first and the last at rest) within `limits`: one sample
+/// per pose, with the time of arrival and the velocity there (the mean of the two pieces'
+/// velocities at a pose between them). Duplicate consecutive poses take no time.
+pub fn time_parametrize(poses: &[PathPose], limits: &WalkingLimits) -> Vec<TrajectorySample> {
+    let n = poses.len();
+    if n == 0 {
+        return Vec::new();
+    }
+    let ps = pieces(poses, limits);
+    // Rate bounds at the poses, then the forward and backward passes on sigma_dot^2.
+    let mut u = vec![1.0f64; n];
+    u[0] = 0.0;
+    u[n - 1] = 0.0;
+    for k in 1..n - 1 {
+        u[k] = u[k].min(corner_bound(&ps[k - 1], &ps[k], limits));
+    }
+    for k in 0..n - 1 {
+        let reach = (u[k] * u[k] + 2.0 * ps[k].accel_bound * ps[k].full_speed_s).sqrt();
+        u[k + 1] = u[k + 1].min(reach);
+    }
+    for k in (0..n - 1).rev() {
+        let reach = (u[k + 1] * u[k + 1] + 2.0 * ps[k].accel_bound * ps[k].full_speed_s).sqrt();
+        u[k] = u[k].min(reach);
+    }
+    let mut out = Vec::with_capacity(n);
+    let mut t = 0.0;
+    for k in 0..n {
+        if k > 0 {
+            let p = &ps[k - 1];
+            t += piece_time_s(p.full_speed_s, u[k - 1], u[k], p.accel_bound);
+        }
+        let rate = match (k.checked_sub(1).map(|i| &ps[i]), ps.get(k)) {
+            (Some(a), Some(b)) => [0, 1, 2].map(|i| 0.5 * (a.rate[i] + b.rate[i])),
+            (Some(a), None) => a.rate,
+            (None, Some(b)) => b.rate,
+            (None, None) => [0.0; 3],
+        };
+        out.push(TrajectorySample {
+            t_s: t,
+            x_m: poses[k].x_m,
+            y_m: poses[k].y_m,
+            yaw_rad: poses[k].yaw_rad,
+            vx_mps: u[k] * rate[0],
+            vy_mps: u[k] * rate[1],
+            yaw_rate_radps: u[k] * rate[2],
+        });
+    }
+    out
+}
+
+/// Duration of a timed path, s (0 for an empty one).
+pub fn duration_s(samples: &[TrajectorySample]) -> f64 {
+    samples.last().map_or(0.0, |s| s.t_s)
+}
+
+/// The sample at `t_s` by linear interpolation (clamped to the ends); `None` for an empty path.
+pub fn sample_at(samples: &[TrajectorySample], t_s: f64) -> Option<TrajectorySample> {
+    let first = samples.first()?;
+    if t_s <= first.t_s {
+        return Some(*first);
+    }
+    let k = samples.partition_point(|s| s.t_s <= t_s);
+    if k >= samples.len() {
+        return samples.last().copied();
+    }
+    let (a, b) = (&samples[k - 1], &samples[k]);
+    let span = b.t_s - a.t_s;
+    let f = if span > 0.0 {
+        (t_s - a.t_s) / span
+    } else {
+        1.0
+    };
+    let lerp = |x: f64, y: f64| x + f * (y - x);
+    Some(TrajectorySample {
+        t_s,
+        x_m: lerp(a.x_m, b.x_m),
+        y_m: lerp(a.y_m, b.y_m),
+        yaw_rad: lerp(a.yaw_rad, b.yaw_rad),
+        vx_mps: lerp(a.vx_mps, b.vx_mps),
+        vy_mps: lerp(a.vy_mps, b.vy_mps),
+        yaw_rate_radps: lerp(a.yaw_rate_radps, b.yaw_rate_radps),
+    })
+}
+
+/// The timed path resampled every `dt_s` (and at its end), for storage and following.
+pub fn resample(samples: &[TrajectorySample], dt_s: f64) -> Vec<TrajectorySample> {
+    let total = duration_s(samples);
+    if samples.is_empty() || !(dt_s > 0.0) {
+        return samples.to_vec();
+    }
+    let n = (total / dt_s).floor() as usize;
+    let mut out: Vec<TrajectorySample> = (0..=n)
+        .filter_map(|k| sample_at(samples, k as f64 * dt_s))
+        .collect();
+    if total - n as f64 * dt_s > 1e-9
+        && let Some(last) = samples.last()
+    {
+        out.push(*last);
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn pose(x: f64, y: f64, yaw: f64) -> PathPose {
+        PathPose {
+            x_m: x,
+            y_m: y,
+            yaw_rad: yaw,
+        }
+    }
+
+    /// A straight line sampled every `step_m`.
+    fn line(from: [f64; 2], to: [f64; 2], yaw: f64, step_m: f64) -> Vec<PathPose> {
+        let len = (to[0] - from[0]).hypot(to[1] - from[1]);
+        let n = (len / step_m).ceil() as usize;
+        (0..=n)
+            .map(|k| {
+                let f = k as f64 / n as f64;
+                pose(
+                    from[0] + f * (to[0] - from[0]),
+                    from[1] + f * (to[1] - from[1]),
+                    yaw,
+                )
+            })
+            .collect()
+    }
+
+    #[test]
+    fn a_long_straight_walk_accelerates_cruises_and_brakes() {
+        let lim = WalkingLimits::default();
+        let tr = time_parametrize(&line([0.0, 0.0], [4.0, 0.0], 0.0, 0.05), &lim);
+        // Trapezoid: 4 m at 0.4 m/s plus the time lost ramping up and down at 0.25 m/s^2.
+        let v = lim.forward_mps;
+        let expected = 4.0 / v + v / lim.accel_mps2;
+        assert!(
+            (duration_s(&tr) - expected).abs() < 1e-9,
+            "{}",
+            duration_s(&tr)
+        );
+        let peak = tr.iter().map(|s| s.vx_mps).fold(0.0, f64::max);
+        assert!((peak - v).abs() < 1e-9);
+        assert_eq!(tr[0].vx_mps, 0.0);
+        assert_eq!(tr.last().unwrap().vx_mps, 0.0);
+    }
+
+    #[test]
+    fn sideways_and_backwards_take_their_own_limits_and_the_heading_frame_is_the_robots() {
+        let lim = WalkingLimits::default();
+        // Facing +y and moving along +x: the robot's right, at the sideways limit.
+        let side = time_parametrize(
+            &line([0.0, 0.0], [2.0, 0.0], std::f64::consts::FRAC_PI_2, 0.05),
+            &lim,
+        );
+        let expected = 2.0 / lim.sideways_mps + lim.sideways_mps / lim.accel_mps2;
+        assert!((duration_s(&side) - expected).abs() < 1e-9);
+        // Facing +x, moving along -x: backwards.
+        let back = time_parametrize(&line([0.0, 0.0], [-2.0, 0.0], 0.0, 0.05), &lim);
+        let expected = 2.0 / lim.backward_mps + lim.backward_mps / lim.accel_mps2;
+        assert!((duration_s(&back) - expected).abs() < 1e-9);
+    }
+
+    #[test]
+    fn a_turn_on_the_spot_is_timed_by_the_yaw_limits() {
+        let lim = WalkingLimits::default();
+        let poses: Vec<PathPose> = (0..=40)
+            .map(|k| pose(1.0, 1.0, std::f64::consts::PI * k as f64 / 40.0))
+            .collect();
+        let tr = time_parametrize(&poses, &lim);
+        let w = lim.yaw_rate_radps;
+        let expected = std::f64::consts::PI / w + w / lim.yaw_accel_radps2;
+        assert!((duration_s(&tr) - expected).abs() < 1e-9);
+        assert!(tr.iter().all(|s| s.vx_mps == 0.0 && s.vy_mps == 0.0));
+    }
+
+    #[test]
+    fn a_right_angle_corner_slows_the_walk_down_to_the_allowed_jump() {
+        let lim = WalkingLimits::default();
+        let mut poses = line([0.0, 0.0], [2.0, 0.0], 0.0, 0.05);
+        let mut second = line([2.0, 0.0], [2.0, 2.0], 0.0, 0.05);
+        second.remove(0);
+        poses.extend(second);
+        let tr = time_parametrize(&poses, &lim);
+        let corner = tr
+            .iter()
+            .find(|s| (s.x_m - 2.0).abs() < 1e-12 && s.y_m.abs() < 1e-12)
+            .expect("the corner is a pose");
+        let speed = corner.vx_mps.hypot(corner.vy_mps);
+        // The mean of the two pieces' velocities at the corner; the jump between them is at most
+        // accel * corner_time.
+        assert!(speed < lim.accel_mps2 * lim.corner_time_s, "{speed}");
+        // No sample exceeds the axis limits in the heading frame (heading 0 throughout).
+        for s in &tr {
+            assert!(s.vx_mps <= lim.forward_mps + 1e-9);
+            assert!(s.vy_mps.abs() <= lim.sideways_mps + 1e-9);
+        }
+    }
+
+    #[test]
+    fn resampling_keeps_the_ends_and_interpolates() {
+        let lim = WalkingLimits::default();
+        let tr = time_parametrize(&line([0.0, 0.0], [1.0, 0.0], 0.0, 0.05), &lim);
+        let r = resample(&tr, 0.1);
+        assert_eq!(r[0], tr[0]);
+        assert_eq!(r.last().unwrap().x_m, 1.0);
+        assert!((r.last().unwrap().t_s - duration_s(&tr)).abs() < 1e-12);
+        for w in r.windows(2) {
+            assert!(w[1].t_s > w[0].t_s && w[1].x_m >= w[0].x_m);
+        }
+        assert!(sample_at(&[], 0.0).is_none());
+    }
+}

@@ -1,0 +1,290 @@
+//! Stage 4 of [`crate::plan_with_model`]: the selection instance's costs, the stance selection
+//! by the chosen method, and the route the trial walks.
+//!
+//! With [`CostModel::Route`] (the default) the travel cost of every pair of nodes is the
+//! predicted time of the route's fastest leg between them ([`RoutePlanner::leg_time_s`]) and the
+//! cost of a stop is the candidate's predicted stance time, so the objective is the predicted task
+//! time less the overlap bonus. [`CostModel::Constant`] keeps the paper's `alpha` and `d_ij / v`.
+//! Either way the chosen stances get a [`Route`], whose predicted times are the plan's forecast.
+
+use crate::error::Error;
+use crate::route::time_model::{StanceWork, stance_work};
+use crate::route::{Route, RoutePlanner};
+use crate::selection::baseline::{NaiveCost, naive_cost};
+use crate::selection::mip::{Formulation, MipLimits};
+use crate::selection::{Selection, SelectionInstance, constant_travel_times, heuristic, mip};
+use crate::settings::CostModel;
+use crate::target::{PlanningProblem, Pose2};
+use crate::tolerance_circle::Candidate;
+use crate::travel::TravelMap;
+use crate::{Method, Stance};
+use rayon::prelude::*;
+use robot::timing::MoveLimits;
+
+/// A naive stance before selection: one per target, at its own region's circle.
+pub(crate) struct NaiveStance {
+    /// Circle centre, m.
+    pub centre_m: [f64; 2],
+    /// Heading, rad.
+    pub yaw_rad: f64,
+    /// Tolerance radius, m.
+    pub radius_m: f64,
+    /// Arm angles reaching the target from the centre, rad (empty when none is known).
+    pub arm_q_rad: Vec<f64>,
+}
+
+/// What stage 4 needs from the earlier stages.
+pub(crate) struct SelectInput<'a> {
+    pub problem: &'a PlanningProblem,
+    pub travel: &'a TravelMap,
+    pub candidates: &'a [Candidate],
+    /// Candidate indices in the selection instance.
+    pub in_instance: Vec<usize>,
+    /// The naive baseline's stances, one per target in target order.
+    pub naive: Vec<NaiveStance>,
+    /// Limits of the arm's moves (chain order).
+    pub arm_moves: MoveLimits,
+    /// The arm's carry pose (chain order), rad.
+    pub arm_carry_rad: Vec<f64>,
+    pub method: Method,
+}
+
+/// What stage 4 gives back.
+pub(crate) struct SelectOutput {
+    pub inst: SelectionInstance,
+    pub stances: Vec<Stance>,
+    pub objective: f64,
+    pub bound: f64,
+    pub gap: f64,
+    pub proven_optimal: bool,
+    pub naive: NaiveCost,
+    pub route: Route,
+    pub mip_solves: usize,
+}
+
+impl SelectInput<'_> {
+    fn route_planner(&self) -> RoutePlanner<'_> {
+        let s = &self.problem.settings;
+        RoutePlanner {
+            travel: self.travel,
+            settings: &s.route,
+            limits: &self.problem.walking,
+            time_model: &s.time_model,
+        }
+    }
+
+    fn work(&self, targets: &[usize], arm_q_rad: &[Vec<f64>]) -> StanceWork {
+        let dwell: Vec<f64> = targets
+            .iter()
+            .map(|&t| self.problem.targets[t].dwell_s)
+            .collect();
+        stance_work(arm_q_rad, &dwell, &self.arm_carry_rad, &self.arm_moves)
+    }
+
+    /// The selection instance: nodes start, the candidates in `in_instance`, end.
+    fn instance(&self) -> SelectionInstance {
+        let p = self.problem;
+        let s = &p.settings;
+        let mut poses = vec![p.start];
+        poses.extend(self.in_instance.iter().map(|&k| {
+            let c = &self.candidates[k];
+            Pose2::new(c.centre_m[0], c.centre_m[1], c.yaw_rad)
+        }));
+        poses.push(p.end);
+        let dist_m: Vec<Vec<f64>> = poses
+            .par_iter()
+            .map(|a| {
+                poses
+                    .iter()
+                    .map(|b| self.travel.distance_m(a.xy(), b.xy()))
+                    .collect()
+            })
+            .collect();
+        let rp = self.route_planner();
+        let (travel_time_s, stop_time_s, bonus_base_s) = match s.cost_model {
+            CostModel::Route => {
+                let times: Vec<Vec<f64>> = poses
+                    .par_iter()
+                    .map(|a| poses.iter().map(|b| rp.leg_time_s(a, b)).collect())
+                    .collect();
+                let stops = self
+                    .in_instance
+                    .iter()
+                    .map(|&k| {
+                        let c = &self.candidates[k];
+                        s.time_model.stance_s(&self.work(&c.targets, &c.arm_q_rad))
+                    })
+                    .collect();
+                let tm = &s.time_model;
+                (times, stops, tm.leg_overhead_s + tm.stance_overhead_s)
+            }
+            CostModel::Constant => (
+                constant_travel_times(&dist_m, s.walking_speed_mps),
+                vec![s.stop_cost_s; self.in_instance.len()],
+                s.stop_cost_s,
+            ),
+        };
+        SelectionInstance {
+            n_targets: p.targets.len(),
+            cover: self
+                .in_instance
+                .iter()
+                .map(|&k| self.candidates[k].targets.clone())
+                .collect(),
+            in_overlap: self
+                .in_instance
+                .iter()
+                .map(|&k| self.candidates[k].in_overlap)
+                .collect(),
+            dist_m,
+            travel_time_s,
+            stop_time_s,
+            overlap_bonus_s: s.overlap_bonus_fraction * bonus_base_s,
+        }
+    }
+
+    /// The naive baseline's cost on the same cost model.
+    fn naive_cost(&self) -> NaiveCost {
+        let p = self.problem;
+        let s = &p.settings;
+        let mut nodes = vec![p.start];
+        nodes.extend(
+            self.naive
+                .iter()
+                .map(|n| Pose2::new(n.centre_m[0], n.centre_m[1], n.yaw_rad)),
+        );
+        nodes.push(p.end);
+        let rp = self.route_planner();
+        let stop_s: Vec<f64> = match s.cost_model {
+            CostModel::Route => self
+                .naive
+                .iter()
+                .enumerate()
+                .map(|(t, n)| {
+                    let q = if n.arm_q_rad.is_empty() {
+                        Vec::new()
+                    } else {
+                        vec![n.arm_q_rad.clone()]
+                    };
+                    s.time_model.stance_s(&self.work(&[t], &q))
+                })
+                .collect(),
+            CostModel::Constant => vec![s.stop_cost_s; self.naive.len()],
+        };
+        naive_cost(&nodes, &stop_s, |a, b| {
+            let d = self.travel.distance_m(a.xy(), b.xy());
+            let t = match s.cost_model {
+                CostModel::Route => rp.leg_time_s(a, b),
+                CostModel::Constant => d / s.walking_speed_mps,
+            };
+            (d, t)
+        })
+    }
+
+    fn naive_stances(&self) -> Vec<Stance> {
+        self.naive
+            .iter()
+            .enumerate()
+            .map(|(t, n)| Stance {
+                centre_m: n.centre_m,
+                yaw_rad: n.yaw_rad,
+                tolerance_radius_m: n.radius_m,
+                targets: vec![t],
+                target_ids: vec![self.problem.targets[t].id.clone()],
+                arm_q_rad: vec![n.arm_q_rad.clone()],
+            })
+            .collect()
+    }
+
+    fn selected_stances(&self, sel: &Selection) -> Vec<Stance> {
+        sel.route
+            .iter()
+            .map(|&r| {
+                let c = &self.candidates[self.in_instance[r]];
+                Stance {
+                    centre_m: c.centre_m,
+                    yaw_rad: c.yaw_rad,
+                    tolerance_radius_m: c.radius_m,
+                    targets: c.targets.clone(),
+                    target_ids: c
+                        .targets
+                        .iter()
+                        .map(|&t| self.problem.targets[t].id.clone())
+                        .collect(),
+                    arm_q_rad: c.arm_q_rad.clone(),
+                }
+            })
+            .collect()
+    }
+
+    /// Runs the stage.
+    pub fn run(self) -> Result<SelectOutput, Error> {
+        let s = &self.problem.settings;
+        let inst = self.instance();
+        let limits = MipLimits {
+            time_limit_s: s.mip_time_limit_s,
+            relative_gap: s.mip_relative_gap,
+        };
+        let naive = self.naive_cost();
+        let h = heuristic::solve(&inst)?;
+        let (stances, objective, bound, gap, proven_optimal, mip_solves) = match self.method {
+            Method::Naive => {
+                // The MIP's bound certifies how far the naive plan is from the optimum.
+                let best = mip::solve(&inst, Formulation::CutLoop, Some(&h.route), &limits)?;
+                let sel = Selection::new(Vec::new(), naive.objective, best.bound, false, "naive");
+                (
+                    self.naive_stances(),
+                    naive.objective,
+                    sel.bound,
+                    sel.gap,
+                    false,
+                    best.solves,
+                )
+            }
+            method => {
+                let sel = match method {
+                    Method::Heuristic => h,
+                    Method::MipMtz => mip::solve(&inst, Formulation::Mtz, Some(&h.route), &limits)?,
+                    _ => mip::solve(&inst, Formulation::CutLoop, Some(&h.route), &limits)?,
+                };
+                (
+                    self.selected_stances(&sel),
+                    sel.objective,
+                    sel.bound,
+                    sel.gap,
+                    sel.proven_optimal,
+                    sel.solves,
+                )
+            }
+        };
+        let visits: Vec<(Pose2, StanceWork)> = stances
+            .iter()
+            .map(|st| {
+                let q: Vec<Vec<f64>> = st
+                    .arm_q_rad
+                    .iter()
+                    .filter(|q| !q.is_empty())
+                    .cloned()
+                    .collect();
+                (
+                    Pose2::new(st.centre_m[0], st.centre_m[1], st.yaw_rad),
+                    self.work(&st.targets, &q),
+                )
+            })
+            .collect();
+        let route = self
+            .route_planner()
+            .route(&self.problem.start, &visits, &self.problem.end);
+        Ok(SelectOutput {
+            inst,
+            stances,
+            objective,
+            bound,
+            gap,
+            proven_optimal,
+            naive,
+            route,
+            mip_solves,
+        })
+    }
+}
