@@ -302,15 +302,21 @@ fn compare_cli_runs_both_plans() {
     ]);
     let stdout = String::from_utf8_lossy(&o.stdout);
     assert_eq!(o.status.code(), Some(1), "{stdout}");
-    assert!(stdout.contains("task time, measured (s)"), "{stdout}");
-    assert!(stdout.contains("stances by single steps only"), "{stdout}");
+    assert!(stdout.contains("task time, pred./meas. (s)"), "{stdout}");
+    assert!(stdout.contains("prediction error"), "{stdout}");
     assert!(stdout.contains("n/a"), "{stdout}");
     let c: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(out.join("compare.json")).unwrap()).unwrap();
     assert!(c["task_time_reduction_percent"].is_null());
     assert_eq!(c["mip"]["targets"], 2);
     for m in ["mip", "naive"] {
-        for f in ["walking_s", "at_stances_s", "single_step_moves"] {
+        for f in [
+            "walking_s",
+            "at_stances_s",
+            "predicted_walking_s",
+            "predicted_task_time_s",
+            "route_deviation_max_m",
+        ] {
             assert!(
                 c[m][f].as_f64().is_some_and(|x| x >= 0.0),
                 "{m}.{f}: {}",

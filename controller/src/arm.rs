@@ -23,6 +23,7 @@ use crate::settings::ControllerSettings;
 use crate::{Error, Result};
 use rand::Rng;
 use robot::math::{DVector, Isometry3, Unit, Vector3};
+use robot::timing::{MoveLimits, min_jerk_duration_s};
 use robot::{
     Data, IkChain, IkSettings, IkTarget, JointCommand, Model, ON_LIMIT_TOLERANCE_RAD,
     OrientationTarget,
@@ -31,12 +32,14 @@ use robot::{
 /// Arm reaching settings. Public fields with units and defaults.
 #[derive(Clone, Debug, PartialEq)]
 pub struct ArmReachSettings {
-    /// Duration of one move (carry -> scan pose, and back), s. Default 2.0
-    /// (`ControllerSettings::arm_move_duration_s`); stretched when a joint would exceed
-    /// `velocity_fraction` of its velocity limit.
-    pub move_duration_s: f64,
-    /// Largest fraction of a joint's velocity limit a move may use. Default 0.5.
+    /// Share of each joint's hardware velocity limit ([`robot::actuators`]) a move may use.
+    /// Default 0.5 ([`robot::timing::DEFAULT_VELOCITY_FRACTION`]).
     pub velocity_fraction: f64,
+    /// Largest joint acceleration of a move, rad/s^2. Default 8
+    /// ([`robot::timing::DEFAULT_ACCEL_RADPS2`]).
+    pub accel_radps2: f64,
+    /// Shortest move, s. Default 0.5 ([`robot::timing::DEFAULT_MIN_MOVE_S`]).
+    pub min_move_s: f64,
     /// Arm joint position gain, N m / rad. Default 400.
     pub kp_nm_per_rad: f64,
     /// Arm joint velocity gain, N m s / rad. Default 8.
@@ -53,8 +56,9 @@ pub struct ArmReachSettings {
 impl Default for ArmReachSettings {
     fn default() -> Self {
         Self {
-            move_duration_s: 2.0,
-            velocity_fraction: 0.5,
+            velocity_fraction: robot::timing::DEFAULT_VELOCITY_FRACTION,
+            accel_radps2: robot::timing::DEFAULT_ACCEL_RADPS2,
+            min_move_s: robot::timing::DEFAULT_MIN_MOVE_S,
             kp_nm_per_rad: 400.0,
             kd_nm_s_per_rad: 8.0,
             ik: IkSettings {
@@ -71,10 +75,12 @@ impl Default for ArmReachSettings {
 }
 
 impl ArmReachSettings {
-    /// Defaults with the move duration of the controller settings.
+    /// Defaults with the arm move limits of the controller settings.
     pub fn from_controller(c: &ControllerSettings) -> Self {
         Self {
-            move_duration_s: c.arm_move_duration_s,
+            velocity_fraction: c.arm_velocity_fraction,
+            accel_radps2: c.arm_accel_radps2,
+            min_move_s: c.arm_min_move_s,
             ..Self::default()
         }
     }
@@ -82,8 +88,9 @@ impl ArmReachSettings {
     /// Checks every value's range.
     pub fn validate(&self) -> Result<()> {
         let positive = [
-            ("move_duration_s", self.move_duration_s),
             ("velocity_fraction", self.velocity_fraction),
+            ("accel_radps2", self.accel_radps2),
+            ("min_move_s", self.min_move_s),
             ("kp_nm_per_rad", self.kp_nm_per_rad),
             ("ik.position_tolerance_m", self.ik.position_tolerance_m),
             (
@@ -297,7 +304,7 @@ pub struct ArmReach {
     /// Pose of the chain root frame in the floating-base body frame.
     base_from_root: Isometry3<f64>,
     hand_from_tool: Isometry3<f64>,
-    velocity_limits_radps: Vec<f64>,
+    move_limits: MoveLimits,
     idx_q: Vec<usize>,
     settings: ArmReachSettings,
 }
@@ -343,14 +350,13 @@ impl ArmReach {
                 problem: format!("frame {ARM_CHAIN_ROOT} is not on the floating base"),
             });
         }
-        let velocity_limits_radps = chain
-            .joints
-            .iter()
-            .map(|&j| {
-                let v = model.joints[j].velocity_radps;
-                if v.is_finite() && v > 0.0 { v } else { 3.0 }
-            })
-            .collect();
+        let move_limits = MoveLimits::hardware(
+            model,
+            &chain.joints,
+            settings.velocity_fraction,
+            settings.accel_radps2,
+            settings.min_move_s,
+        );
         let idx_q = chain
             .joints
             .iter()
@@ -360,7 +366,7 @@ impl ArmReach {
             base_from_root: root.body_from_frame,
             chain,
             hand_from_tool,
-            velocity_limits_radps,
+            move_limits,
             idx_q,
             settings,
         })
@@ -676,15 +682,17 @@ impl ArmReach {
         })
     }
 
-    /// Move duration from `a` to `b`: the settings' duration, stretched so that no joint's peak
-    /// rate exceeds `velocity_fraction` of its limit, eq. (cons3).
+    /// Duration of the minimum-jerk move from `a` to `b` at the arm's limits
+    /// ([`Self::move_limits`]): the shortest that keeps every joint within `velocity_fraction` of
+    /// its hardware velocity limit and within `accel_radps2`, and at least `min_move_s`, eq.
+    /// (cons3).
     pub fn move_duration_s(&self, a: &[f64], b: &[f64]) -> f64 {
-        let mut t = self.settings.move_duration_s;
-        for k in 0..a.len().min(b.len()) {
-            let vmax = self.settings.velocity_fraction * self.velocity_limits_radps[k];
-            t = t.max(MIN_JERK_PEAK_RATE * (b[k] - a[k]).abs() / vmax);
-        }
-        t
+        min_jerk_duration_s(a, b, &self.move_limits)
+    }
+
+    /// The limits the arm's moves keep (chain order).
+    pub fn move_limits(&self) -> &MoveLimits {
+        &self.move_limits
     }
 
     /// Plans a scan: IK from the measured base pose (first attempt warm-started from the carry
@@ -1126,21 +1134,33 @@ mod tests {
     }
 
     #[test]
-    fn moves_respect_the_velocity_limit() {
+    fn moves_keep_the_hardware_velocity_and_the_acceleration_limits() {
         let m = model();
         let settings = ArmReachSettings {
-            move_duration_s: 0.1,
+            min_move_s: 0.1,
             ..Default::default()
         };
-        let arm = ArmReach::new(&m, "zarm_r7_end_effector", tool(), settings).unwrap();
+        let arm = ArmReach::new(&m, "zarm_r7_end_effector", tool(), settings.clone()).unwrap();
         let a = [0.0; 7];
         let b = [1.5, -1.0, 0.5, -1.5, 0.0, 0.3, 0.2];
         let t = arm.move_duration_s(&a, &b);
         assert!(t > 0.1);
+        let mut binding = false;
         for (k, &j) in arm.joints().iter().enumerate() {
-            let peak = MIN_JERK_PEAK_RATE * (b[k] - a[k]).abs() / t;
-            assert!(peak <= 0.5 * m.joints[j].velocity_radps + 1e-9);
+            let hw = robot::actuators::hardware_limits(&m.joints[j].name).expect("an arm joint");
+            let d = (b[k] - a[k]).abs();
+            let rate = MIN_JERK_PEAK_RATE * d / t;
+            let accel = robot::timing::MIN_JERK_PEAK_ACCEL * d / (t * t);
+            let v_max = settings.velocity_fraction * hw.velocity_radps;
+            assert!(rate <= v_max + 1e-9, "joint {k}: {rate} rad/s");
+            assert!(
+                accel <= settings.accel_radps2 + 1e-9,
+                "joint {k}: {accel} rad/s^2"
+            );
+            binding |= (rate - v_max).abs() < 1e-9 || (accel - settings.accel_radps2).abs() < 1e-9;
         }
+        assert!(binding, "the move is as fast as the limits allow");
+        assert_eq!(arm.move_duration_s(&a, &a), 0.1);
     }
 
     #[test]

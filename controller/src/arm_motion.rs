@@ -268,13 +268,14 @@ impl ScanMotion {
     }
 }
 
-/// Duration of the min-jerk move `a -> b` set by the arm's joint rate limits alone, eq. (cons3):
-/// [`ArmReach::move_duration_s`] of the same move stretched `K` times, divided by `K` (its
-/// duration floor then does not bind; the rate term is linear in the joint change).
+/// Duration of the min-jerk move `a -> b` set by the arm's joint rate and acceleration limits
+/// alone, without the shortest-move floor, eq. (cons3).
 pub fn rate_limited_move_s(arm: &ArmReach, a: &[f64], b: &[f64]) -> f64 {
-    const K: f64 = 1.0e4;
-    let far: Vec<f64> = a.iter().zip(b).map(|(x, y)| x + K * (y - x)).collect();
-    arm.move_duration_s(a, &far) / K
+    let limits = robot::timing::MoveLimits {
+        min_duration_s: 0.0,
+        ..arm.move_limits().clone()
+    };
+    robot::timing::min_jerk_duration_s(a, b, &limits)
 }
 
 /// Plans the arm motion for `target` from the measured base pose `world_from_base`, starting and

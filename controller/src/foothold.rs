@@ -15,8 +15,11 @@ use robot::math::{Matrix3, Vector3};
 pub struct FootholdSettings {
     /// Lateral offset of each foot from the base centreline at rest, m. Default 0.087 (hip width / 2).
     pub nominal_half_width_m: f64,
-    /// Forward offset of the sole centre from the base at rest, m. Default 0.046 (sole centre ahead
-    /// of the ankle).
+    /// Forward offset of the sole centre from the centre of mass at rest, m. Default 0: the
+    /// standing posture puts the centre of mass over the sole centres (`robot::standing`), and
+    /// the foothold is placed from the predicted centre of mass. With the sole centre's 0.046 m
+    /// offset from the ankle here the robot crept forward by 4 cm/s whenever it stepped (in
+    /// place or sideways); 0.4 cm/s with 0.
     pub nominal_forward_m: f64,
     /// Velocity feedback gain `k_v`, s. Default 0.1 (the LIPM's one-step deadbeat gain for a
     /// 0.51 s step at 0.78 m is 0.095 s).
@@ -34,7 +37,7 @@ impl Default for FootholdSettings {
     fn default() -> Self {
         Self {
             nominal_half_width_m: 0.087,
-            nominal_forward_m: 0.046,
+            nominal_forward_m: 0.0,
             velocity_gain_s: 0.1,
             max_stride_m: 0.28,
             max_lateral_m: 0.15,
@@ -137,7 +140,7 @@ mod tests {
     fn at_rest_the_foot_goes_under_its_hip() {
         let s = FootholdSettings::default();
         let (p, yaw) = plan_foothold(&s, &query(Foot::Left, Vector3::zeros()));
-        assert!((p - Vector3::new(1.046, 0.087, 0.0)).norm() < 1e-12);
+        assert!((p - Vector3::new(1.0, 0.087, 0.0)).norm() < 1e-12);
         assert_eq!(yaw, 0.0);
     }
 
@@ -149,7 +152,7 @@ mod tests {
         let w = (robot::math::GRAVITY_MPS2 / 0.78f64).sqrt();
         let neutral = (0.5 * w * 0.51f64).tanh() / w;
         assert!((neutral - 0.202).abs() < 1e-3);
-        assert!((p.x - (1.046 + 0.3 * neutral)).abs() < 1e-12);
+        assert!((p.x - (1.0 + 0.3 * neutral)).abs() < 1e-12);
         assert!((p.y + 0.087).abs() < 1e-12);
     }
 

@@ -52,14 +52,23 @@ pub struct ControllerSettings {
     /// [`Self::swing_duration_s`], capped so at least 0.1 s of double support is left (0.3 s
     /// swing, 0.1 s double support at the default).
     pub single_step_duration_s: f64,
+    /// A walk to a goal that comes to rest within this distance of it, m, ...
+    /// Default 0 (always single steps onto the goal).
+    pub single_step_accept_m: f64,
+    /// ... and this heading error, rad, takes no single steps. Default 0.
+    pub single_step_accept_rad: f64,
     /// Largest body displacement per single-step pose along x, m. Default 0.15.
     pub single_step_max_dx_m: f64,
     /// Largest body displacement per single-step pose along y, m. Default 0.10.
     pub single_step_max_dy_m: f64,
     /// Largest yaw change per single-step pose, rad. Default 1.047 (60 deg).
     pub single_step_max_dyaw_rad: f64,
-    /// Duration of an arm motion to or from a scan pose, s. Default 2.0.
-    pub arm_move_duration_s: f64,
+    /// Share of each arm joint's hardware velocity limit an arm move uses. Default 0.5.
+    pub arm_velocity_fraction: f64,
+    /// Largest arm joint acceleration of a move, rad/s^2. Default 8.
+    pub arm_accel_radps2: f64,
+    /// Shortest arm move, s. Default 0.5.
+    pub arm_min_move_s: f64,
     /// The route follower and the walking limits of the planned legs (`[controller.navigation]`).
     pub navigation: crate::navigation::NavigationSettings,
 }
@@ -86,10 +95,14 @@ impl Default for ControllerSettings {
             single_step_switch_distance_m: 0.15,
             single_step_switch_angle_rad: 8f64.to_radians(),
             single_step_duration_s: 0.4,
+            single_step_accept_m: 0.0,
+            single_step_accept_rad: 0.0,
             single_step_max_dx_m: 0.15,
             single_step_max_dy_m: 0.10,
             single_step_max_dyaw_rad: 60f64.to_radians(),
-            arm_move_duration_s: 2.0,
+            arm_velocity_fraction: robot::timing::DEFAULT_VELOCITY_FRACTION,
+            arm_accel_radps2: robot::timing::DEFAULT_ACCEL_RADPS2,
+            arm_min_move_s: robot::timing::DEFAULT_MIN_MOVE_S,
             navigation: crate::navigation::NavigationSettings::default(),
         }
     }
@@ -99,7 +112,7 @@ impl ControllerSettings {
     /// Checks every value's range; returns `(field, problem)` for each one out of range.
     pub fn validate(&self) -> Vec<(&'static str, String)> {
         let mut out = Vec::new();
-        let fields: [(&'static str, f64); 19] = [
+        let fields: [(&'static str, f64); 21] = [
             ("swing_duration_s", self.swing_duration_s),
             ("control_dt_s", self.control_dt_s),
             ("mpc_rate_hz", self.mpc_rate_hz),
@@ -124,7 +137,9 @@ impl ControllerSettings {
             ("single_step_max_dx_m", self.single_step_max_dx_m),
             ("single_step_max_dy_m", self.single_step_max_dy_m),
             ("single_step_max_dyaw_rad", self.single_step_max_dyaw_rad),
-            ("arm_move_duration_s", self.arm_move_duration_s),
+            ("arm_velocity_fraction", self.arm_velocity_fraction),
+            ("arm_accel_radps2", self.arm_accel_radps2),
+            ("arm_min_move_s", self.arm_min_move_s),
         ];
         for (name, v) in fields {
             if !(v.is_finite() && v > 0.0) {
@@ -132,6 +147,14 @@ impl ControllerSettings {
                     name.trim_end_matches(" + 1"),
                     format!("must be a positive number, got {v}"),
                 ));
+            }
+        }
+        for (name, v, max) in [
+            ("single_step_accept_m", self.single_step_accept_m, 0.1),
+            ("single_step_accept_rad", self.single_step_accept_rad, 0.2),
+        ] {
+            if !(v.is_finite() && (0.0..=max).contains(&v)) {
+                out.push((name, format!("must be in [0, {max}], got {v:e}")));
             }
         }
         if !(self.velocity_ki >= 0.0 && self.velocity_ki.is_finite()) {

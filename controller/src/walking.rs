@@ -127,6 +127,8 @@ pub struct WalkingController {
     last_problem: Option<CentroidalProblem>,
     mode: GoalMode,
     route: Option<RouteFollower>,
+    /// A goal is accepted without single steps within this distance (m) and heading (rad).
+    accept: [f64; 2],
     single_step: Option<SingleStepPlanner>,
     /// The CoM's standing offset from the base, heading frame, m (captured on the first tick).
     com_in_base_m: Vector2<f64>,
@@ -255,6 +257,7 @@ impl WalkingController {
             last_problem: None,
             mode: GoalMode::Velocity,
             route: None,
+            accept: [0.0; 2],
             single_step: None,
             com_in_base_m: Vector2::zeros(),
         })
@@ -268,17 +271,24 @@ impl WalkingController {
         self.goal = Some(goal);
         self.manual = None;
         self.route = None;
+        self.accept = [
+            self.settings.single_step_accept_m,
+            self.settings.single_step_accept_rad,
+        ];
     }
 
     /// Walk a planned leg: the route follower ([`crate::navigation`]) tracks its timed path, and
     /// near its goal (the last sample, inside the single-step switch distance and angle, once
     /// the follower's clock is at the end) single steps put the base on the goal, as after
     /// [`Self::set_goal`]. Without single-step control the velocity planner finishes the walk.
-    pub fn follow_route(&mut self, follower: RouteFollower) {
+    /// A walk that comes to rest within `accept_m` of the goal and `accept_rad` of its heading
+    /// takes no single steps (for a stance, the part of its tolerance circle that keeps a margin).
+    pub fn follow_route(&mut self, follower: RouteFollower, accept_m: f64, accept_rad: f64) {
         self.goal = Some(follower.goal());
         self.manual = None;
         self.route = Some(follower);
         self.mode = GoalMode::Following;
+        self.accept = [accept_m.max(0.0), accept_rad.max(0.0)];
     }
 
     /// The route follower of the leg being walked, if any.
@@ -299,6 +309,10 @@ impl WalkingController {
         self.goal = Some(goal);
         self.manual = None;
         self.route = None;
+        self.accept = [
+            self.settings.single_step_accept_m,
+            self.settings.single_step_accept_rad,
+        ];
         self.mode = GoalMode::Settling {
             since_s: t_s,
             rounds: 0,
@@ -462,7 +476,20 @@ impl WalkingController {
         if self.mode == GoalMode::Following
             && let Some(follower) = self.route.as_mut()
         {
-            if !follower.at_end() || dist >= sw_d || dyaw >= sw_a {
+            // Hand over once the base would come to rest at the goal if the command stopped
+            // now (the gait walks on for `stop_time_s` after a zero command), or at the end of
+            // the leg inside the switch distance.
+            let t_stop = self.settings.navigation.stop_time_s;
+            let rest = [
+                base.x_m + kin.com_vel.x * t_stop,
+                base.y_m + kin.com_vel.y * t_stop,
+            ];
+            let rest_dist = (rest[0] - goal.x_m).hypot(rest[1] - goal.y_m);
+            let coasting = follower.clock_s() >= follower.duration_s() - t_stop
+                && rest_dist <= self.settings.navigation.handover_rest_m
+                && dyaw < sw_a;
+            let at_end = follower.at_end() && dist < sw_d && dyaw < sw_a;
+            if !coasting && !at_end {
                 return follower.command(base, dt_mpc, &self.command_limits);
             }
             // The hand-over: single steps from where the walk comes to rest (or the velocity
@@ -501,7 +528,11 @@ impl WalkingController {
                 let rested = !self.gait.is_walking(t)
                     && t - since_s >= 0.3
                     && (speed < 0.03 || t - since_s > 2.5);
-                if rested && let Some(planner) = &self.single_step {
+                let accepted = dist <= self.accept[0] && dyaw <= self.accept[1];
+                if rested && accepted && rounds == 0 {
+                    // Come to rest close enough: no steps needed.
+                    self.mode = GoalMode::Done;
+                } else if rested && let Some(planner) = &self.single_step {
                     let plan = planner.plan(soles, goal);
                     if plan.is_empty() {
                         self.mode = GoalMode::Done;
@@ -648,9 +679,15 @@ impl WalkingController {
         let n = self.mpc_settings.horizon_nodes;
         let dt = self.mpc_settings.dt_s;
         let mut nodes = Vec::with_capacity(n);
+        // While the gait still walks out its last steps after the switch, the reference brakes
+        // as in velocity mode: taken from the footholds, which the measured velocity still puts
+        // ahead of the body, it ran ahead with them and the robot crept on for seconds.
+        let settling_walk =
+            matches!(self.mode, GoalMode::Settling { .. }) && self.gait.is_walking(t);
         let stepping_ref = self.goal.is_some()
             && self.manual.is_none()
             && self.settings.single_step_enabled
+            && !settling_walk
             && !matches!(self.mode, GoalMode::Velocity | GoalMode::Following);
         let mut first_node_yaw = None;
         // The CoM's offset from the base: the standing one captured at the start while steps are

@@ -627,15 +627,14 @@ pub fn plan_with_model(
             }
         })
         .collect();
-    let arm_moves = problem.arm_moves.clone().unwrap_or_else(|| {
-        MoveLimits::hardware(
-            model,
-            &arm.chain().joints,
-            robot::timing::DEFAULT_VELOCITY_FRACTION,
-            robot::timing::DEFAULT_ACCEL_RADPS2,
-            robot::timing::DEFAULT_MIN_MOVE_S,
-        )
-    });
+    let moves = &problem.arm_moves;
+    let arm_moves = MoveLimits::hardware(
+        model,
+        &arm.chain().joints,
+        moves.velocity_fraction,
+        moves.accel_radps2,
+        moves.min_move_s,
+    );
     let selected = SelectInput {
         problem,
         travel: &travel,

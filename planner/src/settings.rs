@@ -50,6 +50,12 @@ pub struct RouteSettings {
     /// Period of the trajectory samples the plan stores and the route follower tracks, s.
     /// Default 0.1.
     pub sample_period_s: f64,
+    /// Over the last this much of each leg, m, ...
+    /// Default 0.3.
+    pub arrival_distance_m: f64,
+    /// ... the walk is no faster than this, m/s, so the gait, which stops a while after its
+    /// command, comes to rest near the stance. Default 0.1.
+    pub arrival_speed_mps: f64,
 }
 
 impl Default for RouteSettings {
@@ -62,6 +68,8 @@ impl Default for RouteSettings {
             clearance_tolerance_m: 0.01,
             turn_blend_m_per_rad: 0.5,
             sample_period_s: 0.1,
+            arrival_distance_m: 0.3,
+            arrival_speed_mps: 0.1,
         }
     }
 }
@@ -93,6 +101,13 @@ impl RouteSettings {
                 5.0,
             ),
             ("route.sample_period_s", self.sample_period_s, 0.01, 1.0),
+            (
+                "route.arrival_distance_m",
+                self.arrival_distance_m,
+                0.0,
+                2.0,
+            ),
+            ("route.arrival_speed_mps", self.arrival_speed_mps, 0.01, 1.0),
         ] {
             if !(v.is_finite() && (lo..=hi).contains(&v)) {
                 out.push((name, format!("must be in [{lo}, {hi}], got {v:e}")));

@@ -6,7 +6,7 @@ use crate::route::trajectory::WalkingLimits;
 use crate::settings::PlannerSettings;
 use robot::PlacedShape;
 use robot::math::{Isometry3, Unit, Vector3};
-use robot::timing::MoveLimits;
+use robot::timing::ArmMoveSettings;
 use serde::{Deserialize, Serialize};
 
 /// A planar pose of the robot's base on the ground.
@@ -67,10 +67,9 @@ pub struct PlanningProblem {
     /// The walking controller's command limits, which the route's trajectories keep. Default:
     /// Kuavo's ([`WalkingLimits::default`]).
     pub walking: WalkingLimits,
-    /// Limits of the scanner arm's moves, chain order (shoulder first), for the stances'
-    /// predicted times. Default: empty, which [`crate::plan_with_model`] fills with the
-    /// hardware limits at `robot::timing`'s default fraction, acceleration and shortest move.
-    pub arm_moves: Option<MoveLimits>,
+    /// How fast the scanner arm moves (the controller's setting), for the stances' predicted
+    /// times. Default: `robot::timing`'s defaults.
+    pub arm_moves: ArmMoveSettings,
 }
 
 impl PlanningProblem {
@@ -92,7 +91,7 @@ impl PlanningProblem {
             flange_from_scanner: Isometry3::identity(),
             optical_axis_in_scanner: Vector3::z_axis(),
             walking: WalkingLimits::default(),
-            arm_moves: None,
+            arm_moves: ArmMoveSettings::default(),
         }
     }
 

@@ -19,6 +19,28 @@ pub const DEFAULT_ACCEL_RADPS2: f64 = 8.0;
 /// Default shortest arm move, s.
 pub const DEFAULT_MIN_MOVE_S: f64 = 0.5;
 
+/// How fast arm moves are, relative to the hardware: what the controller's moves keep and the
+/// planner's stance times assume.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ArmMoveSettings {
+    /// Share of each joint's hardware velocity limit a move uses.
+    pub velocity_fraction: f64,
+    /// Largest joint acceleration of a move, rad/s^2.
+    pub accel_radps2: f64,
+    /// Shortest move, s.
+    pub min_move_s: f64,
+}
+
+impl Default for ArmMoveSettings {
+    fn default() -> Self {
+        Self {
+            velocity_fraction: DEFAULT_VELOCITY_FRACTION,
+            accel_radps2: DEFAULT_ACCEL_RADPS2,
+            min_move_s: DEFAULT_MIN_MOVE_S,
+        }
+    }
+}
+
 /// Per-joint limits of a time-scaled move.
 #[derive(Clone, Debug, PartialEq)]
 pub struct MoveLimits {

@@ -40,15 +40,20 @@ pub struct Column {
     pub planned_walk_m: f64,
     /// The planner's objective, s.
     pub planned_objective_s: f64,
+    /// The route's predicted task time, s.
+    pub predicted_task_time_s: f64,
     /// Measured task time, s.
     pub task_time_s: f64,
+    /// Predicted time walking: every leg of the route, s.
+    pub predicted_walking_s: f64,
     /// Measured time walking: to every stance and to the end pose, s.
     pub walking_s: f64,
+    /// Predicted time at the stances, s.
+    pub predicted_at_stances_s: f64,
     /// Measured time at the stances (settling and scanning), s.
     pub at_stances_s: f64,
-    /// Stances reached by single steps alone from the previous one (neighbours), without a
-    /// walk round to an approach point.
-    pub single_step_moves: usize,
+    /// Largest distance of the base from the route while walking, m.
+    pub route_deviation_max_m: f64,
     /// Whether the trial completed.
     pub completed: bool,
     /// Falls (0 or 1: a fall ends the trial).
@@ -79,11 +84,15 @@ impl Column {
             stances: r.plan.stances.len(),
             planned_walk_m: r.plan.path_length_m,
             planned_objective_s: r.plan.objective_s,
+            predicted_task_time_s: r.predicted_task_time_s,
             task_time_s: r.task_time_s,
+            predicted_walking_s: r.stances.iter().map(|s| s.predicted_walking_s).sum::<f64>()
+                + r.end.as_ref().map_or(0.0, |e| e.predicted_walking_s),
             walking_s: r.stances.iter().map(|s| s.walking_s).sum::<f64>()
                 + r.end.as_ref().map_or(0.0, |e| e.walking_s),
+            predicted_at_stances_s: r.stances.iter().map(|s| s.predicted_standing_s).sum(),
             at_stances_s: r.stances.iter().map(|s| s.standing_s).sum(),
-            single_step_moves: r.stances.iter().filter(|s| s.single_steps_only).count(),
+            route_deviation_max_m: r.route_deviation_max_m,
             completed: r.completed,
             falls: usize::from(r.fell),
             fall_t_s: r.fall.as_ref().map(|f| f.t_s),
@@ -126,7 +135,7 @@ fn reduction(a: f64, b: f64) -> f64 {
 /// The side-by-side table.
 pub fn table(c: &Comparison) -> String {
     let (m, n) = (&c.mip, &c.naive);
-    let row = |name: &str, a: String, b: String| format!("{name:<28} {a:>12} {b:>12}\n");
+    let row = |name: &str, a: String, b: String| format!("{name:<28} {a:>14} {b:>14}\n");
     let fall = |x: &Column| match (x.fall_t_s, x.fall_stance) {
         (Some(t), Some(s)) => format!("1 (t={t:.0}s,#{s})"),
         _ => "0".to_string(),
@@ -143,25 +152,33 @@ pub fn table(c: &Comparison) -> String {
         format!("{:.1}", m.planned_objective_s),
         format!("{:.1}", n.planned_objective_s),
     );
+    let pm = |p: f64, x: f64| format!("{p:.1} / {x:.1}");
     s += &row(
-        "task time, measured (s)",
-        format!("{:.1}", m.task_time_s),
-        format!("{:.1}", n.task_time_s),
+        "task time, pred./meas. (s)",
+        pm(m.predicted_task_time_s, m.task_time_s),
+        pm(n.predicted_task_time_s, n.task_time_s),
     );
     s += &row(
         "  walking (s)",
-        format!("{:.1}", m.walking_s),
-        format!("{:.1}", n.walking_s),
+        pm(m.predicted_walking_s, m.walking_s),
+        pm(n.predicted_walking_s, n.walking_s),
     );
     s += &row(
         "  at stances (s)",
-        format!("{:.1}", m.at_stances_s),
-        format!("{:.1}", n.at_stances_s),
+        pm(m.predicted_at_stances_s, m.at_stances_s),
+        pm(n.predicted_at_stances_s, n.at_stances_s),
     );
+    let err = |x: &Column| {
+        format!(
+            "{:+.1} %",
+            100.0 * (x.predicted_task_time_s - x.task_time_s) / x.task_time_s.max(1e-9)
+        )
+    };
+    s += &row("prediction error", err(m), err(n));
     s += &row(
-        "stances by single steps only",
-        m.single_step_moves.to_string(),
-        n.single_step_moves.to_string(),
+        "route deviation max (m)",
+        format!("{:.3}", m.route_deviation_max_m),
+        format!("{:.3}", n.route_deviation_max_m),
     );
     s += &row(
         "completed",

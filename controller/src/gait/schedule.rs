@@ -34,7 +34,7 @@ impl GaitSchedule {
             walk_start_s: None,
             first_swing: Foot::Left,
             last_step: None,
-            stop_steps: 2,
+            stop_steps: 1,
             start_delay_s: 0.0,
         }
     }

@@ -1,10 +1,11 @@
 //! [`RouteFollower`]: tracking a timed path with omnidirectional velocity commands.
 //!
 //! At reference time `tau`, with the reference pose `(p_r, psi_r)` and velocity `(v_r, omega_r)`:
-//! `v_world = v_r + k_p (p_r - p)`, `omega = omega_r + k_psi wrap(psi_r - psi)`; `v_world` is
+//! `v_world = v_r(tau + lead) + k_p (p_r - p)`, `omega = omega_r(tau + lead) + k_psi wrap(psi_r -
+//! psi)` (the feed-forward taken `lead` ahead, since the gait follows the command late); `v_world` is
 //! turned into the heading frame (`vx = cos psi v_x + sin psi v_y`, `vy = -sin psi v_x + cos psi
-//! v_y`) and scaled down as a whole until each axis is inside its limit (the direction is kept),
-//! and `omega` is clipped. `tau` advances by `r dt` with `r = 1` while `|p_r - p| <= e_slow`,
+//! v_y`), and each axis and `omega` is clipped to its limit on its own, so that an axis at its
+//! limit (walking sideways at full speed) leaves the correction on the other intact. `tau` advances by `r dt` with `r = 1` while `|p_r - p| <= e_slow`,
 //! `r = 0` from `e_stop` on, linear between.
 
 use super::{NavigationSettings, TimedPose};
@@ -97,8 +98,12 @@ impl RouteFollower {
 
     /// The reference at the clock (linear interpolation between samples).
     pub fn reference(&self) -> TimedPose {
+        self.sample_at(self.clock_s)
+    }
+
+    /// The sample at `t` s from the start (clamped to the ends).
+    fn sample_at(&self, t: f64) -> TimedPose {
         let p = &self.path;
-        let t = self.clock_s;
         let k = p.partition_point(|s| s.t_s <= t);
         if k == 0 {
             return p[0];
@@ -136,24 +141,17 @@ impl RouteFollower {
     ) -> VelocityCommand {
         let s = &self.settings;
         let r = self.reference();
+        let ff = self.sample_at(self.clock_s + s.feedforward_lead_s);
         let (ex, ey) = (r.x_m - base.x_m, r.y_m - base.y_m);
         let e_yaw = wrap_angle_rad(r.yaw_rad - base.yaw_rad);
-        let vwx = r.vx_mps + s.position_gain_per_s * ex;
-        let vwy = r.vy_mps + s.position_gain_per_s * ey;
+        let vwx = ff.vx_mps + s.position_gain_per_s * ex;
+        let vwy = ff.vy_mps + s.position_gain_per_s * ey;
         let (sn, cs) = base.yaw_rad.sin_cos();
         let mut vx = cs * vwx + sn * vwy;
         let mut vy = -sn * vwx + cs * vwy;
-        let vx_limit = if vx >= 0.0 {
-            limits.forward_mps
-        } else {
-            limits.backward_mps
-        };
-        let over = (vx.abs() / vx_limit)
-            .max(vy.abs() / limits.sideways_mps)
-            .max(1.0);
-        vx /= over;
-        vy /= over;
-        let w = (r.yaw_rate_radps + s.heading_gain_per_s * e_yaw)
+        vx = vx.clamp(-limits.backward_mps, limits.forward_mps);
+        vy = vy.clamp(-limits.sideways_mps, limits.sideways_mps);
+        let w = (ff.yaw_rate_radps + s.heading_gain_per_s * e_yaw)
             .clamp(-limits.yaw_rate_radps, limits.yaw_rate_radps);
         let err = ex.hypot(ey);
         let rate = ((s.clock_stop_m - err) / (s.clock_stop_m - s.clock_slow_m)).clamp(0.0, 1.0);

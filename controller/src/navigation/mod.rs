@@ -4,7 +4,7 @@
 //! A leg arrives as a timed path ([`TimedPose`] samples from the start of the leg to its goal, the
 //! planner's time-optimal trajectory under the same walking limits). [`RouteFollower`] tracks it
 //! at the MPC rate: the command is the trajectory's velocity at the follower's reference clock
-//! plus a proportional correction of the pose error, in the robot's heading frame, scaled into
+//! plus a proportional correction of the pose error, in the robot's heading frame, clipped to
 //! the command limits. The reference clock runs at real time while the robot keeps up and slows
 //! down, to a stop, as the robot falls behind, so the reference never runs away from a robot that
 //! was held back. Near the goal the walking controller hands over to single steps (the paper's
@@ -51,10 +51,21 @@ pub struct NavigationSettings {
     /// At a corner of a planned path the command may jump by what the accelerations give in
     /// this time, s. Default 0.3 (the MPC's reference ramp).
     pub corner_time_s: f64,
-    /// Gain on the position error, 1/s. Default 1.0.
+    /// The feed-forward velocity is the trajectory's this far ahead of the reference clock, s:
+    /// the gait follows a change of the command with a lag, so without the lead the robot starts
+    /// late and overshoots the end of a leg. Default 0.5.
+    pub feedforward_lead_s: f64,
+    /// Gain on the position error, 1/s. Default 1.5 (with 1.0 the gait's forward drift while
+    /// walking sideways left the base 4 cm off the path, 3 cm with 1.5; 2.0 overshot the end).
     pub position_gain_per_s: f64,
     /// Gain on the heading error, 1/s. Default 1.0.
     pub heading_gain_per_s: f64,
+    /// After a zero command the gait walks on for about this long, s: the walking controller
+    /// hands the leg over to single steps once the base, coasting this long at its velocity,
+    /// would come to rest at the goal. Default 0.75 (the base crept 6-7 cm at 0.08-0.1 m/s).
+    pub stop_time_s: f64,
+    /// ... within this distance of it, m. Default 0.02.
+    pub handover_rest_m: f64,
     /// The reference clock runs at real time while the position error is below this, m ...
     /// Default 0.15.
     pub clock_slow_m: f64,
@@ -69,8 +80,11 @@ impl Default for NavigationSettings {
             max_accel_mps2: 0.25,
             max_yaw_accel_radps2: 0.8,
             corner_time_s: 0.3,
-            position_gain_per_s: 1.0,
+            feedforward_lead_s: 0.5,
+            position_gain_per_s: 1.5,
             heading_gain_per_s: 1.0,
+            stop_time_s: 0.75,
+            handover_rest_m: 0.02,
             clock_slow_m: 0.15,
             clock_stop_m: 0.35,
         }
@@ -97,6 +111,12 @@ impl NavigationSettings {
             ),
             ("navigation.corner_time_s", self.corner_time_s, 0.01, 2.0),
             (
+                "navigation.feedforward_lead_s",
+                self.feedforward_lead_s,
+                0.0,
+                3.0,
+            ),
+            (
                 "navigation.position_gain_per_s",
                 self.position_gain_per_s,
                 0.0,
@@ -108,6 +128,8 @@ impl NavigationSettings {
                 0.0,
                 10.0,
             ),
+            ("navigation.stop_time_s", self.stop_time_s, 0.0, 3.0),
+            ("navigation.handover_rest_m", self.handover_rest_m, 0.0, 0.5),
             ("navigation.clock_slow_m", self.clock_slow_m, 0.0, 2.0),
             ("navigation.clock_stop_m", self.clock_stop_m, 0.0, 5.0),
         ] {

@@ -9,9 +9,11 @@
 //! - **approach:** from the band's edge straight in to the next stance along its [`way_out`], at
 //!   its heading.
 //!
-//! On the walk around, the heading follows one of three profiles ([`LegKind`]): facing along the
-//! path (forward walking, the gait's fastest direction), facing against it (backwards), or turning
-//! evenly from one heading to the other (sideways or diagonal walking). Between two stances in
+//! On the walk around, the heading follows one of five profiles ([`LegKind`]): facing along the
+//! path (forward walking), facing against it (backwards), turning evenly from one heading to the
+//! other (sideways walking), or facing off the path by the diagonal angle
+//! `atan(vy_max / vx_max)` to either side, where both axes run at their limits (the gait's
+//! fastest direction: 0.45 m/s with Kuavo's 0.4 and 0.2 m/s). Between two stances in
 //! the band that are close, at about the same heading, a **direct** shift on the straight line is
 //! also offered when that line never comes closer to the car than the nearer stance. The route
 //! takes whichever of these its time parametrisation finds fastest.
@@ -33,6 +35,24 @@ pub enum LegKind {
     Backward,
     /// Leave, walk round turning evenly from one heading to the next, approach.
     Sideways,
+    /// Leave, walk round moving forward and to the left at once (the heading turned right of the
+    /// path by the angle at which both axes are at their limits, the gait's fastest direction),
+    /// approach.
+    DiagonalLeft,
+    /// The same, moving forward and to the right.
+    DiagonalRight,
+}
+
+impl LegKind {
+    /// Every kind, in the order the route tries them (ties go to the earlier).
+    pub const ALL: [LegKind; 6] = [
+        LegKind::Direct,
+        LegKind::Forward,
+        LegKind::Backward,
+        LegKind::Sideways,
+        LegKind::DiagonalLeft,
+        LegKind::DiagonalRight,
+    ];
 }
 
 /// `b - a` wrapped to `(-pi, pi]`.
@@ -174,6 +194,7 @@ fn around_headings(
     from_rad: f64,
     to_rad: f64,
     blend_m_per_rad: f64,
+    diagonal_rad: f64,
 ) -> Vec<f64> {
     let n = pts.len();
     let total = s[n - 1];
@@ -187,10 +208,11 @@ fn around_headings(
             })
             .collect();
     }
-    let flip = if kind == LegKind::Backward {
-        std::f64::consts::PI
-    } else {
-        0.0
+    let flip = match kind {
+        LegKind::Backward => std::f64::consts::PI,
+        LegKind::DiagonalLeft => -diagonal_rad,
+        LegKind::DiagonalRight => diagonal_rad,
+        _ => 0.0,
     };
     // The path's own headings, unwrapped along it, starting near `from_rad`: the direction of the
     // chord over `TANGENT_CHORD_M` of path centred on each point, so the heading turns smoothly
@@ -249,12 +271,14 @@ fn direct_allowed(travel: &TravelMap, a: &Pose2, b: &Pose2, settings: &RouteSett
 
 /// The poses of one leg of `kind` from `a` to `b`, or `None` when that kind is not allowed here
 /// (a direct shift that is too long, turns too much or comes too close to the car).
+/// `diagonal_rad` is the diagonal kinds' angle between heading and path.
 pub fn leg_poses(
     travel: &TravelMap,
     a: &Pose2,
     b: &Pose2,
     kind: LegKind,
     settings: &RouteSettings,
+    diagonal_rad: f64,
 ) -> Option<Vec<PathPose>> {
     let spacing = settings.pose_spacing_m;
     let (pa, pb) = (a.xy(), b.xy());
@@ -269,7 +293,7 @@ pub fn leg_poses(
         }
         let pts = densify(&[pa, pb], spacing);
         let s = arc_lengths(&pts);
-        let yaws = around_headings(&pts, &s, kind, a.yaw_rad, b.yaw_rad, 0.0);
+        let yaws = around_headings(&pts, &s, kind, a.yaw_rad, b.yaw_rad, 0.0, 0.0);
         if pts.len() < 2 {
             turn_on_spot(&mut out, pa, a.yaw_rad, yaws[0], settings.turn_spacing_rad);
         }
@@ -303,6 +327,7 @@ pub fn leg_poses(
         a.yaw_rad,
         b.yaw_rad,
         settings.turn_blend_m_per_rad,
+        diagonal_rad,
     );
     if middle.len() < 2 {
         let end = a.yaw_rad + angle_diff(b.yaw_rad, a.yaw_rad);
@@ -381,8 +406,14 @@ mod tests {
         // Stances 0.3 m beside the long sides, facing the car.
         let a = Pose2::new(0.5, -1.3, FRAC_PI_2);
         let b = Pose2::new(-0.5, 1.3, -FRAC_PI_2);
-        for kind in [LegKind::Forward, LegKind::Backward, LegKind::Sideways] {
-            let poses = leg_poses(&m, &a, &b, kind, &settings).expect("always allowed");
+        for kind in [
+            LegKind::Forward,
+            LegKind::Backward,
+            LegKind::Sideways,
+            LegKind::DiagonalLeft,
+            LegKind::DiagonalRight,
+        ] {
+            let poses = leg_poses(&m, &a, &b, kind, &settings, 0.46).expect("always allowed");
             let first = poses[0];
             let last = *poses.last().unwrap();
             assert!(close([first.x_m, first.y_m], a.xy()));
@@ -418,18 +449,18 @@ mod tests {
         let a = Pose2::new(0.0, -1.3, FRAC_PI_2);
         // Along the side at the same distance: allowed.
         let b = Pose2::new(1.0, -1.3, FRAC_PI_2 + 0.1);
-        let p = leg_poses(&m, &a, &b, LegKind::Direct, &settings).expect("allowed");
+        let p = leg_poses(&m, &a, &b, LegKind::Direct, &settings, 0.46).expect("allowed");
         assert!(p.iter().all(|q| (q.y_m + 1.3).abs() < 1e-9));
         // Round the corner (the line cuts closer to the car), turning too much, or too far.
         let round = Pose2::new(2.3, -0.5, PI);
-        assert!(leg_poses(&m, &a, &round, LegKind::Direct, &settings).is_none());
+        assert!(leg_poses(&m, &a, &round, LegKind::Direct, &settings, 0.46).is_none());
         let turned = Pose2::new(0.5, -1.3, 0.0);
-        assert!(leg_poses(&m, &a, &turned, LegKind::Direct, &settings).is_none());
+        assert!(leg_poses(&m, &a, &turned, LegKind::Direct, &settings, 0.46).is_none());
         let far = Pose2::new(-1.9, -1.3, FRAC_PI_2);
-        assert!(leg_poses(&m, &a, &far, LegKind::Direct, &settings).is_none());
+        assert!(leg_poses(&m, &a, &far, LegKind::Direct, &settings, 0.46).is_none());
         // In place: a turn on the spot.
         let spin = Pose2::new(0.0, -1.3, FRAC_PI_2 + 0.2);
-        let p = leg_poses(&m, &a, &spin, LegKind::Direct, &settings).expect("allowed");
+        let p = leg_poses(&m, &a, &spin, LegKind::Direct, &settings, 0.46).expect("allowed");
         assert!(p.len() >= 2 && p.iter().all(|q| q.x_m == 0.0));
         assert!((p.last().unwrap().yaw_rad - spin.yaw_rad).abs() < 1e-12);
     }

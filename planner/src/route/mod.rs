@@ -19,7 +19,9 @@ use crate::travel::TravelMap;
 use geometry::{LegKind, leg_poses};
 use serde::Serialize;
 use time_model::{StanceWork, TimeModel};
-use trajectory::{TrajectorySample, WalkingLimits, duration_s, resample, time_parametrize};
+use trajectory::{
+    Arrival, TrajectorySample, WalkingLimits, duration_s, resample, time_parametrize,
+};
 
 /// One walk of the route.
 #[derive(Clone, Debug, PartialEq, Serialize)]
@@ -93,19 +95,20 @@ pub struct RoutePlanner<'a> {
 
 impl RoutePlanner<'_> {
     /// The fastest allowed leg from `a` to `b`: its kind and its full-resolution trajectory (one
-    /// sample per pose). Ties go to the kind listed first (direct, forward, backward, sideways).
+    /// sample per pose). Ties go to the kind listed first in [`LegKind::ALL`].
     pub fn fastest(&self, a: &Pose2, b: &Pose2) -> (LegKind, Vec<TrajectorySample>) {
         let mut best: Option<(LegKind, Vec<TrajectorySample>)> = None;
-        for kind in [
-            LegKind::Direct,
-            LegKind::Forward,
-            LegKind::Backward,
-            LegKind::Sideways,
-        ] {
-            let Some(poses) = leg_poses(self.travel, a, b, kind, self.settings) else {
+        let diagonal_rad = self.limits.sideways_mps.atan2(self.limits.forward_mps);
+        for kind in LegKind::ALL {
+            let Some(poses) = leg_poses(self.travel, a, b, kind, self.settings, diagonal_rad)
+            else {
                 continue;
             };
-            let tr = time_parametrize(&poses, self.limits);
+            let arrival = Arrival {
+                distance_m: self.settings.arrival_distance_m,
+                speed_mps: self.settings.arrival_speed_mps,
+            };
+            let tr = time_parametrize(&poses, self.limits, Some(arrival));
             if best
                 .as_ref()
                 .is_none_or(|(_, b)| duration_s(&tr) < duration_s(b))
@@ -197,13 +200,25 @@ mod tests {
         let near = Pose2::new(0.6, -1.3, FRAC_PI_2);
         let leg = rp.leg(&a, &near);
         assert_eq!(leg.kind, LegKind::Direct);
-        // 0.6 m sideways at 0.2 m/s with the ramps.
+        // 0.6 m sideways at 0.2 m/s with the ramps, slower over the arrival.
         let expected = 0.6 / limits.sideways_mps + limits.sideways_mps / limits.accel_mps2;
-        assert!((leg.motion_s - expected).abs() < 1e-6, "{}", leg.motion_s);
+        assert!(leg.motion_s > expected, "{}", leg.motion_s);
+        assert!(
+            leg.motion_s < expected + settings.arrival_distance_m / settings.arrival_speed_mps,
+            "{}",
+            leg.motion_s
+        );
         assert!((leg.predicted_s - model.leg_s(leg.motion_s)).abs() < 1e-12);
         let far = Pose2::new(-1.0, 1.3, -FRAC_PI_2);
         let leg = rp.leg(&a, &far);
-        assert_eq!(leg.kind, LegKind::Forward);
+        assert!(
+            matches!(
+                leg.kind,
+                LegKind::Forward | LegKind::DiagonalLeft | LegKind::DiagonalRight
+            ),
+            "{:?}",
+            leg.kind
+        );
         assert!(leg.length_m > 4.0);
         // The stored trajectory runs from the start to the goal.
         let (s0, s1) = (leg.trajectory[0], *leg.trajectory.last().unwrap());

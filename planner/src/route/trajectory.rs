@@ -191,10 +191,25 @@ fn piece_time_s(l: f64, u0: f64, u1: f64, a: f64) -> f64 {
     }
 }
 
-/// The fastest timing of `poses` (the first and the last at rest) within `limits`: one sample
-/// per pose, with the time of arrival and the velocity there (the mean of the two pieces'
-/// velocities at a pose between them). Duplicate consecutive poses take no time.
-pub fn time_parametrize(poses: &[PathPose], limits: &WalkingLimits) -> Vec<TrajectorySample> {
+/// A slow arrival: over the last `distance_m` of a path the base moves at most `speed_mps`, so
+/// that the gait, which stops a while after its command does, comes to rest close to the goal.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Arrival {
+    /// Length of the slow part, m.
+    pub distance_m: f64,
+    /// Its speed limit, m/s.
+    pub speed_mps: f64,
+}
+
+/// The fastest timing of `poses` (the first and the last at rest) within `limits` and the
+/// `arrival` speed limit: one sample per pose, with the time of arrival and the velocity there
+/// (the mean of the two pieces' velocities at a pose between them). Duplicate consecutive poses
+/// take no time.
+pub fn time_parametrize(
+    poses: &[PathPose],
+    limits: &WalkingLimits,
+    arrival: Option<Arrival>,
+) -> Vec<TrajectorySample> {
     let n = poses.len();
     if n == 0 {
         return Vec::new();
@@ -206,6 +221,22 @@ pub fn time_parametrize(poses: &[PathPose], limits: &WalkingLimits) -> Vec<Traje
     u[n - 1] = 0.0;
     for k in 1..n - 1 {
         u[k] = u[k].min(corner_bound(&ps[k - 1], &ps[k], limits));
+    }
+    if let Some(arr) = arrival {
+        // The slow part, back from the goal: the rate at which the faster adjacent piece moves
+        // at `speed_mps`.
+        let mut to_go = 0.0;
+        for k in (1..n - 1).rev() {
+            to_go += (poses[k + 1].x_m - poses[k].x_m).hypot(poses[k + 1].y_m - poses[k].y_m);
+            if to_go > arr.distance_m {
+                break;
+            }
+            let speed = |p: &Piece| p.rate[0].hypot(p.rate[1]);
+            let fastest = speed(&ps[k - 1]).max(speed(&ps[k]));
+            if fastest > 0.0 {
+                u[k] = u[k].min(arr.speed_mps / fastest);
+            }
+        }
     }
     for k in 0..n - 1 {
         let reach = (u[k] * u[k] + 2.0 * ps[k].accel_bound * ps[k].full_speed_s).sqrt();
@@ -324,7 +355,7 @@ mod tests {
     #[test]
     fn a_long_straight_walk_accelerates_cruises_and_brakes() {
         let lim = WalkingLimits::default();
-        let tr = time_parametrize(&line([0.0, 0.0], [4.0, 0.0], 0.0, 0.05), &lim);
+        let tr = time_parametrize(&line([0.0, 0.0], [4.0, 0.0], 0.0, 0.05), &lim, None);
         // Trapezoid: 4 m at 0.4 m/s plus the time lost ramping up and down at 0.25 m/s^2.
         let v = lim.forward_mps;
         let expected = 4.0 / v + v / lim.accel_mps2;
@@ -346,11 +377,12 @@ mod tests {
         let side = time_parametrize(
             &line([0.0, 0.0], [2.0, 0.0], std::f64::consts::FRAC_PI_2, 0.05),
             &lim,
+            None,
         );
         let expected = 2.0 / lim.sideways_mps + lim.sideways_mps / lim.accel_mps2;
         assert!((duration_s(&side) - expected).abs() < 1e-9);
         // Facing +x, moving along -x: backwards.
-        let back = time_parametrize(&line([0.0, 0.0], [-2.0, 0.0], 0.0, 0.05), &lim);
+        let back = time_parametrize(&line([0.0, 0.0], [-2.0, 0.0], 0.0, 0.05), &lim, None);
         let expected = 2.0 / lim.backward_mps + lim.backward_mps / lim.accel_mps2;
         assert!((duration_s(&back) - expected).abs() < 1e-9);
     }
@@ -361,7 +393,7 @@ mod tests {
         let poses: Vec<PathPose> = (0..=40)
             .map(|k| pose(1.0, 1.0, std::f64::consts::PI * k as f64 / 40.0))
             .collect();
-        let tr = time_parametrize(&poses, &lim);
+        let tr = time_parametrize(&poses, &lim, None);
         let w = lim.yaw_rate_radps;
         let expected = std::f64::consts::PI / w + w / lim.yaw_accel_radps2;
         assert!((duration_s(&tr) - expected).abs() < 1e-9);
@@ -375,7 +407,7 @@ mod tests {
         let mut second = line([2.0, 0.0], [2.0, 2.0], 0.0, 0.05);
         second.remove(0);
         poses.extend(second);
-        let tr = time_parametrize(&poses, &lim);
+        let tr = time_parametrize(&poses, &lim, None);
         let corner = tr
             .iter()
             .find(|s| (s.x_m - 2.0).abs() < 1e-12 && s.y_m.abs() < 1e-12)
@@ -392,9 +424,28 @@ mod tests {
     }
 
     #[test]
+    fn the_arrival_is_slow_and_costs_what_its_speed_limit_implies() {
+        let lim = WalkingLimits::default();
+        let poses = line([0.0, 0.0], [3.0, 0.0], 0.0, 0.05);
+        let fast = time_parametrize(&poses, &lim, None);
+        let arrival = Arrival {
+            distance_m: 0.3,
+            speed_mps: 0.1,
+        };
+        let slow = time_parametrize(&poses, &lim, Some(arrival));
+        for s in &slow {
+            if s.x_m > 3.0 - 0.3 + 1e-9 {
+                assert!(s.vx_mps <= 0.1 + 1e-9, "{s:?}");
+            }
+        }
+        assert!(duration_s(&slow) > duration_s(&fast) + 1.0);
+        assert!(duration_s(&slow) < duration_s(&fast) + 0.3 / 0.1);
+    }
+
+    #[test]
     fn resampling_keeps_the_ends_and_interpolates() {
         let lim = WalkingLimits::default();
-        let tr = time_parametrize(&line([0.0, 0.0], [1.0, 0.0], 0.0, 0.05), &lim);
+        let tr = time_parametrize(&line([0.0, 0.0], [1.0, 0.0], 0.0, 0.05), &lim, None);
         let r = resample(&tr, 0.1);
         assert_eq!(r[0], tr[0]);
         assert_eq!(r.last().unwrap().x_m, 1.0);
