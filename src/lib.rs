@@ -3,6 +3,7 @@
 #![warn(missing_docs)]
 
 pub mod ablation;
+pub mod calibration;
 pub mod inspection;
 pub mod planning;
 pub mod scenario;

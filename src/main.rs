@@ -31,6 +31,8 @@ enum Command {
     Compare(cmd::compare::Args),
     /// Single-step ablation: random starts walked with and without single-step control.
     Ablate(cmd::ablate::Args),
+    /// Fit the route's time model to measured trials and write it as `[planner.time_model]`.
+    Calibrate(cmd::calibrate::Args),
 }
 
 fn main() -> ExitCode {
@@ -50,6 +52,7 @@ fn main() -> ExitCode {
         Command::Run(a) => cmd::run::run(a),
         Command::Compare(a) => cmd::compare::run(a),
         Command::Ablate(a) => cmd::ablate::run(a),
+        Command::Calibrate(a) => cmd::calibrate::run(a),
     };
     match result {
         Ok(code) => code,

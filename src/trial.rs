@@ -161,6 +161,77 @@ fn planar(q: &DVector<f64>) -> [f64; 3] {
     ]
 }
 
+/// The feet's friction ratios over a trial, sustained and at touch-down.
+struct ContactForces {
+    max_friction_ratio: f64,
+    max_impact_friction_ratio: f64,
+    /// When each foot began carrying more than 50 N (`Some(-1)` at the start: standing).
+    loaded_since_s: [Option<f64>; 2],
+}
+
+impl Default for ContactForces {
+    fn default() -> Self {
+        Self {
+            max_friction_ratio: 0.0,
+            max_impact_friction_ratio: 0.0,
+            loaded_since_s: [Some(-1.0); 2],
+        }
+    }
+}
+
+impl ContactForces {
+    fn record(&mut self, st: &sim::SimState) {
+        for (i, f) in st.feet.iter().enumerate() {
+            let w = &f.wrench_in_world;
+            // The impact starts when the load arrives, not at the first graze: a foot landing on
+            // one corner can touch with a few newtons for ~20 ms before it takes weight.
+            if !f.in_contact {
+                self.loaded_since_s[i] = None;
+            }
+            if w[2] > 50.0 {
+                let since = *self.loaded_since_s[i].get_or_insert(st.t_s);
+                let ratio = (w[0] * w[0] + w[1] * w[1]).sqrt() / w[2];
+                if st.t_s - since < IMPACT_WINDOW_S {
+                    self.max_impact_friction_ratio = self.max_impact_friction_ratio.max(ratio);
+                } else {
+                    self.max_friction_ratio = self.max_friction_ratio.max(ratio);
+                }
+            }
+        }
+    }
+}
+
+/// One trace sample of the state after a step.
+fn trace_sample(est: &StateEstimate, st: &sim::SimState, ctl: &WalkingController) -> TraceSample {
+    let pose = st.world_from_base();
+    let (roll, pitch, yaw) = pose.rotation.euler_angles();
+    let vw = pose.rotation * robot::math::Vector3::new(st.v[0], st.v[1], st.v[2]);
+    let mpc = ctl.last_solution();
+    TraceSample {
+        t_s: est.t_s,
+        base: planar(&est.q),
+        base_z_m: pose.translation.z,
+        vx_mps: yaw.cos() * vw.x + yaw.sin() * vw.y,
+        cmd_vx_mps: ctl.command().vx_mps,
+        fz_n: [st.feet[0].wrench_in_world[2], st.feet[1].wrench_in_world[2]],
+        roll_pitch_rad: [roll, pitch],
+        vy_mps: -yaw.sin() * vw.x + yaw.cos() * vw.y,
+        mpc_fz_n: mpc
+            .map(|s| [s.wrench(0, 0)[2], s.wrench(0, 1)[2]])
+            .unwrap_or([0.0; 2]),
+        fx_n: [st.feet[0].wrench_in_world[0], st.feet[1].wrench_in_world[0]],
+        mpc_fx_n: mpc
+            .map(|s| [s.wrench(0, 0)[0], s.wrench(0, 1)[0]])
+            .unwrap_or([0.0; 2]),
+        cop_dx_m: [0, 1].map(|i| {
+            st.feet[i]
+                .cop_in_world
+                .map(|c| c.x - st.feet[i].world_from_sole.translation.x)
+                .unwrap_or(0.0)
+        }),
+    }
+}
+
 /// Runs one walking trial from the standing start.
 pub fn run_walk_trial(cfg: &WalkTrialConfig) -> anyhow::Result<WalkTrialReport> {
     let model = robot::kuavo_4pro().context("loading the Kuavo model")?;
@@ -203,9 +274,7 @@ pub fn run_walk_trial(cfg: &WalkTrialConfig) -> anyhow::Result<WalkTrialReport> 
     let wall = Instant::now();
     let mut fell = false;
     let mut reached_at: Option<f64> = None;
-    let mut max_friction_ratio: f64 = 0.0;
-    let mut max_impact_friction_ratio: f64 = 0.0;
-    let mut contact_since_s: [Option<f64>; 2] = [Some(-1.0); 2];
+    let mut contacts = ContactForces::default();
     let mut max_applied: f64 = 0.0;
     let mut speed_err_sum = 0.0;
     let mut speed_err_n = 0usize;
@@ -218,23 +287,7 @@ pub fn run_walk_trial(cfg: &WalkTrialConfig) -> anyhow::Result<WalkTrialReport> 
         est.t_s = st.t_s;
         est.q.copy_from(&st.q);
         est.v.copy_from(&st.v);
-        for (i, f) in st.feet.iter().enumerate() {
-            let w = &f.wrench_in_world;
-            // The impact starts when the load arrives, not at the first graze: a foot landing on
-            // one corner can touch with a few newtons for ~20 ms before it takes weight.
-            if !f.in_contact {
-                contact_since_s[i] = None;
-            }
-            if w[2] > 50.0 {
-                let since = *contact_since_s[i].get_or_insert(st.t_s);
-                let ratio = (w[0] * w[0] + w[1] * w[1]).sqrt() / w[2];
-                if st.t_s - since < IMPACT_WINDOW_S {
-                    max_impact_friction_ratio = max_impact_friction_ratio.max(ratio);
-                } else {
-                    max_friction_ratio = max_friction_ratio.max(ratio);
-                }
-            }
-        }
+        contacts.record(st);
         for (j, tau) in st.tau_applied_nm.iter().enumerate() {
             if efforts[j] > 0.0 {
                 max_applied = max_applied.max(tau.abs() / efforts[j]);
@@ -256,31 +309,7 @@ pub fn run_walk_trial(cfg: &WalkTrialConfig) -> anyhow::Result<WalkTrialReport> 
             speed_err_n += 1;
         }
         if cfg.trace_every > 0 && tick % cfg.trace_every == 0 {
-            trace.push(TraceSample {
-                t_s: est.t_s,
-                base: planar(&est.q),
-                base_z_m: pose.translation.z,
-                vx_mps: vx_heading,
-                cmd_vx_mps: ctl.command().vx_mps,
-                fz_n: [st.feet[0].wrench_in_world[2], st.feet[1].wrench_in_world[2]],
-                roll_pitch_rad: [roll, pitch],
-                vy_mps: -yaw.sin() * vw.x + yaw.cos() * vw.y,
-                mpc_fz_n: ctl
-                    .last_solution()
-                    .map(|s| [s.wrench(0, 0)[2], s.wrench(0, 1)[2]])
-                    .unwrap_or([0.0; 2]),
-                fx_n: [st.feet[0].wrench_in_world[0], st.feet[1].wrench_in_world[0]],
-                mpc_fx_n: ctl
-                    .last_solution()
-                    .map(|s| [s.wrench(0, 0)[0], s.wrench(0, 1)[0]])
-                    .unwrap_or([0.0; 2]),
-                cop_dx_m: [0, 1].map(|i| {
-                    st.feet[i]
-                        .cop_in_world
-                        .map(|c| c.x - st.feet[i].world_from_sole.translation.x)
-                        .unwrap_or(0.0)
-                }),
-            });
+            trace.push(trace_sample(&est, st, &ctl));
         }
         if let WalkTask::Goal(_) = cfg.task {
             if ctl.goal_reached(est.t_s) {
@@ -320,8 +349,8 @@ pub fn run_walk_trial(cfg: &WalkTrialConfig) -> anyhow::Result<WalkTrialReport> 
         mpc_failures: stats.mpc.failures,
         mpc_median_s: stats.mpc.solve_time_quantile_s(0.5),
         mpc_p99_s: stats.mpc.solve_time_quantile_s(0.99),
-        max_friction_ratio,
-        max_impact_friction_ratio,
+        max_friction_ratio: contacts.max_friction_ratio,
+        max_impact_friction_ratio: contacts.max_impact_friction_ratio,
         mpc_mu: ctl.mpc_settings().mu,
         max_effort_ratio: stats.max_effort_ratio,
         max_applied_effort_ratio: max_applied,

@@ -33,9 +33,9 @@ use robot::{
 #[derive(Clone, Debug, PartialEq)]
 pub struct ArmReachSettings {
     /// Share of each joint's hardware velocity limit ([`robot::actuators`]) a move may use.
-    /// Default 0.5 ([`robot::timing::DEFAULT_VELOCITY_FRACTION`]).
+    /// Default 0.8 ([`robot::timing::DEFAULT_VELOCITY_FRACTION`]).
     pub velocity_fraction: f64,
-    /// Largest joint acceleration of a move, rad/s^2. Default 8
+    /// Largest joint acceleration of a move, rad/s^2. Default 16
     /// ([`robot::timing::DEFAULT_ACCEL_RADPS2`]).
     pub accel_radps2: f64,
     /// Shortest move, s. Default 0.5 ([`robot::timing::DEFAULT_MIN_MOVE_S`]).

@@ -63,9 +63,10 @@ pub struct ControllerSettings {
     pub single_step_max_dy_m: f64,
     /// Largest yaw change per single-step pose, rad. Default 1.047 (60 deg).
     pub single_step_max_dyaw_rad: f64,
-    /// Share of each arm joint's hardware velocity limit an arm move uses. Default 0.5.
+    /// Share of each arm joint's hardware velocity limit an arm move uses. Default 0.8.
     pub arm_velocity_fraction: f64,
-    /// Largest arm joint acceleration of a move, rad/s^2. Default 8.
+    /// Largest arm joint acceleration of a move, rad/s^2. Default 16 (the sedan's scans stay
+    /// under 1 mm of scanner error with 0.8 of the velocity limits and 16 rad/s^2).
     pub arm_accel_radps2: f64,
     /// Shortest arm move, s. Default 0.5.
     pub arm_min_move_s: f64,

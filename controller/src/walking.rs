@@ -476,20 +476,10 @@ impl WalkingController {
         if self.mode == GoalMode::Following
             && let Some(follower) = self.route.as_mut()
         {
-            // Hand over once the base would come to rest at the goal if the command stopped
-            // now (the gait walks on for `stop_time_s` after a zero command), or at the end of
-            // the leg inside the switch distance.
-            let t_stop = self.settings.navigation.stop_time_s;
-            let rest = [
-                base.x_m + kin.com_vel.x * t_stop,
-                base.y_m + kin.com_vel.y * t_stop,
-            ];
-            let rest_dist = (rest[0] - goal.x_m).hypot(rest[1] - goal.y_m);
-            let coasting = follower.clock_s() >= follower.duration_s() - t_stop
-                && rest_dist <= self.settings.navigation.handover_rest_m
-                && dyaw < sw_a;
+            // Hand over at the end of the leg, inside the switch distance: the leg's slow
+            // arrival has the gait come to rest near the goal.
             let at_end = follower.at_end() && dist < sw_d && dyaw < sw_a;
-            if !coasting && !at_end {
+            if !at_end {
                 return follower.command(base, dt_mpc, &self.command_limits);
             }
             // The hand-over: single steps from where the walk comes to rest (or the velocity

@@ -51,10 +51,10 @@ pub struct RouteSettings {
     /// Default 0.1.
     pub sample_period_s: f64,
     /// Over the last this much of each leg, m, ...
-    /// Default 0.3.
+    /// Default 0.2.
     pub arrival_distance_m: f64,
     /// ... the walk is no faster than this, m/s, so the gait, which stops a while after its
-    /// command, comes to rest near the stance. Default 0.1.
+    /// command, comes to rest near the stance. Default 0.15.
     pub arrival_speed_mps: f64,
 }
 
@@ -68,8 +68,8 @@ impl Default for RouteSettings {
             clearance_tolerance_m: 0.01,
             turn_blend_m_per_rad: 0.5,
             sample_period_s: 0.1,
-            arrival_distance_m: 0.3,
-            arrival_speed_mps: 0.1,
+            arrival_distance_m: 0.2,
+            arrival_speed_mps: 0.15,
         }
     }
 }

@@ -13,9 +13,9 @@ pub const MIN_JERK_PEAK_RATE: f64 = 1.875;
 pub const MIN_JERK_PEAK_ACCEL: f64 = 5.773_502_691_896_258;
 
 /// Share of each joint's hardware velocity limit an arm move uses by default.
-pub const DEFAULT_VELOCITY_FRACTION: f64 = 0.5;
+pub const DEFAULT_VELOCITY_FRACTION: f64 = 0.8;
 /// Default joint acceleration limit of an arm move, rad/s^2.
-pub const DEFAULT_ACCEL_RADPS2: f64 = 8.0;
+pub const DEFAULT_ACCEL_RADPS2: f64 = 16.0;
 /// Default shortest arm move, s.
 pub const DEFAULT_MIN_MOVE_S: f64 = 0.5;
 

@@ -429,10 +429,17 @@ fn visit_stance(
         inside_tolerance: base_error_m <= st.tolerance_radius_m,
         walking_s,
         predicted_walking_s: leg.predicted_s,
+        leg_motion_s: leg.motion_s,
         leg_kind: leg.kind,
         route_deviation_max_m: r.leg_deviation_m,
         standing_s: 0.0,
         predicted_standing_s: plan.route.stances.get(k).map_or(0.0, |p| p.predicted_s),
+        work: plan
+            .route
+            .stances
+            .get(k)
+            .map(|p| p.work)
+            .unwrap_or_default(),
         arrival_t_s,
         contact_ticks: 0,
     };
@@ -530,6 +537,7 @@ fn walk_to_end(
         base_error_rad: controller::types::wrap_angle_rad(b[2] - e.yaw_rad),
         walking_s: r.est.t_s - t0,
         predicted_walking_s: leg.predicted_s,
+        leg_motion_s: leg.motion_s,
         route_deviation_max_m: r.leg_deviation_m,
     })
 }

@@ -6,6 +6,7 @@ use super::TrialPhase;
 pub use super::contacts::{ContactEpisode, ContactReport, MAX_CONTACT_EPISODES};
 use planner::Method;
 use planner::route::geometry::LegKind;
+use planner::route::time_model::StanceWork;
 use planner::svg::PlanCanvas;
 use serde::Serialize;
 use std::fmt::Write as _;
@@ -70,6 +71,8 @@ pub struct StanceReport {
     pub walking_s: f64,
     /// The route's prediction of that walk, s.
     pub predicted_walking_s: f64,
+    /// Duration of the route leg's trajectory, s (the time model's input).
+    pub leg_motion_s: f64,
     /// How the route's leg to it was built.
     pub leg_kind: LegKind,
     /// Largest distance of the base from the leg's path while walking it, m.
@@ -78,6 +81,8 @@ pub struct StanceReport {
     pub standing_s: f64,
     /// The route's prediction of that, s.
     pub predicted_standing_s: f64,
+    /// What the route predicted the stance does (the time model's input).
+    pub work: StanceWork,
     /// Simulated time of arrival, s.
     pub arrival_t_s: f64,
     /// Ticks with a robot-vehicle contact while walking to and standing at this stance.
@@ -137,6 +142,8 @@ pub struct EndReport {
     pub walking_s: f64,
     /// The route's prediction of that walk, s.
     pub predicted_walking_s: f64,
+    /// Duration of the route leg's trajectory, s.
+    pub leg_motion_s: f64,
     /// Largest distance of the base from the leg's path while walking it, m.
     pub route_deviation_max_m: f64,
 }

@@ -57,6 +57,36 @@ impl Runner<'_> {
         }
     }
 
+    /// Plans the chained motion on to `next` from the scan pose `motion` holds (once, while the
+    /// arm still rests there), with the scan's settle time added to its hold; `None` when those
+    /// moves do not keep clear.
+    fn plan_chain(
+        &mut self,
+        motion: &ScanMotion,
+        next: &ScanTarget,
+    ) -> InspectionResult<Option<ScanMotion>> {
+        let base = self.world.state().world_from_base();
+        let settings = self.motion_settings();
+        let q_from_via =
+            (motion.path_rad.len() > 1).then(|| motion.path_rad.last().expect("non-empty").clone());
+        let settle = self.cfg.settings.scan_settle_s;
+        Ok(arm_motion::plan_chained_motion(
+            &self.arm,
+            &base,
+            next,
+            &motion.q_scan_rad,
+            q_from_via.as_deref(),
+            &self.q_carry,
+            &self.clearance,
+            &settings,
+            &mut self.rng,
+        )?
+        .map(|mut m| {
+            m.dwell_s += settle;
+            m
+        }))
+    }
+
     /// Scans one target from where the robot stands.
     ///
     /// `chained` is this target's motion when the previous scan planned it (from its scan pose);
@@ -72,23 +102,9 @@ impl Runner<'_> {
         chained: Option<ScanMotion>,
         next: Option<&ScanTarget>,
     ) -> InspectionResult<Result<(TargetReport, Option<ScanMotion>), (Stop, TargetReport)>> {
-        let mut rep = TargetReport {
-            id: target.id.clone(),
-            stance,
-            scanned: false,
-            reason: None,
-            hold_samples: 0,
-            position_error_mean_m: 0.0,
-            position_error_max_m: 0.0,
-            orientation_error_max_rad: 0.0,
-            start_t_s: self.est.t_s,
-            via_pose: false,
-            planned_path: false,
-            path_waypoints: 0,
-            position_error_by_tenth_m: [0.0; 10],
-            chained: chained.is_some(),
-            scan_wait_s: 0.0,
-        };
+        let mut rep = super::unscanned(&target.id, stance, self.est.t_s, "");
+        rep.reason = None;
+        rep.chained = chained.is_some();
         let mut motion = match chained {
             Some(m) => m,
             None => {
@@ -107,16 +123,17 @@ impl Runner<'_> {
         rep.path_waypoints = motion.intermediate_poses();
         self.set_phase(TrialPhase::Reaching);
         self.reaching = true;
-        let dt = self.cfg.settings.sim.dt_s;
+        let s = &self.cfg.settings;
+        let dt = s.sim.dt_s;
         let (hold_from, hold_to) = motion.hold_interval_s();
         let steps = (motion.duration_s() / dt).round() as usize;
-        let (mut sum_p, mut max_p, mut max_o, mut n) = (0.0, 0.0f64, 0.0f64, 0usize);
-        let every = self.cfg.settings.retarget_every;
-        let settle = self.cfg.settings.scan_settle_s;
-        let start_error_m = self.cfg.settings.scan_start_error_m;
-        let max_wait_ticks = (self.cfg.settings.scan_start_wait_max_s / dt).round() as usize;
-        let steady_s = self.cfg.settings.scan_start_steady_s;
+        let every = s.retarget_every;
+        let settle = s.scan_settle_s;
+        let start_error_m = s.scan_start_error_m;
+        let max_wait_ticks = (s.scan_start_wait_max_s / dt).round() as usize;
+        let steady_s = s.scan_start_steady_s;
         let steady_ticks = (steady_s / dt).round() as usize;
+        let mut errors = HoldErrors::default();
         // Consecutive ticks with the scanner within `start_error_m`, counted from `steady_s`
         // before the end of the settle time.
         let mut steady = 0usize;
@@ -132,29 +149,9 @@ impl Runner<'_> {
                 && tt >= hold_to
                 && !chain_tried
             {
-                // Once, while the arm still rests on the scan pose the chained motion starts
-                // from.
-                chain_tried = true;
                 // The hold is over: on to the next target from here, if that keeps clear.
-                let base = self.world.state().world_from_base();
-                let settings = self.motion_settings();
-                let q_from_via = (motion.path_rad.len() > 1)
-                    .then(|| motion.path_rad.last().expect("non-empty").clone());
-                next_motion = arm_motion::plan_chained_motion(
-                    &self.arm,
-                    &base,
-                    next,
-                    &motion.q_scan_rad,
-                    q_from_via.as_deref(),
-                    &self.q_carry,
-                    &self.clearance,
-                    &settings,
-                    &mut self.rng,
-                )?
-                .map(|mut m| {
-                    m.dwell_s += settle;
-                    m
-                });
+                chain_tried = true;
+                next_motion = self.plan_chain(&motion, next)?;
                 if next_motion.is_some() {
                     break;
                 }
@@ -175,23 +172,23 @@ impl Runner<'_> {
                     Stop::Fell => "the robot fell during the scan".into(),
                     Stop::TimeLimit => "the time limit ended the scan".into(),
                 });
-                finish(&mut rep, sum_p, max_p, max_o, n);
+                errors.write_to(&mut rep);
                 return Ok(Err((stop, rep)));
             }
             i += 1;
             let t_after = tt + dt;
             let holding = sample.phase == ArmPhase::Hold && t_after < hold_to;
-            if holding
-                && !dwelling
-                && start_error_m > 0.0
-                && t_after >= hold_from + settle - steady_s
-            {
-                let (pe, _) = self
-                    .arm
-                    .scanner_error(&self.world.state().world_from_end_effector, target);
+            if !holding {
+                m += 1;
+                continue;
+            }
+            let (pe, oe) = self
+                .arm
+                .scanner_error(&self.world.state().world_from_end_effector, target);
+            if !dwelling && start_error_m > 0.0 && t_after >= hold_from + settle - steady_s {
                 steady = if pe <= start_error_m { steady + 1 } else { 0 };
             }
-            if holding && t_after >= hold_from + settle {
+            if t_after >= hold_from + settle {
                 if !dwelling {
                     if start_error_m > 0.0 && steady < steady_ticks && waited < max_wait_ticks {
                         waited += 1;
@@ -200,22 +197,15 @@ impl Runner<'_> {
                     dwelling = true;
                     rep.scan_wait_s = waited as f64 * dt;
                 }
-                let (pe, oe) = self
-                    .arm
-                    .scanner_error(&self.world.state().world_from_end_effector, target);
-                sum_p += pe;
-                max_p = max_p.max(pe);
-                max_o = max_o.max(oe);
-                n += 1;
                 let span = (hold_to - hold_from - settle).max(dt);
                 let bin = (((t_after - hold_from - settle) / span * 10.0) as usize).min(9);
-                rep.position_error_by_tenth_m[bin] = rep.position_error_by_tenth_m[bin].max(pe);
+                errors.add(pe, oe, bin);
             }
             m += 1;
         }
         self.reaching = next_motion.is_some();
         rep.scanned = true;
-        finish(&mut rep, sum_p, max_p, max_o, n);
+        errors.write_to(&mut rep);
         if next_motion.is_none() {
             self.set_phase(TrialPhase::Standing);
         }
@@ -223,9 +213,35 @@ impl Runner<'_> {
     }
 }
 
-fn finish(rep: &mut TargetReport, sum_p: f64, max_p: f64, max_o: f64, n: usize) {
-    rep.hold_samples = n;
-    rep.position_error_mean_m = if n > 0 { sum_p / n as f64 } else { 0.0 };
-    rep.position_error_max_m = max_p;
-    rep.orientation_error_max_rad = max_o;
+/// The scanner errors measured over a dwell.
+#[derive(Default)]
+struct HoldErrors {
+    sum_position_m: f64,
+    max_position_m: f64,
+    max_orientation_rad: f64,
+    samples: usize,
+    max_by_tenth_m: [f64; 10],
+}
+
+impl HoldErrors {
+    fn add(&mut self, position_m: f64, orientation_rad: f64, tenth: usize) {
+        self.sum_position_m += position_m;
+        self.max_position_m = self.max_position_m.max(position_m);
+        self.max_orientation_rad = self.max_orientation_rad.max(orientation_rad);
+        self.samples += 1;
+        self.max_by_tenth_m[tenth] = self.max_by_tenth_m[tenth].max(position_m);
+    }
+
+    fn write_to(&self, rep: &mut TargetReport) {
+        let n = self.samples;
+        rep.hold_samples = n;
+        rep.position_error_mean_m = if n > 0 {
+            self.sum_position_m / n as f64
+        } else {
+            0.0
+        };
+        rep.position_error_max_m = self.max_position_m;
+        rep.orientation_error_max_rad = self.max_orientation_rad;
+        rep.position_error_by_tenth_m = self.max_by_tenth_m;
+    }
 }

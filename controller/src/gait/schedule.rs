@@ -19,7 +19,8 @@ pub struct GaitSchedule {
     first_swing: Foot,
     /// Last step to run once a stop was requested.
     last_step: Option<usize>,
-    /// Steps to finish after a stop request (besides the current one). Default 2.
+    /// Steps to finish after a stop request (besides the current one). Default 1: with 2, a walk
+    /// to a stance crept on for a further 0.5 s and a few centimetres after its command ended.
     pub stop_steps: usize,
     /// Extra double support before the first swing of a walk, s, so the CoM can move over the
     /// first stance foot. Default 0.4 (Kuavo's `phaseTransitionStanceTime`).
@@ -235,11 +236,19 @@ mod tests {
     fn stop_finishes_steps_then_stands() {
         let mut g = GaitSchedule::new(GaitTiming::default());
         g.request_walk(true, 0.0, Foot::Right);
-        g.request_walk(false, 0.3, Foot::Right); // during step 0 -> steps 1 and 2 still run
-        assert!(g.is_walking(1.5));
-        assert_eq!(g.contact_at(1.4), [true, false]); // step 2 swings the first foot again
+        g.request_walk(false, 0.3, Foot::Right); // during step 0 -> step 1 still runs
+        assert!(g.is_walking(1.0));
+        assert_eq!(g.contact_at(0.9), [false, true]); // step 1 swings the other foot
+        assert!(!g.is_walking(1.02 + 1e-9));
+        assert_eq!(g.contact_at(1.5), [true, true]);
+        assert_eq!(g.swings_between(0.0, 10.0).len(), 2);
+        // With two stop steps, step 2 runs as well.
+        let mut g = GaitSchedule::new(GaitTiming::default());
+        g.stop_steps = 2;
+        g.request_walk(true, 0.0, Foot::Right);
+        g.request_walk(false, 0.3, Foot::Right);
+        assert_eq!(g.contact_at(1.4), [true, false]);
         assert!(!g.is_walking(1.53 + 1e-9));
-        assert_eq!(g.contact_at(2.0), [true, true]);
         assert_eq!(g.swings_between(0.0, 10.0).len(), 3);
         // A new walk request after the stop starts over with step 0.
         g.request_walk(true, 3.0, Foot::Left);

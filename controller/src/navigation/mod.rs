@@ -43,8 +43,8 @@ pub struct TimedPose {
 pub struct NavigationSettings {
     /// Largest backward speed, m/s. Default 0.2.
     pub max_backward_mps: f64,
-    /// Largest linear acceleration of the planned trajectories, m/s^2. Default 0.25 (the
-    /// velocity planner's slew limit).
+    /// Largest linear acceleration of the planned trajectories, m/s^2. Default 0.35 (the gait
+    /// follows it on the sedan's legs; the velocity planner's slew limit is 0.25).
     pub max_accel_mps2: f64,
     /// Largest yaw acceleration of the planned trajectories, rad/s^2. Default 0.8.
     pub max_yaw_accel_radps2: f64,
@@ -60,12 +60,6 @@ pub struct NavigationSettings {
     pub position_gain_per_s: f64,
     /// Gain on the heading error, 1/s. Default 1.0.
     pub heading_gain_per_s: f64,
-    /// After a zero command the gait walks on for about this long, s: the walking controller
-    /// hands the leg over to single steps once the base, coasting this long at its velocity,
-    /// would come to rest at the goal. Default 0.75 (the base crept 6-7 cm at 0.08-0.1 m/s).
-    pub stop_time_s: f64,
-    /// ... within this distance of it, m. Default 0.02.
-    pub handover_rest_m: f64,
     /// The reference clock runs at real time while the position error is below this, m ...
     /// Default 0.15.
     pub clock_slow_m: f64,
@@ -77,14 +71,12 @@ impl Default for NavigationSettings {
     fn default() -> Self {
         Self {
             max_backward_mps: 0.2,
-            max_accel_mps2: 0.25,
+            max_accel_mps2: 0.35,
             max_yaw_accel_radps2: 0.8,
             corner_time_s: 0.3,
             feedforward_lead_s: 0.5,
             position_gain_per_s: 1.5,
             heading_gain_per_s: 1.0,
-            stop_time_s: 0.75,
-            handover_rest_m: 0.02,
             clock_slow_m: 0.15,
             clock_stop_m: 0.35,
         }
@@ -128,8 +120,6 @@ impl NavigationSettings {
                 0.0,
                 10.0,
             ),
-            ("navigation.stop_time_s", self.stop_time_s, 0.0, 3.0),
-            ("navigation.handover_rest_m", self.handover_rest_m, 0.0, 0.5),
             ("navigation.clock_slow_m", self.clock_slow_m, 0.0, 2.0),
             ("navigation.clock_stop_m", self.clock_stop_m, 0.0, 5.0),
         ] {

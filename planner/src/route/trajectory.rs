@@ -43,7 +43,7 @@ impl Default for WalkingLimits {
             backward_mps: 0.2,
             sideways_mps: 0.2,
             yaw_rate_radps: 0.4,
-            accel_mps2: 0.25,
+            accel_mps2: 0.35,
             yaw_accel_radps2: 0.8,
             corner_time_s: 0.3,
         }
@@ -309,7 +309,7 @@ pub fn sample_at(samples: &[TrajectorySample], t_s: f64) -> Option<TrajectorySam
 /// The timed path resampled every `dt_s` (and at its end), for storage and following.
 pub fn resample(samples: &[TrajectorySample], dt_s: f64) -> Vec<TrajectorySample> {
     let total = duration_s(samples);
-    if samples.is_empty() || !(dt_s > 0.0) {
+    if samples.is_empty() || dt_s.is_nan() || dt_s <= 0.0 {
         return samples.to_vec();
     }
     let n = (total / dt_s).floor() as usize;
