@@ -3,8 +3,8 @@
 //!
 //! The small scenario is the sedan's body with two door-gap targets on its left side, written
 //! into a temporary directory by the test; it completes (both scanned, max scanner error about
-//! 0.3 mm) in about 42 s of simulated time. The sedan acceptance test at the bottom runs the
-//! whole 14-target MIP trial (about 300 s simulated, 60-120 s wall).
+//! 0.55 mm) in about 30 s of simulated time. The sedan acceptance test at the bottom runs the
+//! whole 14-target MIP trial (about 180 s simulated, 40-90 s wall).
 
 use inspect::inspection::{
     InspectionReport, InspectionTrialConfig, TrialPhase, TrialProgress, run_inspection_trial,
@@ -189,10 +189,10 @@ fn two_target_trial_runs_end_to_end() {
         assert!(st.reached && st.inside_tolerance, "{st:?}");
     }
     for t in &r.targets {
-        // The dwell starts once the scanner has held within 1 mm for 0.2 s: 0.34 and 0.27 mm
-        // with that, 0.69 and 0.52 mm when the dwell started right after the settle time.
+        // The dwell starts once the scanner has held within 1 mm for 0.2 s (0.55 mm at most
+        // with the arm's moves at 0.8 of the hardware velocity limits; 1 mm is the aim).
         assert!(
-            t.position_error_max_m <= 0.5e-3,
+            t.position_error_max_m <= 1.0e-3,
             "{}: scanner error {} m",
             t.id,
             t.position_error_max_m
@@ -426,4 +426,43 @@ fn sedan_mip_trial_scans_every_target_within_5_mm() {
         );
     }
     assert!(r.completed);
+}
+
+/// `inspect calibrate` fits the time model to the trials it runs and writes a table that a
+/// scenario file takes as it is.
+#[test]
+fn calibrate_cli_fits_the_time_model_and_writes_a_scenario_table() {
+    let dir = temp_dir("calibrate");
+    let path = two_target_scenario(&dir);
+    let other = dir.join("two_targets_again.toml");
+    std::fs::copy(&path, &other).unwrap();
+    let fit = dir.join("fit.toml");
+    let o = inspect(&[
+        "calibrate",
+        path.to_str().unwrap(),
+        other.to_str().unwrap(),
+        "--plans",
+        "mip,naive",
+        "--out",
+        fit.to_str().unwrap(),
+    ]);
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(0), "{stdout}\n{stderr}");
+    assert!(stdout.contains("two_targets mip"), "{stdout}");
+    let table = std::fs::read_to_string(&fit).unwrap();
+    assert!(table.contains("[planner.time_model]"), "{table}");
+    // The table goes into a scenario file as it is, and the planner reads it.
+    let scenario = std::fs::read_to_string(&path).unwrap();
+    let with_fit = dir.join("with_fit.toml");
+    std::fs::write(&with_fit, format!("{scenario}\n{table}")).unwrap();
+    let sc = Scenario::load(&with_fit).expect("the fitted table loads");
+    let tm = &sc.planner.time_model;
+    let line = table
+        .lines()
+        .find(|l| l.starts_with("leg_overhead_s = "))
+        .unwrap();
+    let value: f64 = line["leg_overhead_s = ".len()..].parse().unwrap();
+    assert!((tm.leg_overhead_s - value).abs() < 1e-12, "{line}");
+    assert!(tm.validate().is_ok());
 }

@@ -519,8 +519,9 @@ impl WalkingController {
                     && t - since_s >= 0.3
                     && (speed < 0.03 || t - since_s > 2.5);
                 let accepted = dist <= self.accept[0] && dyaw <= self.accept[1];
-                if rested && accepted && rounds == 0 {
-                    // Come to rest close enough: no steps needed.
+                if !self.gait.is_walking(t) && accepted && rounds == 0 {
+                    // Stopped close enough: no steps needed, so no need to wait for the body to
+                    // come to rest over its feet either.
                     self.mode = GoalMode::Done;
                 } else if rested && let Some(planner) = &self.single_step {
                     let plan = planner.plan(soles, goal);

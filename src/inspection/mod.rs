@@ -101,13 +101,15 @@ pub struct InspectionSettings {
     pub stop_wait_s: f64,
     /// After each scan, stand this long before the next move, s. Default 0.3.
     pub post_scan_settle_s: f64,
-    /// Moves through a via pose take this many times the direct move's duration. Default 1.5.
+    /// Moves through a via pose take this many times the direct move's duration. Default 1.0
+    /// (the via moves are minimum-jerk moves at the arm's limits like the direct one).
     pub via_move_scale: f64,
     /// During the hold, re-solve the scan pose from the measured base every this many ticks.
     /// Default 10.
     pub retarget_every: usize,
     /// The arm holds the scan pose this long before the scan (the dwell) starts, so the scanner
-    /// error is measured over the full dwell once the arm has settled, s. Default 0.5.
+    /// error is measured over the full dwell once the arm has settled, s. Default 0.3 (the
+    /// steadiness gate below waits longer where the scanner still moves).
     pub scan_settle_s: f64,
     /// After `scan_settle_s`, the dwell starts only once the scanner has stayed within this of
     /// its pose for `scan_start_steady_s`, m (0: at once), as an operator starts a scan once the
@@ -144,9 +146,9 @@ impl Default for InspectionSettings {
             settle_s: 0.3,
             stop_wait_s: 3.0,
             post_scan_settle_s: 0.3,
-            via_move_scale: 1.5,
+            via_move_scale: 1.0,
             retarget_every: 10,
-            scan_settle_s: 0.5,
+            scan_settle_s: 0.3,
             scan_start_error_m: 0.001,
             scan_start_steady_s: 0.2,
             scan_start_wait_max_s: 1.0,
