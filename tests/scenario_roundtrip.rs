@@ -16,6 +16,37 @@ fn sedan_round_trips_through_toml() {
     assert_eq!(text, b.to_toml_string());
 }
 
+/// A written scenario holds only the settings that differ from the defaults: a file made from a
+/// template keeps following the defaults (the route's time model among them) where the template
+/// did, and still reads back equal.
+#[test]
+fn written_settings_are_the_overrides_only() {
+    let path = sedan_dts14_path();
+    let mut a = Scenario::load(&path).unwrap();
+    a.controller.max_vx_mps = 0.3;
+    a.planner.time_model.leg_overhead_s = 1.25;
+    let text = a.to_toml_string();
+    assert!(text.contains("[controller]\nmax_vx_mps = 0.3\n"), "{text}");
+    assert!(
+        text.contains("[planner.time_model]\nleg_overhead_s = 1.25\n"),
+        "{text}"
+    );
+    for default_key in [
+        "stop_cost_s",
+        "grid_cell_m",
+        "leg_motion_scale",
+        "mpc_rate_hz",
+    ] {
+        assert!(
+            !text.contains(default_key),
+            "{default_key} written:\n{text}"
+        );
+    }
+    let b = Scenario::parse_str(&text, "overrides.toml", path.parent().unwrap())
+        .unwrap_or_else(|e| panic!("{e}\n{text}"));
+    assert_eq!(a, b);
+}
+
 #[test]
 fn random_scenario_round_trips_through_toml() {
     let path = sedan_dts14_path();

@@ -51,14 +51,45 @@ fn default_tool_file() -> PoseFile {
     PoseFile::from(&default_tool_offset())
 }
 
-/// A whole file (used for serialisation; parsing goes section by section).
+/// A whole file (used for serialisation; parsing goes section by section). The settings
+/// sections hold only what differs from the defaults.
 #[derive(Serialize)]
 pub(crate) struct ScenarioFile {
     pub vehicle: VehicleFile,
     pub robot: RobotFile,
-    pub planner: PlannerSettings,
-    pub controller: ControllerSettings,
+    #[serde(skip_serializing_if = "toml::Table::is_empty")]
+    pub planner: toml::Table,
+    #[serde(skip_serializing_if = "toml::Table::is_empty")]
+    pub controller: toml::Table,
     pub targets: Vec<TargetFile>,
+}
+
+/// The keys of `value` whose values differ from `default`'s, nested tables compared key by key
+/// (a table with no difference left out).
+fn differences<T: Serialize>(value: &T, default: &T) -> toml::Table {
+    let as_table = |v: &T| match toml::Value::try_from(v) {
+        Ok(toml::Value::Table(t)) => t,
+        _ => toml::Table::new(),
+    };
+    fn diff(v: toml::Table, d: &toml::Table) -> toml::Table {
+        let mut out = toml::Table::new();
+        for (k, x) in v {
+            match (x, d.get(&k)) {
+                (toml::Value::Table(t), Some(toml::Value::Table(dt))) => {
+                    let sub = diff(t, dt);
+                    if !sub.is_empty() {
+                        out.insert(k, toml::Value::Table(sub));
+                    }
+                }
+                (x, Some(dx)) if &x == dx => {}
+                (x, _) => {
+                    out.insert(k, x);
+                }
+            }
+        }
+        out
+    }
+    diff(as_table(value), &as_table(default))
 }
 
 /// `[vehicle]` without its primitives (those are parsed one by one).
@@ -298,13 +329,15 @@ impl RobotSetup {
 
 impl Scenario {
     /// The scenario as a TOML document; parsing it again gives an equal [`Scenario`] (paths stay
-    /// as written, so write it next to the original file).
+    /// as written, so write it next to the original file). The `[planner]` and `[controller]`
+    /// sections hold only the settings that differ from the defaults, so a file made from a
+    /// template keeps following the defaults where the template did.
     pub fn to_toml_string(&self) -> String {
         let file = ScenarioFile {
             vehicle: self.vehicle.to_file(),
             robot: self.robot.to_file(),
-            planner: self.planner.clone(),
-            controller: self.controller.clone(),
+            planner: differences(&self.planner, &PlannerSettings::default()),
+            controller: differences(&self.controller, &ControllerSettings::default()),
             targets: self.targets.iter().map(Target::to_file).collect(),
         };
         // Serialising plain structs of numbers, strings and arrays cannot fail.
