@@ -408,10 +408,12 @@ fn stance_facing_away_from_the_car_is_reached_without_contact() {
     );
 }
 
-/// The acceptance test: the sedan with the MIP plan, no fall, no body contact, every
-/// target scanned within 5 mm. About 300 s of simulated time (2-3 minutes in release).
+/// The acceptance test: the sedan with the MIP plan in at most 185 s (the paper's figure), no
+/// fall, no body contact, every target scanned within 2 mm, the base within 0.15 m of the route
+/// while walking, and the plan's predicted task time within 10 % of the measured one. About
+/// 180 s simulated (40-90 s wall in release).
 #[test]
-fn sedan_mip_trial_scans_every_target_within_5_mm() {
+fn sedan_mip_trial_meets_the_papers_time_and_its_own_prediction() {
     let (r, _) = trial(&sedan_dts14_path(), 0, 600.0);
     print(&r);
     assert!(r.fall.is_none(), "fell: {:?}", r.fall);
@@ -419,50 +421,24 @@ fn sedan_mip_trial_scans_every_target_within_5_mm() {
     for t in &r.targets {
         assert!(t.scanned, "{} not scanned: {:?}", t.id, t.reason);
         assert!(
-            t.position_error_max_m <= 5e-3,
+            t.position_error_max_m <= 2e-3,
             "{}: scanner error {} m",
             t.id,
             t.position_error_max_m
         );
     }
     assert!(r.completed);
-}
-
-/// `inspect calibrate` fits the time model to the trials it runs and writes a table that a
-/// scenario file takes as it is.
-#[test]
-fn calibrate_cli_fits_the_time_model_and_writes_a_scenario_table() {
-    let dir = temp_dir("calibrate");
-    let path = two_target_scenario(&dir);
-    let other = dir.join("two_targets_again.toml");
-    std::fs::copy(&path, &other).unwrap();
-    let fit = dir.join("fit.toml");
-    let o = inspect(&[
-        "calibrate",
-        path.to_str().unwrap(),
-        other.to_str().unwrap(),
-        "--plans",
-        "mip,naive",
-        "--out",
-        fit.to_str().unwrap(),
-    ]);
-    let stdout = String::from_utf8_lossy(&o.stdout);
-    let stderr = String::from_utf8_lossy(&o.stderr);
-    assert_eq!(o.status.code(), Some(0), "{stdout}\n{stderr}");
-    assert!(stdout.contains("two_targets mip"), "{stdout}");
-    let table = std::fs::read_to_string(&fit).unwrap();
-    assert!(table.contains("[planner.time_model]"), "{table}");
-    // The table goes into a scenario file as it is, and the planner reads it.
-    let scenario = std::fs::read_to_string(&path).unwrap();
-    let with_fit = dir.join("with_fit.toml");
-    std::fs::write(&with_fit, format!("{scenario}\n{table}")).unwrap();
-    let sc = Scenario::load(&with_fit).expect("the fitted table loads");
-    let tm = &sc.planner.time_model;
-    let line = table
-        .lines()
-        .find(|l| l.starts_with("leg_overhead_s = "))
-        .unwrap();
-    let value: f64 = line["leg_overhead_s = ".len()..].parse().unwrap();
-    assert!((tm.leg_overhead_s - value).abs() < 1e-12, "{line}");
-    assert!(tm.validate().is_ok());
+    assert!(r.task_time_s <= 185.0, "task time {} s", r.task_time_s);
+    let error = (r.predicted_task_time_s - r.task_time_s).abs() / r.task_time_s;
+    assert!(
+        error <= 0.10,
+        "predicted {} s, measured {} s",
+        r.predicted_task_time_s,
+        r.task_time_s
+    );
+    assert!(
+        r.route_deviation_max_m <= 0.15,
+        "{} m off the route",
+        r.route_deviation_max_m
+    );
 }

@@ -2,7 +2,7 @@
 //! planner builds a leg round the sedan's body with its time-optimal trajectory, the controller
 //! tracks it and finishes on the goal, and the base stays near the path.
 
-use controller::navigation::{RouteFollower, TimedPose};
+use controller::navigation::RouteFollower;
 use controller::{ControllerSettings, StateEstimate, WalkingController};
 use inspect::planning::planning_problem;
 use inspect::scenario::{Scenario, sedan_dts14_path};
@@ -42,19 +42,7 @@ fn walk(leg: &RouteLeg, accept_m: f64) -> Walked {
     let v = DVector::zeros(model.nv);
     world.set_configuration(q.as_slice(), v.as_slice()).unwrap();
     let mut ctl = WalkingController::new(&model, settings.clone()).unwrap();
-    let path: Vec<TimedPose> = leg
-        .trajectory
-        .iter()
-        .map(|s| TimedPose {
-            t_s: s.t_s,
-            x_m: s.x_m,
-            y_m: s.y_m,
-            yaw_rad: s.yaw_rad,
-            vx_mps: s.vx_mps,
-            vy_mps: s.vy_mps,
-            yaw_rate_radps: s.yaw_rate_radps,
-        })
-        .collect();
+    let path = leg.trajectory.clone();
     let xy: Vec<[f64; 2]> = leg.trajectory.iter().map(|s| [s.x_m, s.y_m]).collect();
     ctl.follow_route(
         RouteFollower::new(path, settings.navigation.clone()).unwrap(),

@@ -29,6 +29,7 @@ pub mod jacobian;
 pub mod kinematics;
 pub mod math;
 pub mod model;
+pub mod planar;
 pub mod rnea;
 pub mod spatial;
 pub mod standing;

@@ -7,7 +7,7 @@ use super::contacts::{ContactContext, ContactReport};
 use super::report::{FallReport, TraceMode, TraceSample};
 use super::{InspectionResult, InspectionTrialConfig, TrialPhase, TrialProgress};
 use controller::arm::{ArmClearance, ArmReach};
-use controller::navigation::{RouteFollower, TimedPose};
+use controller::navigation::RouteFollower;
 use controller::{ArmCommander, StateEstimate, WalkingController};
 use planner::RouteLeg;
 use planner::collision::ParryVehicle;
@@ -206,20 +206,10 @@ impl Runner<'_> {
         timeout_s: f64,
     ) -> InspectionResult<Result<bool, Stop>> {
         self.set_phase(TrialPhase::Walking);
-        let path: Vec<TimedPose> = leg
-            .trajectory
-            .iter()
-            .map(|s| TimedPose {
-                t_s: s.t_s,
-                x_m: s.x_m,
-                y_m: s.y_m,
-                yaw_rad: s.yaw_rad,
-                vx_mps: s.vx_mps,
-                vy_mps: s.vy_mps,
-                yaw_rate_radps: s.yaw_rate_radps,
-            })
-            .collect();
-        let follower = RouteFollower::new(path, self.cfg.scenario.controller.navigation.clone())?;
+        let follower = RouteFollower::new(
+            leg.trajectory.clone(),
+            self.cfg.scenario.controller.navigation.clone(),
+        )?;
         self.ctl
             .follow_route(follower, accept_m, self.cfg.settings.accept_yaw_rad);
         self.leg_path = leg.trajectory.iter().map(|s| [s.x_m, s.y_m]).collect();

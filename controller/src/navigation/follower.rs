@@ -42,20 +42,7 @@ impl RouteFollower {
                 problem: "a leg needs at least one sample".into(),
             });
         }
-        let finite = |p: &TimedPose| {
-            [
-                p.t_s,
-                p.x_m,
-                p.y_m,
-                p.yaw_rad,
-                p.vx_mps,
-                p.vy_mps,
-                p.yaw_rate_radps,
-            ]
-            .iter()
-            .all(|v| v.is_finite())
-        };
-        if !path.iter().all(finite) || path.windows(2).any(|w| w[1].t_s < w[0].t_s) {
+        if !path.iter().all(TimedPose::is_finite) || path.windows(2).any(|w| w[1].t_s < w[0].t_s) {
             return Err(Error::Settings {
                 field: "route",
                 problem: "samples must be finite with non-decreasing times".into(),
@@ -103,27 +90,7 @@ impl RouteFollower {
 
     /// The sample at `t` s from the start (clamped to the ends).
     fn sample_at(&self, t: f64) -> TimedPose {
-        let p = &self.path;
-        let k = p.partition_point(|s| s.t_s <= t);
-        if k == 0 {
-            return p[0];
-        }
-        if k >= p.len() {
-            return p[p.len() - 1];
-        }
-        let (a, b) = (&p[k - 1], &p[k]);
-        let span = b.t_s - a.t_s;
-        let f = if span > 0.0 { (t - a.t_s) / span } else { 1.0 };
-        let lerp = |x: f64, y: f64| x + f * (y - x);
-        TimedPose {
-            t_s: t,
-            x_m: lerp(a.x_m, b.x_m),
-            y_m: lerp(a.y_m, b.y_m),
-            yaw_rad: lerp(a.yaw_rad, b.yaw_rad),
-            vx_mps: lerp(a.vx_mps, b.vx_mps),
-            vy_mps: lerp(a.vy_mps, b.vy_mps),
-            yaw_rate_radps: lerp(a.yaw_rate_radps, b.yaw_rate_radps),
-        }
+        robot::planar::sample_at(&self.path, t).expect("a follower's path is not empty")
     }
 
     /// Whether the reference clock has reached the end of the leg.

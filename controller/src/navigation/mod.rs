@@ -16,25 +16,7 @@ pub use follower::{CommandLimits, RouteFollower};
 
 use serde::{Deserialize, Serialize};
 
-/// One sample of a timed path: the pose at `t_s` after the start of the leg and the velocity
-/// there, world frame.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
-pub struct TimedPose {
-    /// Time from the start of the leg, s.
-    pub t_s: f64,
-    /// x, m.
-    pub x_m: f64,
-    /// y, m.
-    pub y_m: f64,
-    /// Heading, rad (may be unwrapped along the leg).
-    pub yaw_rad: f64,
-    /// Velocity along world x, m/s.
-    pub vx_mps: f64,
-    /// Velocity along world y, m/s.
-    pub vy_mps: f64,
-    /// Yaw rate, rad/s.
-    pub yaw_rate_radps: f64,
-}
+pub use robot::planar::TimedPose;
 
 /// Settings of the route follower and the walking limits the planner's trajectories keep
 /// (`[controller.navigation]`).

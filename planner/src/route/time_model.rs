@@ -16,8 +16,12 @@ use robot::timing::{MoveLimits, min_jerk_duration_s};
 use serde::{Deserialize, Serialize};
 
 /// The time model's parameters (`[planner.time_model]`). The defaults were fitted by
-/// `inspect calibrate` on trials of scenarios that no acceptance check uses; the scenario README
-/// names them.
+/// `inspect calibrate` (seed 0, the MIP and the naive plan each) on scenarios that no acceptance
+/// check uses: two random 14-target sets around the sedan (`inspect scenario random --targets 14
+/// --seed 11` and `--seed 12`), the van (`scenarios/vehicles/van_12.toml`) and a random
+/// 12-target set around it (`--targets 12 --seed 21 --vehicle scenarios/vehicles/van_12.toml`):
+/// 109 legs (RMS residual 0.62 s) and 101 stances (0.55 s). The stance overhead came out at its
+/// lower bound, 0.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct TimeModel {
@@ -36,11 +40,11 @@ pub struct TimeModel {
 impl Default for TimeModel {
     fn default() -> Self {
         Self {
-            leg_overhead_s: 4.0,
-            leg_motion_scale: 1.0,
-            stance_overhead_s: 0.5,
-            target_overhead_s: 2.0,
-            arm_motion_scale: 1.0,
+            leg_overhead_s: 1.425,
+            leg_motion_scale: 1.059,
+            stance_overhead_s: 0.0,
+            target_overhead_s: 0.458,
+            arm_motion_scale: 1.613,
         }
     }
 }

@@ -82,24 +82,8 @@ pub struct PathPose {
     pub yaw_rad: f64,
 }
 
-/// One sample of a timed path: where the base is at `t_s` and how fast it moves (world frame).
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
-pub struct TrajectorySample {
-    /// Time from the start of the leg, s.
-    pub t_s: f64,
-    /// x, m.
-    pub x_m: f64,
-    /// y, m.
-    pub y_m: f64,
-    /// Heading, rad (unwrapped).
-    pub yaw_rad: f64,
-    /// Velocity along world x, m/s.
-    pub vx_mps: f64,
-    /// Velocity along world y, m/s.
-    pub vy_mps: f64,
-    /// Yaw rate, rad/s.
-    pub yaw_rate_radps: f64,
-}
+/// One sample of a timed path (the robot crate's planar type, which the controller follows).
+pub use robot::planar::TimedPose as TrajectorySample;
 
 /// One piece between two poses: its full-speed time and the bound on `sigma_ddot`.
 struct Piece {
@@ -277,34 +261,7 @@ pub fn duration_s(samples: &[TrajectorySample]) -> f64 {
     samples.last().map_or(0.0, |s| s.t_s)
 }
 
-/// The sample at `t_s` by linear interpolation (clamped to the ends); `None` for an empty path.
-pub fn sample_at(samples: &[TrajectorySample], t_s: f64) -> Option<TrajectorySample> {
-    let first = samples.first()?;
-    if t_s <= first.t_s {
-        return Some(*first);
-    }
-    let k = samples.partition_point(|s| s.t_s <= t_s);
-    if k >= samples.len() {
-        return samples.last().copied();
-    }
-    let (a, b) = (&samples[k - 1], &samples[k]);
-    let span = b.t_s - a.t_s;
-    let f = if span > 0.0 {
-        (t_s - a.t_s) / span
-    } else {
-        1.0
-    };
-    let lerp = |x: f64, y: f64| x + f * (y - x);
-    Some(TrajectorySample {
-        t_s,
-        x_m: lerp(a.x_m, b.x_m),
-        y_m: lerp(a.y_m, b.y_m),
-        yaw_rad: lerp(a.yaw_rad, b.yaw_rad),
-        vx_mps: lerp(a.vx_mps, b.vx_mps),
-        vy_mps: lerp(a.vy_mps, b.vy_mps),
-        yaw_rate_radps: lerp(a.yaw_rate_radps, b.yaw_rate_radps),
-    })
-}
+pub use robot::planar::sample_at;
 
 /// The timed path resampled every `dt_s` (and at its end), for storage and following.
 pub fn resample(samples: &[TrajectorySample], dt_s: f64) -> Vec<TrajectorySample> {

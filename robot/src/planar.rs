@@ -1,0 +1,101 @@
+//! Planar motion of the floating base on the ground, shared by the planner (which plans timed
+//! paths) and the controller (which follows them): [`TimedPose`] and its interpolation.
+
+use serde::{Deserialize, Serialize};
+
+/// One sample of a timed planar path: the base's pose at `t_s` and its velocity there, world
+/// frame.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct TimedPose {
+    /// Time from the start of the path, s.
+    pub t_s: f64,
+    /// x, m.
+    pub x_m: f64,
+    /// y, m.
+    pub y_m: f64,
+    /// Heading, rad (may be unwrapped along the path).
+    pub yaw_rad: f64,
+    /// Velocity along world x, m/s.
+    pub vx_mps: f64,
+    /// Velocity along world y, m/s.
+    pub vy_mps: f64,
+    /// Yaw rate, rad/s.
+    pub yaw_rate_radps: f64,
+}
+
+impl TimedPose {
+    /// Whether every value is finite.
+    pub fn is_finite(&self) -> bool {
+        [
+            self.t_s,
+            self.x_m,
+            self.y_m,
+            self.yaw_rad,
+            self.vx_mps,
+            self.vy_mps,
+            self.yaw_rate_radps,
+        ]
+        .iter()
+        .all(|v| v.is_finite())
+    }
+}
+
+/// The sample of `path` (times non-decreasing) at `t_s`, by linear interpolation between its
+/// samples and clamped to its ends; `None` for an empty path.
+pub fn sample_at(path: &[TimedPose], t_s: f64) -> Option<TimedPose> {
+    let first = path.first()?;
+    if t_s <= first.t_s {
+        return Some(*first);
+    }
+    let k = path.partition_point(|s| s.t_s <= t_s);
+    if k >= path.len() {
+        return path.last().copied();
+    }
+    let (a, b) = (&path[k - 1], &path[k]);
+    let span = b.t_s - a.t_s;
+    let f = if span > 0.0 {
+        (t_s - a.t_s) / span
+    } else {
+        1.0
+    };
+    let lerp = |x: f64, y: f64| x + f * (y - x);
+    Some(TimedPose {
+        t_s,
+        x_m: lerp(a.x_m, b.x_m),
+        y_m: lerp(a.y_m, b.y_m),
+        yaw_rad: lerp(a.yaw_rad, b.yaw_rad),
+        vx_mps: lerp(a.vx_mps, b.vx_mps),
+        vy_mps: lerp(a.vy_mps, b.vy_mps),
+        yaw_rate_radps: lerp(a.yaw_rate_radps, b.yaw_rate_radps),
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn at(t: f64, x: f64) -> TimedPose {
+        TimedPose {
+            t_s: t,
+            x_m: x,
+            y_m: 0.0,
+            yaw_rad: 0.0,
+            vx_mps: x,
+            vy_mps: 0.0,
+            yaw_rate_radps: 0.0,
+        }
+    }
+
+    #[test]
+    fn samples_interpolate_and_clamp_to_the_ends() {
+        let path = [at(0.0, 0.0), at(1.0, 2.0), at(1.0, 3.0), at(2.0, 5.0)];
+        assert_eq!(sample_at(&path, -1.0).unwrap(), path[0]);
+        assert_eq!(sample_at(&path, 9.0).unwrap(), path[3]);
+        let s = sample_at(&path, 0.25).unwrap();
+        assert!((s.x_m - 0.5).abs() < 1e-12 && (s.vx_mps - 0.5).abs() < 1e-12);
+        // At a repeated time the later sample holds.
+        assert_eq!(sample_at(&path, 1.0).unwrap().x_m, 3.0);
+        assert!(sample_at(&[], 0.0).is_none());
+        assert!(path[0].is_finite());
+    }
+}
