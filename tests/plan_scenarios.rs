@@ -33,20 +33,31 @@ fn check(problem: &PlanningProblem, model: &robot::Model, plan: &Plan) {
     assert_eq!(*plan.path_m.last().unwrap(), problem.end.xy());
     assert!(plan.objective <= plan.naive.objective + 1e-9);
     let s = &problem.settings;
-    let band = TravelMap::new(
-        &problem.vehicle,
-        s.robot_half_width_m + s.footprint_margin_m,
-        s.travel_distance,
-    );
+    let band_m = s.robot_half_width_m + s.footprint_margin_m;
     let raw = TravelMap::new(&problem.vehicle, 0.0, s.travel_distance);
-    let centres: Vec<[f64; 2]> = plan.stances.stances.iter().map(|s| s.centre_m).collect();
-    for w in plan.path_m.windows(2) {
-        assert!(!raw.segment_blocked(w[0], w[1]), "{w:?} crosses the car");
-        let spur = centres.contains(&w[0]) || centres.contains(&w[1]);
-        assert!(
-            spur || !band.segment_blocked(w[0], w[1]),
-            "{w:?} crosses the band"
-        );
+    let tolerance_m = s.route.clearance_tolerance_m;
+    // The walk never comes closer to the car than the nearer of its leg's two ends or the band's
+    // edge: it leaves a stance outwards, goes round outside the band and comes back in, or
+    // shifts between neighbours no closer than either.
+    for leg in &plan.route.legs {
+        let floor_m = raw
+            .footprint_distance_m(leg.from.xy())
+            .min(raw.footprint_distance_m(leg.to.xy()))
+            .min(band_m)
+            - tolerance_m;
+        for w in leg.trajectory.windows(2) {
+            let (a, b) = ([w[0].x_m, w[0].y_m], [w[1].x_m, w[1].y_m]);
+            assert!(!raw.segment_blocked(a, b), "{a:?}-{b:?} crosses the car");
+            let mid = [(a[0] + b[0]) / 2.0, (a[1] + b[1]) / 2.0];
+            for p in [a, mid] {
+                let d = raw.footprint_distance_m(p);
+                assert!(
+                    d >= floor_m,
+                    "{:?} leg at {p:?}: {d:.3} m from the car, floor {floor_m:.3} m",
+                    leg.kind
+                );
+            }
+        }
     }
 }
 
