@@ -5,7 +5,9 @@
 //! - Legs: `walking_s = leg_overhead_s + leg_motion_scale * motion_s`, over every leg that ended
 //!   standing at its goal.
 //! - Stances: `standing_s - dwell_s = stance_overhead_s + target_overhead_s * targets +
-//!   arm_motion_scale * arm_moves_s`, over every stance whose targets were all scanned.
+//!   arm_motion_scale * arm_moves_s + planned_path_s * planned_paths`, over every stance whose
+//!   targets were all scanned (with no planned path among them, `planned_path_s` keeps its
+//!   value).
 //!
 //! A fitted value outside the range [`TimeModel::validate`] allows is clamped into it and the
 //! other parameters of its group are refitted with it held, so the result is always a model the
@@ -34,6 +36,8 @@ pub struct StanceSample {
     pub dwell_s: f64,
     /// The arm's predicted minimum-jerk moves, summed, s.
     pub arm_moves_s: f64,
+    /// Scans predicted to need a planned path.
+    pub planned_paths: usize,
     /// Measured time at the stance, s.
     pub standing_s: f64,
 }
@@ -70,6 +74,7 @@ impl TimeSamples {
                     targets: s.work.targets,
                     dwell_s: s.work.dwell_s,
                     arm_moves_s: s.work.arm_moves_s,
+                    planned_paths: s.work.planned_paths,
                     standing_s: s.standing_s,
                 });
             }
@@ -161,8 +166,9 @@ fn rms(a: &DMatrix<f64>, b: &DVector<f64>, x: &DVector<f64>) -> f64 {
     (r.norm_squared() / r.len().max(1) as f64).sqrt()
 }
 
-/// Fits the time model to `samples`.
-pub fn fit(samples: &TimeSamples) -> Result<Fit, FitError> {
+/// Fits the time model to `samples`; `prior` gives `planned_path_s` when no sample has a planned
+/// path.
+pub fn fit(samples: &TimeSamples, prior: &TimeModel) -> Result<Fit, FitError> {
     let (nl, ns) = (samples.legs.len(), samples.stances.len());
     if nl < 3 {
         return Err(FitError::TooFewSamples {
@@ -189,16 +195,19 @@ pub fn fit(samples: &TimeSamples) -> Result<Fit, FitError> {
     });
     let b_leg = DVector::from_iterator(nl, samples.legs.iter().map(|l| l.walking_s));
     let x_leg = bounded_lstsq(&a_leg, &b_leg, &[overhead, scale]);
-    let a_st = DMatrix::from_fn(ns, 3, |r, c| {
+    let planned = samples.stances.iter().any(|s| s.planned_paths > 0);
+    let cols = if planned { 4 } else { 3 };
+    let a_st = DMatrix::from_fn(ns, cols, |r, c| {
         let s = &samples.stances[r];
         match c {
             0 => 1.0,
             1 => s.targets as f64,
-            _ => s.arm_moves_s,
+            2 => s.arm_moves_s,
+            _ => s.planned_paths as f64,
         }
     });
     let b_st = DVector::from_iterator(ns, samples.stances.iter().map(|s| s.standing_s - s.dwell_s));
-    let x_st = bounded_lstsq(&a_st, &b_st, &[overhead, overhead, scale]);
+    let x_st = bounded_lstsq(&a_st, &b_st, &[overhead, overhead, scale, overhead]);
     Ok(Fit {
         model: TimeModel {
             leg_overhead_s: x_leg[0],
@@ -206,6 +215,11 @@ pub fn fit(samples: &TimeSamples) -> Result<Fit, FitError> {
             stance_overhead_s: x_st[0],
             target_overhead_s: x_st[1],
             arm_motion_scale: x_st[2],
+            planned_path_s: if planned {
+                x_st[3]
+            } else {
+                prior.planned_path_s
+            },
         },
         legs: nl,
         stances: ns,
@@ -241,6 +255,7 @@ pub fn time_model_toml(fit: &Fit, fitted_on: &[String]) -> String {
     s += &format!("stance_overhead_s = {:.4}\n", m.stance_overhead_s);
     s += &format!("target_overhead_s = {:.4}\n", m.target_overhead_s);
     s += &format!("arm_motion_scale = {:.4}\n", m.arm_motion_scale);
+    s += &format!("planned_path_s = {:.4}\n", m.planned_path_s);
     s
 }
 
@@ -262,11 +277,13 @@ mod tests {
                 targets,
                 dwell_s: 2.0 * targets as f64,
                 arm_moves_s: 1.1 * targets as f64 + 0.3 * (k % 4) as f64,
+                planned_paths: usize::from(k % 5 == 1),
             };
             s.stances.push(StanceSample {
                 targets,
                 dwell_s: work.dwell_s,
                 arm_moves_s: work.arm_moves_s,
+                planned_paths: work.planned_paths,
                 standing_s: model.stance_s(&work) + wiggle,
             });
         }
@@ -281,15 +298,17 @@ mod tests {
             stance_overhead_s: 0.4,
             target_overhead_s: 1.9,
             arm_motion_scale: 1.25,
+            planned_path_s: 7.5,
         };
-        let f = fit(&synthetic(&truth, 0.0)).expect("enough samples");
+        let f = fit(&synthetic(&truth, 0.0), &TimeModel::default()).expect("enough samples");
         assert!((f.model.leg_overhead_s - 1.3).abs() < 1e-9);
         assert!((f.model.leg_motion_scale - 1.08).abs() < 1e-9);
         assert!((f.model.stance_overhead_s - 0.4).abs() < 1e-9);
         assert!((f.model.target_overhead_s - 1.9).abs() < 1e-9);
         assert!((f.model.arm_motion_scale - 1.25).abs() < 1e-9);
+        assert!((f.model.planned_path_s - 7.5).abs() < 1e-9);
         assert!(f.leg_rms_s < 1e-9 && f.stance_rms_s < 1e-9);
-        let noisy = fit(&synthetic(&truth, 0.2)).expect("enough samples");
+        let noisy = fit(&synthetic(&truth, 0.2), &TimeModel::default()).expect("enough samples");
         assert!((noisy.leg_rms_s - 0.2).abs() < 0.05, "{}", noisy.leg_rms_s);
         assert!(noisy.model.validate().is_ok());
     }
@@ -302,11 +321,11 @@ mod tests {
         for l in &mut s.legs {
             l.walking_s = 0.9 * l.motion_s - 2.0;
         }
-        let f = fit(&s).expect("enough samples");
+        let f = fit(&s, &TimeModel::default()).expect("enough samples");
         assert_eq!(f.model.leg_overhead_s, 0.0);
         assert!(f.model.leg_motion_scale > 0.2 && f.model.validate().is_ok());
         assert_eq!(
-            fit(&TimeSamples::default()),
+            fit(&TimeSamples::default(), &TimeModel::default()),
             Err(FitError::TooFewSamples {
                 what: "legs",
                 got: 0,

@@ -23,18 +23,7 @@ use crate::{Error, Result};
 use rand::Rng;
 use robot::math::Isometry3;
 
-/// Via poses of the scanner arm (`zarm_r1..r7`, rad; mirrored in roll and yaw for the left arm),
-/// tried in order when the direct move from the hanging carry pose to a scan pose collides. From
-/// a stance beside the car the direct joint-space move swings the forearm forward through the
-/// body; these first take the upper arm back and out (shoulder pitch +, roll outward, elbow
-/// flexed) and reach the scan pose from there. The first one cleared 18 of the 20 blocked scans
-/// of the sedan's MIP and naive plans (measured at the stance centres); the other two are
-/// fallbacks that cleared 14.
-pub const VIA_POSES_RAD: [[f64; 7]; 3] = [
-    [0.9, -1.0, -1.5, -1.2, 0.0, 0.0, 0.0],
-    [0.3, 0.0, 0.8, -1.8, 0.0, 0.0, 0.0],
-    [0.6, -0.3, 0.0, -2.4, 0.0, 0.0, 0.0],
-];
+pub use robot::arm_poses::VIA_POSES_RAD;
 
 /// Settings of [`plan_scan_motion`]. Public fields with units and defaults.
 #[derive(Clone, Debug, PartialEq)]
@@ -50,9 +39,8 @@ pub struct ScanMotionSettings {
     /// IK goals tried for a planned path (the first seeded with the caller's arm angles or the
     /// carry pose, the others from random angles). Default 3.
     pub path_goal_attempts: usize,
-    /// Shortest min-jerk segment of a planned path, s (the segments are short, so the arm's 2 s
-    /// floor for a whole reach would make a path of ten waypoints take a minute each way).
-    /// Default 0.8.
+    /// Shortest min-jerk segment of a planned path, s (the segments are short, so the arm's
+    /// floor for a whole reach would make a path of ten waypoints slow). Default 0.3.
     pub planned_segment_min_s: f64,
     /// A planned path's goal should stay re-solvable when the base moves this far along any of its
     /// axes ([`ArmReach::holds_under_sway`]), m. Default 0.015 (the base settled 1.0-1.7 cm from
@@ -71,7 +59,7 @@ impl Default for ScanMotionSettings {
             mirror_via: false,
             via_move_scale: 1.5,
             path_goal_attempts: 3,
-            planned_segment_min_s: 0.8,
+            planned_segment_min_s: 0.3,
             goal_sway_m: 0.015,
             goal_sway_rad: 0.02,
             path: PathPlannerSettings::default(),
@@ -418,18 +406,12 @@ fn via_motion(
                 got: via.len(),
             });
         }
-        let q_via: Vec<f64> = via
-            .iter()
-            .enumerate()
-            .map(|(k, &a)| {
-                let a = if settings.mirror_via && (k == 1 || k == 2) {
-                    -a
-                } else {
-                    a
-                };
-                a.clamp(chain.lower_rad[k], chain.upper_rad[k])
-            })
-            .collect();
+        let q_via = robot::arm_poses::arm_pose(
+            via,
+            settings.mirror_via,
+            &chain.lower_rad,
+            &chain.upper_rad,
+        );
         if !arm.move_is_clear(&world_from_root, q_carry, &q_via, clearance) {
             continue;
         }

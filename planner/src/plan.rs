@@ -635,14 +635,22 @@ pub fn plan_with_model(
         moves.accel_radps2,
         moves.min_move_s,
     );
+    let chain = arm.chain();
+    let mirror = problem.hand_frame.starts_with("zarm_l");
     let selected = SelectInput {
         problem,
         travel: &travel,
         candidates: &candidates,
         in_instance: in_instance.clone(),
         naive,
-        arm_carry_rad: vec![0.0; arm.chain().joints.len()],
+        arm: &arm,
+        env: &env,
+        arm_carry_rad: vec![0.0; chain.joints.len()],
         arm_moves,
+        via_poses_rad: robot::arm_poses::VIA_POSES_RAD
+            .iter()
+            .map(|v| robot::arm_poses::arm_pose(v, mirror, &chain.lower_rad, &chain.upper_rad))
+            .collect(),
         method,
     }
     .run()?;

@@ -7,8 +7,11 @@
 //! time less the overlap bonus. [`CostModel::Constant`] keeps the paper's `alpha` and `d_ij / v`.
 //! Either way the chosen stances get a [`Route`], whose predicted times are the plan's forecast.
 
+use crate::collision::ParryVehicle;
 use crate::error::Error;
-use crate::route::time_model::{StanceWork, stance_work};
+use crate::ik_sampling::ArmModel;
+use crate::route::arm_moves::ArmMoves;
+use crate::route::time_model::StanceWork;
 use crate::route::{Route, RoutePlanner};
 use crate::selection::baseline::{NaiveCost, naive_cost};
 use crate::selection::mip::{Formulation, MipLimits};
@@ -42,10 +45,15 @@ pub(crate) struct SelectInput<'a> {
     pub in_instance: Vec<usize>,
     /// The naive baseline's stances, one per target in target order.
     pub naive: Vec<NaiveStance>,
+    /// The scanner arm and the vehicle, to tell the moves that keep clear.
+    pub arm: &'a ArmModel,
+    pub env: &'a ParryVehicle,
     /// Limits of the arm's moves (chain order).
     pub arm_moves: MoveLimits,
     /// The arm's carry pose (chain order), rad.
     pub arm_carry_rad: Vec<f64>,
+    /// The via poses for the scanner arm (mirrored for the left arm, within its limits).
+    pub via_poses_rad: Vec<Vec<f64>>,
     pub method: Method,
 }
 
@@ -73,12 +81,21 @@ impl SelectInput<'_> {
         }
     }
 
-    fn work(&self, targets: &[usize], arm_q_rad: &[Vec<f64>]) -> StanceWork {
+    /// The work of a stance at `pose` scanning `targets` with arm angles `arm_q_rad`.
+    fn work(&self, pose: &Pose2, targets: &[usize], arm_q_rad: &[Vec<f64>]) -> StanceWork {
         let dwell: Vec<f64> = targets
             .iter()
             .map(|&t| self.problem.targets[t].dwell_s)
             .collect();
-        stance_work(arm_q_rad, &dwell, &self.arm_carry_rad, &self.arm_moves)
+        let moves = ArmMoves {
+            arm: self.arm,
+            env: self.env,
+            limits: &self.arm_moves,
+            carry_rad: &self.arm_carry_rad,
+            via_poses_rad: self.via_poses_rad.clone(),
+        };
+        let base = self.arm.world_from_base(pose.xy(), pose.yaw_rad);
+        moves.stance_work(&base, arm_q_rad, &dwell)
     }
 
     /// The selection instance: nodes start, the candidates in `in_instance`, end.
@@ -109,10 +126,12 @@ impl SelectInput<'_> {
                     .collect();
                 let stops = self
                     .in_instance
-                    .iter()
+                    .par_iter()
                     .map(|&k| {
                         let c = &self.candidates[k];
-                        s.time_model.stance_s(&self.work(&c.targets, &c.arm_q_rad))
+                        let pose = Pose2::new(c.centre_m[0], c.centre_m[1], c.yaw_rad);
+                        s.time_model
+                            .stance_s(&self.work(&pose, &c.targets, &c.arm_q_rad))
                     })
                     .collect();
                 let tm = &s.time_model;
@@ -161,12 +180,9 @@ impl SelectInput<'_> {
                 .iter()
                 .enumerate()
                 .map(|(t, n)| {
-                    let q = if n.arm_q_rad.is_empty() {
-                        Vec::new()
-                    } else {
-                        vec![n.arm_q_rad.clone()]
-                    };
-                    s.time_model.stance_s(&self.work(&[t], &q))
+                    let pose = Pose2::new(n.centre_m[0], n.centre_m[1], n.yaw_rad);
+                    let q = vec![n.arm_q_rad.clone()];
+                    s.time_model.stance_s(&self.work(&pose, &[t], &q))
                 })
                 .collect(),
             CostModel::Constant => vec![s.stop_cost_s; self.naive.len()],
@@ -260,16 +276,8 @@ impl SelectInput<'_> {
         let visits: Vec<(Pose2, StanceWork)> = stances
             .iter()
             .map(|st| {
-                let q: Vec<Vec<f64>> = st
-                    .arm_q_rad
-                    .iter()
-                    .filter(|q| !q.is_empty())
-                    .cloned()
-                    .collect();
-                (
-                    Pose2::new(st.centre_m[0], st.centre_m[1], st.yaw_rad),
-                    self.work(&st.targets, &q),
-                )
+                let pose = Pose2::new(st.centre_m[0], st.centre_m[1], st.yaw_rad);
+                (pose, self.work(&pose, &st.targets, &st.arm_q_rad))
             })
             .collect();
         let route = self

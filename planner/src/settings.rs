@@ -50,6 +50,10 @@ pub struct RouteSettings {
     /// Period of the trajectory samples the plan stores and the route follower tracks, s.
     /// Default 0.1.
     pub sample_period_s: f64,
+    /// The diagonal kinds move sideways at this share of the sideways limit while the forward
+    /// axis is at its limit, so the route follower keeps some sideways authority to correct the
+    /// cross-track error (at both limits the base ran 0.22 m off the path). Default 0.8.
+    pub diagonal_sideways_share: f64,
     /// Over the last this much of each leg, m, ...
     /// Default 0.2.
     pub arrival_distance_m: f64,
@@ -68,6 +72,7 @@ impl Default for RouteSettings {
             clearance_tolerance_m: 0.01,
             turn_blend_m_per_rad: 0.5,
             sample_period_s: 0.1,
+            diagonal_sideways_share: 0.8,
             arrival_distance_m: 0.2,
             arrival_speed_mps: 0.15,
         }

@@ -17,6 +17,7 @@
 pub extern crate nalgebra as na;
 
 pub mod actuators;
+pub mod arm_poses;
 pub mod centroidal;
 pub mod com;
 pub mod command;

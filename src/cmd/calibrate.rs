@@ -100,7 +100,11 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
             write_report(&d, r)?;
         }
     }
-    let fitted = fit(&samples).context("fitting the time model")?;
+    let prior = scenarios
+        .first()
+        .map(|(_, sc)| sc.planner.time_model.clone())
+        .unwrap_or_default();
+    let fitted = fit(&samples, &prior).context("fitting the time model")?;
     let toml = time_model_toml(&fitted, &names);
     let (dir, file) = match (args.out.parent(), args.out.file_name()) {
         (Some(d), Some(f)) => (

@@ -9,6 +9,7 @@
 //! selection's travel costs are these predicted leg times, so the MIP optimises what the trial
 //! executes; the walking controller's route follower tracks the legs' trajectories.
 
+pub(crate) mod arm_moves;
 pub mod geometry;
 pub mod time_model;
 pub mod trajectory;
@@ -98,7 +99,8 @@ impl RoutePlanner<'_> {
     /// sample per pose). Ties go to the kind listed first in [`LegKind::ALL`].
     pub fn fastest(&self, a: &Pose2, b: &Pose2) -> (LegKind, Vec<TrajectorySample>) {
         let mut best: Option<(LegKind, Vec<TrajectorySample>)> = None;
-        let diagonal_rad = self.limits.sideways_mps.atan2(self.limits.forward_mps);
+        let diagonal_rad = (self.settings.diagonal_sideways_share * self.limits.sideways_mps)
+            .atan2(self.limits.forward_mps);
         for kind in LegKind::ALL {
             let Some(poses) = leg_poses(self.travel, a, b, kind, self.settings, diagonal_rad)
             else {
@@ -228,6 +230,7 @@ mod tests {
             targets: 1,
             dwell_s: 2.0,
             arm_moves_s: 1.0,
+            planned_paths: 0,
         };
         let route = rp.route(&a, &[(near, work)], &far);
         assert_eq!(route.legs.len(), 2);

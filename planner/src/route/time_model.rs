@@ -7,12 +7,12 @@
 //!   is the gait's start, the walk's lag behind the trajectory, stopping, and the single steps
 //!   that put the base on the stance.
 //! - A stance takes `stance_overhead_s + sum over its targets of (target_overhead_s + dwell_s) +
-//!   arm_motion_scale * T_arm`, where `T_arm` sums the arm's minimum-jerk moves at the joint
-//!   limits ([`robot::timing::min_jerk_duration_s`]): from the carry pose to the first scan pose,
-//!   from each scan pose to the next (the scans are chained), and back to carry. The target
-//!   overhead is the settle before each scan and the wait for the scanner to hold steady.
+//!   arm_motion_scale * T_arm + planned_path_s * n_planned`, where `T_arm` sums the arm's
+//!   minimum-jerk moves at the joint limits ([`robot::timing::min_jerk_duration_s`]), direct or
+//!   through a via pose as the scan motions will make them ([`super::arm_moves`]), and `n_planned`
+//!   counts the scans that need a planned path. The target overhead is the settle before each
+//!   scan and the wait for the scanner to hold steady.
 
-use robot::timing::{MoveLimits, min_jerk_duration_s};
 use serde::{Deserialize, Serialize};
 
 /// The time model's parameters (`[planner.time_model]`). The defaults were fitted by
@@ -35,6 +35,9 @@ pub struct TimeModel {
     pub target_overhead_s: f64,
     /// Arm time per second of the arm's minimum-jerk moves.
     pub arm_motion_scale: f64,
+    /// Time of a scan whose reach needs a planned joint-space path (no direct or via move keeps
+    /// clear), beyond the rest of the stance, s.
+    pub planned_path_s: f64,
 }
 
 impl Default for TimeModel {
@@ -45,6 +48,7 @@ impl Default for TimeModel {
             stance_overhead_s: 0.0,
             target_overhead_s: 0.458,
             arm_motion_scale: 1.613,
+            planned_path_s: 10.0,
         }
     }
 }
@@ -56,6 +60,7 @@ impl TimeModel {
             ("time_model.leg_overhead_s", self.leg_overhead_s),
             ("time_model.stance_overhead_s", self.stance_overhead_s),
             ("time_model.target_overhead_s", self.target_overhead_s),
+            ("time_model.planned_path_s", self.planned_path_s),
         ] {
             if !(v.is_finite() && (0.0..=60.0).contains(&v)) {
                 return Err((name, format!("must be in [0, 60] s, got {v:e}")));
@@ -83,6 +88,7 @@ impl TimeModel {
             + work.targets as f64 * self.target_overhead_s
             + work.dwell_s
             + self.arm_motion_scale * work.arm_moves_s
+            + work.planned_paths as f64 * self.planned_path_s
     }
 }
 
@@ -95,31 +101,8 @@ pub struct StanceWork {
     pub dwell_s: f64,
     /// The arm's minimum-jerk moves (carry, each scan pose in order, carry), summed, s.
     pub arm_moves_s: f64,
-}
-
-/// The work of a stance that scans targets with dwell times `dwell_s` (one per target) and arm
-/// angles `scan_q_rad` (in scan order; a target without known angles is left out of the moves),
-/// the arm starting and ending at `carry_rad` and moving within `limits`.
-pub fn stance_work(
-    scan_q_rad: &[Vec<f64>],
-    dwell_s: &[f64],
-    carry_rad: &[f64],
-    limits: &MoveLimits,
-) -> StanceWork {
-    let mut arm_moves_s = 0.0;
-    let mut prev = carry_rad;
-    for q in scan_q_rad {
-        arm_moves_s += min_jerk_duration_s(prev, q, limits);
-        prev = q;
-    }
-    if !scan_q_rad.is_empty() {
-        arm_moves_s += min_jerk_duration_s(prev, carry_rad, limits);
-    }
-    StanceWork {
-        targets: dwell_s.len(),
-        dwell_s: dwell_s.iter().sum(),
-        arm_moves_s,
-    }
+    /// Scans whose reach needs a planned path.
+    pub planned_paths: usize,
 }
 
 #[cfg(test)]
@@ -127,27 +110,23 @@ mod tests {
     use super::*;
 
     #[test]
-    fn a_stance_chains_its_scans_from_carry_and_back() {
-        let limits = MoveLimits {
-            velocity_radps: vec![1.0; 2],
-            accel_radps2: vec![100.0; 2],
-            min_duration_s: 0.0,
+    fn a_stance_takes_its_overheads_dwell_arm_moves_and_planned_paths() {
+        let work = StanceWork {
+            targets: 2,
+            dwell_s: 5.0,
+            arm_moves_s: 3.0,
+            planned_paths: 1,
         };
-        let carry = [0.0, 0.0];
-        let scans = vec![vec![1.0, 0.0], vec![1.0, 2.0]];
-        let w = stance_work(&scans, &[2.0, 3.0], &carry, &limits);
-        // 1 rad, then 2 rad, then 2 rad back on the binding joint, at 1.875 s per rad.
-        assert!((w.arm_moves_s - 1.875 * 5.0).abs() < 1e-12);
-        assert_eq!(w.targets, 2);
-        assert_eq!(w.dwell_s, 5.0);
         let model = TimeModel::default();
-        let t = model.stance_s(&w);
         let expected = model.stance_overhead_s
             + 2.0 * model.target_overhead_s
             + 5.0
-            + model.arm_motion_scale * w.arm_moves_s;
-        assert!((t - expected).abs() < 1e-12);
-        assert_eq!(stance_work(&[], &[], &carry, &limits).arm_moves_s, 0.0);
+            + model.arm_motion_scale * 3.0
+            + model.planned_path_s;
+        assert!((model.stance_s(&work) - expected).abs() < 1e-12);
+        assert!(
+            (model.leg_s(2.0) - model.leg_overhead_s - 2.0 * model.leg_motion_scale).abs() < 1e-12
+        );
     }
 
     #[test]
