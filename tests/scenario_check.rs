@@ -150,7 +150,7 @@ fn every_malformed_input_gives_its_message_on_its_line() {
             "planner range",
             edit(17, "[planner]\nstop_cost_s = -1.0"),
             18,
-            "planner.stop_cost_s must be a positive number",
+            "planner.stop_cost_s must be in (0, 600] s, got -1",
         ),
         (
             "controller unknown key",
@@ -205,7 +205,7 @@ fn every_malformed_input_gives_its_message_on_its_line() {
             "negative box size",
             edit(5, "size_m = [4.0, -1.8, 1.4]"),
             5,
-            "three positive numbers",
+            "each of size_m must be in (0, 50] m, got -1.8",
         ),
         ("missing targets", deleted_targets, 1, "missing [[targets]]"),
         (

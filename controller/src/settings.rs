@@ -1,6 +1,7 @@
 //! [`ControllerSettings`]: every controller setting, its unit and its default; the `[controller]`
 //! section of a scenario file deserialises into it, overriding any subset.
 
+use robot::number::compact;
 use serde::{Deserialize, Serialize};
 
 /// Controller settings. Field docs give the unit and the default (Kuavo's values where Leju has one).
@@ -92,93 +93,249 @@ impl Default for ControllerSettings {
     }
 }
 
+/// Accepted ranges: what the Kuavo 4Pro's gait and this controller support (Leju's values in
+/// `config/kuavo_v45`; `scenarios/README.md` lists them).
+pub mod ranges {
+    use robot::number::Bounds;
+
+    /// Control period, s: coarser than 10 ms loses stable contact; finer than 0.2 ms is 5x the
+    /// work for nothing measurable.
+    pub const CONTROL_DT_S: Bounds = Bounds::closed(0.0002, 0.01);
+    /// MPC rate, Hz (Leju: 50 Hz).
+    pub const MPC_RATE_HZ: Bounds = Bounds::closed(10.0, 200.0);
+    /// MPC node spacing, s (Leju: 0.015 s over 1 s).
+    pub const MPC_DT_S: Bounds = Bounds::closed(0.005, 0.2);
+    /// MPC horizon nodes: a QP of at most this many nodes.
+    pub const MPC_HORIZON_NODES: Bounds = Bounds::closed(2.0, 100.0);
+    /// MPC horizon `mpc_dt_s * mpc_horizon_nodes`, s: at least a step and a half, at most three
+    /// gait cycles (Leju: 1 s).
+    pub const MPC_HORIZON_S: Bounds = Bounds::closed(0.3, 3.0);
+    /// Friction coefficient the MPC assumes (Leju: 0.5).
+    pub const FRICTION_MU: Bounds = Bounds::closed(0.1, 1.5);
+    /// Base height, m: Leju's stepping keeps the CoM height in 0.66-0.86 m.
+    pub const BASE_HEIGHT_M: Bounds = Bounds::closed(0.66, 0.86);
+    /// Step duration, s: Leju's walk gaits take 0.51 s (walk) to 0.70 s (walk2) a step.
+    pub const STEP_DURATION_S: Bounds = Bounds::closed(0.3, 1.0);
+    /// Swing time, s: 0.2 s (single steps) to 0.35 s (walk) in Leju's gaits.
+    pub const SWING_DURATION_S: Bounds = Bounds::closed(0.15, 0.6);
+    /// Swing apex, m (Leju: 0.06 m).
+    pub const SWING_HEIGHT_M: Bounds = Bounds::closed(0.02, 0.15);
+    /// Forward speed limit, m/s: the robot's walking limit (Leju: 0.4 m/s).
+    pub const MAX_VX_MPS: Bounds = Bounds::above(0.0, 0.4);
+    /// Lateral speed limit, m/s (Leju: 0.2 m/s).
+    pub const MAX_VY_MPS: Bounds = Bounds::above(0.0, 0.2);
+    /// Yaw-rate limit, rad/s (Leju: 0.4 rad/s).
+    pub const MAX_YAW_RATE_RADPS: Bounds = Bounds::above(0.0, 0.4);
+    /// Velocity planner proportional gain, 1/s.
+    pub const VELOCITY_KP: Bounds = Bounds::above(0.0, 20.0);
+    /// Velocity planner integral gain, 1/s^2.
+    pub const VELOCITY_KI: Bounds = Bounds::closed(0.0, 20.0);
+    /// Velocity planner derivative gain.
+    pub const VELOCITY_KD: Bounds = Bounds::closed(0.0, 5.0);
+    /// Single-step switch distance, m.
+    pub const SINGLE_STEP_SWITCH_DISTANCE_M: Bounds = Bounds::above(0.0, 1.0);
+    /// Single-step switch angle, rad.
+    pub const SINGLE_STEP_SWITCH_ANGLE_RAD: Bounds = Bounds::above(0.0, std::f64::consts::PI);
+    /// Single step duration, s: a swing plus 0.1 s of double support at least (Leju: 0.4 s).
+    pub const SINGLE_STEP_DURATION_S: Bounds = Bounds::closed(0.2, 2.0);
+    /// Single-step displacement along x, m (Leju: 0.15-0.20 m per body pose).
+    pub const SINGLE_STEP_MAX_DX_M: Bounds = Bounds::above(0.0, 0.2);
+    /// Single-step displacement along y, m (Leju: 0.15-0.20 m per body pose).
+    pub const SINGLE_STEP_MAX_DY_M: Bounds = Bounds::above(0.0, 0.2);
+    /// Single-step yaw change, rad (Leju: 45-90 deg per body pose).
+    pub const SINGLE_STEP_MAX_DYAW_RAD: Bounds = Bounds::above(0.0, std::f64::consts::FRAC_PI_2);
+    /// Arm move duration, s.
+    pub const ARM_MOVE_DURATION_S: Bounds = Bounds::closed(0.2, 30.0);
+}
+
 impl ControllerSettings {
-    /// Checks every value's range; returns `(field, problem)` for each one out of range.
+    /// Checks every value against its range ([`ranges`]) and the values that must agree (swing
+    /// within a step, the MPC within the control loop, the horizon's length); returns
+    /// `(field, problem)` for each one out of range, the problem naming the range.
     pub fn validate(&self) -> Vec<(&'static str, String)> {
-        let mut out = Vec::new();
-        let fields: [(&'static str, f64); 19] = [
-            ("swing_duration_s", self.swing_duration_s),
-            ("control_dt_s", self.control_dt_s),
-            ("mpc_rate_hz", self.mpc_rate_hz),
-            ("mpc_dt_s", self.mpc_dt_s),
-            ("friction_mu", self.friction_mu),
-            ("base_height_m", self.base_height_m),
-            ("step_duration_s", self.step_duration_s),
-            ("swing_height_m", self.swing_height_m),
-            ("max_vx_mps", self.max_vx_mps),
-            ("max_vy_mps", self.max_vy_mps),
-            ("max_yaw_rate_radps", self.max_yaw_rate_radps),
-            ("velocity_kp", self.velocity_kp),
+        use ranges::*;
+        let checks = [
+            ("control_dt_s", self.control_dt_s, CONTROL_DT_S, "s"),
+            ("mpc_rate_hz", self.mpc_rate_hz, MPC_RATE_HZ, "Hz"),
+            (
+                "mpc_horizon_nodes",
+                self.mpc_horizon_nodes as f64,
+                MPC_HORIZON_NODES,
+                "",
+            ),
+            ("mpc_dt_s", self.mpc_dt_s, MPC_DT_S, "s"),
+            ("friction_mu", self.friction_mu, FRICTION_MU, ""),
+            (
+                "base_height_m",
+                self.base_height_m,
+                BASE_HEIGHT_M,
+                "m (the robot's standing range)",
+            ),
+            (
+                "step_duration_s",
+                self.step_duration_s,
+                STEP_DURATION_S,
+                "s (the gait's step timings)",
+            ),
+            (
+                "swing_duration_s",
+                self.swing_duration_s,
+                SWING_DURATION_S,
+                "s (the gait's swing timings)",
+            ),
+            ("swing_height_m", self.swing_height_m, SWING_HEIGHT_M, "m"),
+            (
+                "max_vx_mps",
+                self.max_vx_mps,
+                MAX_VX_MPS,
+                "m/s (the robot's forward walking limit)",
+            ),
+            (
+                "max_vy_mps",
+                self.max_vy_mps,
+                MAX_VY_MPS,
+                "m/s (the robot's lateral walking limit)",
+            ),
+            (
+                "max_yaw_rate_radps",
+                self.max_yaw_rate_radps,
+                MAX_YAW_RATE_RADPS,
+                "rad/s (the robot's turning limit)",
+            ),
+            ("velocity_kp", self.velocity_kp, VELOCITY_KP, "1/s"),
+            ("velocity_ki", self.velocity_ki, VELOCITY_KI, "1/s^2"),
+            ("velocity_kd", self.velocity_kd, VELOCITY_KD, ""),
             (
                 "single_step_switch_distance_m",
                 self.single_step_switch_distance_m,
+                SINGLE_STEP_SWITCH_DISTANCE_M,
+                "m",
             ),
             (
                 "single_step_switch_angle_rad",
                 self.single_step_switch_angle_rad,
+                SINGLE_STEP_SWITCH_ANGLE_RAD,
+                "rad",
             ),
-            ("single_step_duration_s", self.single_step_duration_s),
-            ("single_step_max_dx_m", self.single_step_max_dx_m),
-            ("single_step_max_dy_m", self.single_step_max_dy_m),
-            ("single_step_max_dyaw_rad", self.single_step_max_dyaw_rad),
-            ("arm_move_duration_s", self.arm_move_duration_s),
-        ];
-        for (name, v) in fields {
-            if !(v.is_finite() && v > 0.0) {
-                out.push((
-                    name.trim_end_matches(" + 1"),
-                    format!("must be a positive number, got {v}"),
-                ));
-            }
-        }
-        if !(self.velocity_ki >= 0.0 && self.velocity_ki.is_finite()) {
-            out.push((
-                "velocity_ki",
-                format!("must be >= 0, got {}", self.velocity_ki),
-            ));
-        }
-        if self.velocity_kd < 0.0 {
-            out.push((
-                "velocity_kd",
-                format!("must be >= 0, got {}", self.velocity_kd),
-            ));
-        }
-        if self.mpc_horizon_nodes < 2 {
-            out.push((
-                "mpc_horizon_nodes",
-                format!("must be >= 2, got {}", self.mpc_horizon_nodes),
-            ));
-        }
-        if self.swing_duration_s >= self.step_duration_s {
-            out.push((
-                "swing_duration_s",
-                "must be shorter than step_duration_s (the rest is double support)".to_string(),
-            ));
-        }
-        if self.single_step_duration_s < 0.2 {
-            out.push((
+            (
                 "single_step_duration_s",
+                self.single_step_duration_s,
+                SINGLE_STEP_DURATION_S,
+                "s",
+            ),
+            (
+                "single_step_max_dx_m",
+                self.single_step_max_dx_m,
+                SINGLE_STEP_MAX_DX_M,
+                "m (the robot's single-step limit)",
+            ),
+            (
+                "single_step_max_dy_m",
+                self.single_step_max_dy_m,
+                SINGLE_STEP_MAX_DY_M,
+                "m (the robot's single-step limit)",
+            ),
+            (
+                "single_step_max_dyaw_rad",
+                self.single_step_max_dyaw_rad,
+                SINGLE_STEP_MAX_DYAW_RAD,
+                "rad (the robot's single-step limit)",
+            ),
+            (
+                "arm_move_duration_s",
+                self.arm_move_duration_s,
+                ARM_MOVE_DURATION_S,
+                "s",
+            ),
+        ];
+        let mut out: Vec<(&'static str, String)> = checks
+            .into_iter()
+            .filter_map(|(name, v, range, unit)| range.check(v, unit).map(|m| (name, m)))
+            .collect();
+        let bad = |name: &str| out.iter().any(|(f, _)| *f == name);
+        let mut joint = Vec::new();
+        if !bad("swing_duration_s")
+            && !bad("step_duration_s")
+            && self.swing_duration_s > self.step_duration_s - 0.05
+        {
+            joint.push((
+                "swing_duration_s",
                 format!(
-                    "must be >= 0.2 s (a swing plus 0.1 s of double support), got {}",
-                    self.single_step_duration_s
+                    "must leave at least 0.05 s of double support in a step: at most step_duration_s - 0.05 = {} s, got {}",
+                    compact(self.step_duration_s - 0.05),
+                    compact(self.swing_duration_s)
                 ),
             ));
         }
-        if self.control_dt_s > 0.01 {
-            out.push((
-                "control_dt_s",
+        if !bad("mpc_rate_hz") && !bad("control_dt_s") && self.mpc_rate_hz * self.control_dt_s > 1.0
+        {
+            joint.push((
+                "mpc_rate_hz",
                 format!(
-                    "{} s is too coarse for stable contact; use <= 0.01",
-                    self.control_dt_s
+                    "must not exceed the control rate 1 / control_dt_s = {} Hz, got {}",
+                    compact(1.0 / self.control_dt_s),
+                    compact(self.mpc_rate_hz)
                 ),
             ));
         }
-        if !(0.0..=1.5).contains(&self.friction_mu) {
-            out.push((
-                "friction_mu",
-                format!("must be in (0, 1.5], got {}", self.friction_mu),
+        let horizon_s = self.mpc_dt_s * self.mpc_horizon_nodes as f64;
+        if !bad("mpc_dt_s") && !bad("mpc_horizon_nodes") && !MPC_HORIZON_S.contains(horizon_s) {
+            joint.push((
+                "mpc_horizon_nodes",
+                format!(
+                    "with mpc_dt_s = {} gives a {} s horizon; mpc_dt_s * mpc_horizon_nodes must be in {}",
+                    compact(self.mpc_dt_s),
+                    compact(horizon_s),
+                    MPC_HORIZON_S.describe("s")
+                ),
             ));
         }
+        out.extend(joint);
         out
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn defaults_pass_and_limits_come_from_the_robot() {
+        assert!(ControllerSettings::default().validate().is_empty());
+        let s = ControllerSettings {
+            max_vx_mps: 40.0,
+            ..Default::default()
+        };
+        let problems = s.validate();
+        assert_eq!(problems.len(), 1, "{problems:?}");
+        assert_eq!(problems[0].0, "max_vx_mps");
+        assert!(
+            problems[0].1.starts_with("must be in (0, 0.4] m/s")
+                && problems[0].1.ends_with("got 40"),
+            "{}",
+            problems[0].1
+        );
+    }
+
+    #[test]
+    fn settings_that_must_agree_are_checked_together() {
+        let s = ControllerSettings {
+            mpc_horizon_nodes: 100,
+            mpc_dt_s: 0.1,
+            swing_duration_s: 0.5,
+            mpc_rate_hz: 200.0,
+            control_dt_s: 0.01,
+            ..Default::default()
+        };
+        let fields: Vec<&str> = s.validate().iter().map(|(f, _)| *f).collect();
+        assert_eq!(
+            fields,
+            ["swing_duration_s", "mpc_rate_hz", "mpc_horizon_nodes"]
+        );
+        let msg = &s.validate()[2].1;
+        assert!(
+            msg.contains("gives a 10 s horizon") && msg.contains("[0.3, 3] s"),
+            "{msg}"
+        );
     }
 }

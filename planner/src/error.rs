@@ -38,6 +38,14 @@ pub enum Error {
         /// What is wrong with it.
         problem: String,
     },
+    /// The problem is larger than the planner's resource caps ([`crate::budget`]).
+    #[error("{field}: {problem}")]
+    TooLarge {
+        /// What is too large: `targets` or a [`crate::PlannerSettings`] field.
+        field: &'static str,
+        /// The estimate, the limit and how to fix it.
+        problem: String,
+    },
     /// The MIP solver failed to produce a solution.
     #[error("MIP solver: {0}")]
     Solver(String),

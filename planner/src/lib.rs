@@ -8,6 +8,7 @@
 // Links the Cbc libraries built from source, so good_lp's `coin_cbc` needs no system library.
 extern crate cbc_src;
 
+pub mod budget;
 pub mod collision;
 pub mod error;
 pub mod ik_sampling;

@@ -85,70 +85,151 @@ impl Default for PlannerSettings {
     }
 }
 
+/// Accepted ranges: what means something for the Kuavo 4Pro and the planner's method
+/// (`scenarios/README.md` lists them).
+pub mod ranges {
+    use robot::number::Bounds;
+
+    /// Stop cost alpha, s: up to ten minutes a stop.
+    pub const STOP_COST_S: Bounds = Bounds::above(0.0, 600.0);
+    /// Mean walking speed, m/s: up to the robot's forward walking limit (Kuavo: 0.4 m/s).
+    pub const WALKING_SPEED_MPS: Bounds = Bounds::above(0.0, 0.4);
+    /// Smallest tolerance radius, m: a stance's circle lies inside one arm reach.
+    pub const MIN_TOLERANCE_RADIUS_M: Bounds = Bounds::above(0.0, 0.5);
+    /// Overlap bonus as a fraction of alpha.
+    pub const OVERLAP_BONUS_FRACTION: Bounds = Bounds::closed(0.0, 0.99);
+    /// Standing base height, m: the range the Kuavo's stepping keeps its CoM in (0.66-0.86 m).
+    pub const BASE_HEIGHT_M: Bounds = Bounds::closed(0.66, 0.86);
+    /// Lattice cell, m: coarser than 0.2 m finds no tolerance circle; the fine end is bounded by
+    /// the sampling budget (`planner::budget`), not here.
+    pub const GRID_CELL_M: Bounds = Bounds::above(0.0, 0.2);
+    /// Arm and torso clearance, m.
+    pub const COLLISION_MARGIN_M: Bounds = Bounds::closed(0.0, 0.2);
+    /// Leg clearance, m.
+    pub const LEG_CLEARANCE_M: Bounds = Bounds::closed(0.0, 0.3);
+    /// Reach margin offset, m: a margin of a few cells would leave most regions empty.
+    pub const REACH_MARGIN_M: Bounds = Bounds::closed(0.0, 0.1);
+    /// Reach margin turn, rad.
+    pub const REACH_MARGIN_RAD: Bounds = Bounds::closed(0.0, 0.2);
+    /// Half width of the walking robot, m: the Kuavo's shoulders are 0.29 m from its axis.
+    pub const ROBOT_HALF_WIDTH_M: Bounds = Bounds::closed(0.15, 1.0);
+    /// Footprint margin, m.
+    pub const FOOTPRINT_MARGIN_M: Bounds = Bounds::closed(0.0, 1.0);
+    /// MIP time limit, s: an hour at most.
+    pub const MIP_TIME_LIMIT_S: Bounds = Bounds::above(0.0, 3600.0);
+    /// MIP relative gap.
+    pub const MIP_RELATIVE_GAP: Bounds = Bounds::closed(0.0, 0.99);
+}
+
 impl PlannerSettings {
-    /// Checks every value's range; returns `(field, problem)` for each one out of range.
+    /// Checks every value against its range ([`ranges`]); returns `(field, problem)` for each one
+    /// out of range, the problem naming the range (`must be in (0, 0.4] m/s, got 40`).
     pub fn validate(&self) -> Vec<(&'static str, String)> {
-        let mut out = Vec::new();
-        let mut positive = |name: &'static str, v: f64| {
-            if !(v.is_finite() && v > 0.0) {
-                out.push((name, format!("must be a positive number, got {v}")));
-            }
-        };
-        positive("stop_cost_s", self.stop_cost_s);
-        positive("walking_speed_mps", self.walking_speed_mps);
-        positive("min_tolerance_radius_m", self.min_tolerance_radius_m);
-        positive("base_height_m", self.base_height_m);
-        positive("grid_cell_m", self.grid_cell_m);
-        positive("robot_half_width_m", self.robot_half_width_m);
-        positive("mip_time_limit_s", self.mip_time_limit_s);
-        if !(0.0..1.0).contains(&self.overlap_bonus_fraction) {
-            out.push((
+        use ranges::*;
+        let checks = [
+            ("stop_cost_s", self.stop_cost_s, STOP_COST_S, "s"),
+            (
+                "walking_speed_mps",
+                self.walking_speed_mps,
+                WALKING_SPEED_MPS,
+                "m/s (the robot's walking limit)",
+            ),
+            (
+                "min_tolerance_radius_m",
+                self.min_tolerance_radius_m,
+                MIN_TOLERANCE_RADIUS_M,
+                "m",
+            ),
+            (
                 "overlap_bonus_fraction",
-                format!("must be in [0, 1), got {}", self.overlap_bonus_fraction),
-            ));
-        }
-        if !(self.collision_margin_m >= 0.0 && self.collision_margin_m.is_finite()) {
-            out.push((
-                "collision_margin_m",
-                format!("must be >= 0, got {}", self.collision_margin_m),
-            ));
-        }
-        if !(self.leg_clearance_m >= 0.0 && self.leg_clearance_m.is_finite()) {
-            out.push((
-                "leg_clearance_m",
-                format!("must be >= 0, got {}", self.leg_clearance_m),
-            ));
-        }
-        // A margin as large as a few cells would leave most regions empty.
-        for (name, v, max) in [
-            ("reach_margin_m", self.reach_margin_m, 0.1),
-            ("reach_margin_rad", self.reach_margin_rad, 0.2),
-        ] {
-            if !(v.is_finite() && (0.0..=max).contains(&v)) {
-                out.push((name, format!("must be in [0, {max}], got {v}")));
-            }
-        }
-        if !(self.footprint_margin_m >= 0.0 && self.footprint_margin_m.is_finite()) {
-            out.push((
-                "footprint_margin_m",
-                format!("must be >= 0, got {}", self.footprint_margin_m),
-            ));
-        }
-        if !(0.0..1.0).contains(&self.mip_relative_gap) {
-            out.push((
-                "mip_relative_gap",
-                format!("must be in [0, 1), got {}", self.mip_relative_gap),
-            ));
-        }
-        if self.grid_cell_m > 0.2 {
-            out.push((
+                self.overlap_bonus_fraction,
+                OVERLAP_BONUS_FRACTION,
+                "",
+            ),
+            (
+                "base_height_m",
+                self.base_height_m,
+                BASE_HEIGHT_M,
+                "m (the robot's standing range)",
+            ),
+            (
                 "grid_cell_m",
-                format!(
-                    "{} m is too coarse to find tolerance circles; use <= 0.2",
-                    self.grid_cell_m
-                ),
-            ));
-        }
-        out
+                self.grid_cell_m,
+                GRID_CELL_M,
+                "m (coarser finds no tolerance circle)",
+            ),
+            (
+                "collision_margin_m",
+                self.collision_margin_m,
+                COLLISION_MARGIN_M,
+                "m",
+            ),
+            (
+                "leg_clearance_m",
+                self.leg_clearance_m,
+                LEG_CLEARANCE_M,
+                "m",
+            ),
+            ("reach_margin_m", self.reach_margin_m, REACH_MARGIN_M, "m"),
+            (
+                "reach_margin_rad",
+                self.reach_margin_rad,
+                REACH_MARGIN_RAD,
+                "rad",
+            ),
+            (
+                "robot_half_width_m",
+                self.robot_half_width_m,
+                ROBOT_HALF_WIDTH_M,
+                "m",
+            ),
+            (
+                "footprint_margin_m",
+                self.footprint_margin_m,
+                FOOTPRINT_MARGIN_M,
+                "m",
+            ),
+            (
+                "mip_time_limit_s",
+                self.mip_time_limit_s,
+                MIP_TIME_LIMIT_S,
+                "s",
+            ),
+            (
+                "mip_relative_gap",
+                self.mip_relative_gap,
+                MIP_RELATIVE_GAP,
+                "",
+            ),
+        ];
+        checks
+            .into_iter()
+            .filter_map(|(name, v, range, unit)| range.check(v, unit).map(|m| (name, m)))
+            .collect()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn defaults_pass_and_each_range_is_named_in_its_message() {
+        assert!(PlannerSettings::default().validate().is_empty());
+        let s = PlannerSettings {
+            walking_speed_mps: 40.0,
+            grid_cell_m: f64::NAN,
+            mip_time_limit_s: 1e308,
+            ..Default::default()
+        };
+        let problems = s.validate();
+        let fields: Vec<&str> = problems.iter().map(|(f, _)| *f).collect();
+        assert_eq!(
+            fields,
+            ["walking_speed_mps", "grid_cell_m", "mip_time_limit_s"]
+        );
+        assert!(problems[0].1.contains("(0, 0.4] m/s"), "{}", problems[0].1);
+        assert!(problems[0].1.ends_with("got 40"), "{}", problems[0].1);
+        assert!(problems[2].1.ends_with("got 1e308"), "{}", problems[2].1);
     }
 }

@@ -28,6 +28,7 @@ pub mod jacobian;
 pub mod kinematics;
 pub mod math;
 pub mod model;
+pub mod number;
 pub mod rnea;
 pub mod spatial;
 pub mod standing;

@@ -18,7 +18,7 @@ pub enum Error {
         got: usize,
     },
     /// A setting is out of its valid range.
-    #[error("invalid setting `{name}` = {value}: {reason}")]
+    #[error("invalid setting `{name}` = {}: {reason}", robot::number::compact(*.value))]
     InvalidSetting {
         /// Setting name.
         name: &'static str,

@@ -48,7 +48,10 @@ impl Default for SimSettings {
 }
 
 impl SimSettings {
-    /// Checks every field's range.
+    /// Checks every field against its range (in the error's reason): a step of 0.1-20 ms, 1-64
+    /// substeps, friction coefficients in [0, 2], armature in [0, 1] kg m^2, damping in [0, 20]
+    /// N m s/rad, at most 1 cm of uncorrected penetration, a contact threshold in [0, 1000] N and
+    /// gravity of at most 30 m/s^2.
     pub fn validate(&self) -> Result<(), Error> {
         let bad = |name, value, reason| {
             Err(Error::InvalidSetting {
@@ -57,31 +60,66 @@ impl SimSettings {
                 reason,
             })
         };
-        if !(self.dt_s > 0.0 && self.dt_s <= 0.02) {
-            return bad("dt_s", self.dt_s, "must be in (0, 0.02] s");
+        if !(self.dt_s.is_finite() && (1e-4..=0.02).contains(&self.dt_s)) {
+            return bad("dt_s", self.dt_s, "must be in [0.0001, 0.02] s");
         }
         if self.substeps == 0 || self.substeps > 64 {
             return bad("substeps", self.substeps as f64, "must be in 1..=64");
         }
-        for (name, v) in [
-            ("ground_friction", self.ground_friction),
-            ("vehicle_friction", self.vehicle_friction),
-            ("armature_kg_m2", self.armature_kg_m2),
+        let ranges: [(&'static str, f64, f64, &'static str); 6] = [
+            (
+                "ground_friction",
+                self.ground_friction,
+                2.0,
+                "must be in [0, 2]",
+            ),
+            (
+                "vehicle_friction",
+                self.vehicle_friction,
+                2.0,
+                "must be in [0, 2]",
+            ),
+            (
+                "armature_kg_m2",
+                self.armature_kg_m2,
+                1.0,
+                "must be in [0, 1] kg m^2",
+            ),
             (
                 "joint_damping_nm_s_per_rad",
                 self.joint_damping_nm_s_per_rad,
+                20.0,
+                "must be in [0, 20] N m s/rad",
             ),
-            ("allowed_penetration_m", self.allowed_penetration_m),
-            ("contact_threshold_n", self.contact_threshold_n),
-        ] {
-            if !(v.is_finite() && v >= 0.0) {
-                return bad(name, v, "must be finite and >= 0");
+            (
+                "allowed_penetration_m",
+                self.allowed_penetration_m,
+                0.01,
+                "must be in [0, 0.01] m",
+            ),
+            (
+                "contact_threshold_n",
+                self.contact_threshold_n,
+                1000.0,
+                "must be in [0, 1000] N",
+            ),
+        ];
+        for (name, v, high, reason) in ranges {
+            if !(v.is_finite() && (0.0..=high).contains(&v)) {
+                return bad(name, v, reason);
             }
         }
         if !self.gravity_mps2.iter().all(|g| g.is_finite()) {
             return Err(Error::NotFinite {
                 what: "gravity_mps2",
             });
+        }
+        if self.gravity_mps2.norm() > 30.0 {
+            return bad(
+                "gravity_mps2",
+                self.gravity_mps2.norm(),
+                "must have a magnitude of at most 30 m/s^2",
+            );
         }
         Ok(())
     }
@@ -112,5 +150,20 @@ mod tests {
             ..Default::default()
         };
         assert!(s.validate().is_err());
+        // A step so short that a trial would never end, and a huge value printed compactly.
+        let s = SimSettings {
+            dt_s: 1e-9,
+            ..Default::default()
+        };
+        assert!(s.validate().is_err());
+        let s = SimSettings {
+            joint_damping_nm_s_per_rad: 1e308,
+            ..Default::default()
+        };
+        let msg = s.validate().unwrap_err().to_string();
+        assert_eq!(
+            msg,
+            "invalid setting `joint_damping_nm_s_per_rad` = 1e308: must be in [0, 20] N m s/rad"
+        );
     }
 }

@@ -2,21 +2,22 @@
 //! entry does not hide the others), then the semantic checks; every problem is reported with the
 //! line and column of the offending key.
 
+use super::checks::{
+    MAX_MESH_TESTS, mesh_passes, position_problem, stance_problem, target_problems,
+};
 use super::diagnostics::{Reporter, ScenarioErrors, Seg, span_at};
 use super::file::{
-    DEFAULT_SCANNER_MASS_KG, MeshFile, PoseFile, PrimitiveFile, PrimitiveFileLoose, RobotFile,
-    RobotFileLoose, ShapeKind, TargetFile, TargetFileLoose, VehicleFile, default_tool_offset,
+    DEFAULT_SCANNER_MASS_KG, PoseFile, RobotFile, RobotFileLoose, TargetFile, TargetFileLoose,
+    default_tool_offset,
 };
-use super::geometry::{body_signed_distance, shape_bounds, signed_distance};
-use super::mesh::parse_mesh;
-use super::types::{
-    Pose2, Pose3, Primitive, PrimitiveShape, RobotSetup, Scenario, Target, TargetKind, Vehicle,
-    VehicleMesh, pose_from,
-};
+use super::files::{MAX_SCENARIO_FILE_BYTES, MAX_URDF_FILE_BYTES, check_regular, read_bounded};
+use super::types::{Pose2, Pose3, RobotSetup, Scenario, Target, Vehicle};
 use controller::ControllerSettings;
 use planner::PlannerSettings;
+use planner::budget::{MAX_TARGETS, NOMINAL_REACH_M};
 use robot::PlacedShape;
-use robot::na::{Point3, Vector3};
+use robot::na::Vector3;
+use robot::number::compact;
 use serde::de::DeserializeOwned;
 use std::collections::HashMap;
 use std::path::Path;
@@ -24,28 +25,21 @@ use toml::de::{DeTable, DeValue, ValueDeserializer};
 
 /// Sections a scenario file may have.
 const SECTIONS: [&str; 5] = ["vehicle", "targets", "robot", "planner", "controller"];
-/// Allowed deviation of a unit vector's length from 1.
-const UNIT_TOLERANCE: f64 = 1e-3;
-/// Largest |normal . gap_direction| accepted as tangent (about 0.6 deg).
-const TANGENT_TOLERANCE: f64 = 1e-2;
-/// How far out along the normal the "target inside the body" test probes, m.
-const SURFACE_PROBE_M: f64 = 0.01;
 /// Most syntax errors reported (after the first, recovery errors are often consequences).
 const MAX_SYNTAX_ERRORS: usize = 8;
-/// Heights at which a start or end pose is tested against the body, m.
-const STANCE_PROBE_HEIGHTS_M: [f64; 6] = [0.05, 0.3, 0.6, 0.9, 1.2, 1.5];
 
 impl Scenario {
     /// Reads and checks the scenario file at `path`; relative paths inside it (URDF, mesh)
-    /// are resolved against the file's directory.
+    /// are resolved against the file's directory. The file must be a regular file of at most
+    /// [`MAX_SCENARIO_FILE_BYTES`](super::files::MAX_SCENARIO_FILE_BYTES).
     pub fn load(path: impl AsRef<Path>) -> Result<Scenario, ScenarioErrors> {
         let path = path.as_ref();
         let label = path.display().to_string();
-        let bytes = match std::fs::read(path) {
+        let bytes = match read_bounded(path, MAX_SCENARIO_FILE_BYTES) {
             Ok(b) => b,
             Err(e) => {
                 let mut rep = Reporter::new(&label, "");
-                rep.at(0, format!("cannot read the file: {e}"));
+                rep.at(0, format!("the scenario file {e}"));
                 return Err(rep.finish().unwrap_err_or_empty());
             }
         };
@@ -118,24 +112,28 @@ impl UnwrapErrOrEmpty for Result<(), ScenarioErrors> {
     }
 }
 
-struct Loader<'a, 'r, 't> {
-    root: &'a DeTable<'a>,
-    rep: &'r mut Reporter<'t>,
-    base_dir: &'a Path,
+/// One pass over a parsed file: each section decoded and checked, every problem reported.
+pub(super) struct Loader<'a, 'r, 't> {
+    pub(super) root: &'a DeTable<'a>,
+    pub(super) rep: &'r mut Reporter<'t>,
+    pub(super) base_dir: &'a Path,
 }
 
-fn finite3(v: &[f64; 3]) -> bool {
+pub(super) fn finite3(v: &[f64; 3]) -> bool {
     v.iter().all(|c| c.is_finite())
 }
 
 impl Loader<'_, '_, '_> {
-    fn at(&mut self, path: &[Seg<'_>], message: impl Into<String>) {
+    pub(super) fn at(&mut self, path: &[Seg<'_>], message: impl Into<String>) {
         let span = span_at(self.root, path);
         self.rep.at(span.start, message);
     }
 
     /// Deserialises one value; reports its error and returns `None` on failure.
-    fn decode<T: DeserializeOwned>(&mut self, value: &toml::Spanned<DeValue<'_>>) -> Option<T> {
+    pub(super) fn decode<T: DeserializeOwned>(
+        &mut self,
+        value: &toml::Spanned<DeValue<'_>>,
+    ) -> Option<T> {
         match T::deserialize(ValueDeserializer::from(value.clone())) {
             Ok(v) => Some(v),
             Err(e) => {
@@ -182,7 +180,7 @@ impl Loader<'_, '_, '_> {
     /// Decodes one array entry as `T`; when that fails, decodes it key by key as `L` (the same
     /// keys, all optional) to report every bad key, falling back to `T`'s own error (a missing
     /// required key) when each key is fine alone.
-    fn decode_entry<T: DeserializeOwned, L: DeserializeOwned + Default>(
+    pub(super) fn decode_entry<T: DeserializeOwned, L: DeserializeOwned + Default>(
         &mut self,
         item: &toml::Spanned<DeValue<'_>>,
     ) -> Option<T> {
@@ -212,7 +210,12 @@ impl Loader<'_, '_, '_> {
                 );
             }
         }
+        let declared_targets = root
+            .get("targets")
+            .and_then(|t| t.get_ref().as_array())
+            .map_or(0, |a| a.len());
         let vehicle = self.vehicle();
+        let vehicle = vehicle.filter(|v| self.mesh_tests_fit(v, declared_targets));
         let body: Option<Vec<PlacedShape>> = vehicle.as_ref().map(|v| {
             let s = Scenario {
                 vehicle: v.clone(),
@@ -229,6 +232,7 @@ impl Loader<'_, '_, '_> {
             self.settings("planner", |s: &PlannerSettings| s.validate());
         let controller: Option<ControllerSettings> =
             self.settings("controller", |s: &ControllerSettings| s.validate());
+        let planner = planner.filter(|p| self.sampling_fits(p, declared_targets));
         Some(Scenario {
             vehicle: vehicle?,
             targets: targets?,
@@ -236,6 +240,51 @@ impl Loader<'_, '_, '_> {
             planner: planner?,
             controller: controller?,
         })
+    }
+
+    /// Whether the inside-the-body checks of `n_targets` targets against the vehicle's mesh stay
+    /// within [`MAX_MESH_TESTS`]; reports at the mesh file when they do not.
+    fn mesh_tests_fit(&mut self, vehicle: &Vehicle, n_targets: usize) -> bool {
+        let Some(mesh) = &vehicle.mesh else {
+            return true;
+        };
+        let tests = mesh.triangles.len() as f64 * mesh_passes(n_targets);
+        if tests <= MAX_MESH_TESTS {
+            return true;
+        }
+        let fits = (MAX_MESH_TESTS / mesh_passes(n_targets)).floor();
+        self.at(
+            &[Seg::Key("vehicle"), Seg::Key("mesh"), Seg::Key("file")],
+            format!(
+                "mesh file `{}`: its {} triangles and {n_targets} targets need {} triangle tests for the inside-the-body checks; the limit is {}: decimate the mesh to at most {} triangles",
+                mesh.file,
+                mesh.triangles.len(),
+                compact(tests),
+                compact(MAX_MESH_TESTS),
+                compact(fits)
+            ),
+        );
+        false
+    }
+
+    /// Whether the planner's IK sampling of `n_targets` targets fits its budget
+    /// ([`planner::budget::check`], with the nominal arm reach); reports at `grid_cell_m` (or
+    /// the `[planner]` section) when it does not.
+    fn sampling_fits(&mut self, settings: &PlannerSettings, n_targets: usize) -> bool {
+        match planner::budget::check(settings, n_targets.min(MAX_TARGETS), NOMINAL_REACH_M) {
+            Ok(_) => true,
+            Err(planner::Error::TooLarge { field, problem }) => {
+                self.at(
+                    &[Seg::Key("planner"), Seg::Key(field)],
+                    format!("planner.{field} = {problem}"),
+                );
+                false
+            }
+            Err(e) => {
+                self.at(&[Seg::Key("planner")], e.to_string());
+                false
+            }
+        }
     }
 
     fn settings<T: DeserializeOwned + Default>(
@@ -266,260 +315,6 @@ impl Loader<'_, '_, '_> {
         Some(settings)
     }
 
-    fn vehicle(&mut self) -> Option<Vehicle> {
-        let Some(value) = self.root.get("vehicle") else {
-            self.at(&[], "missing section [vehicle]");
-            return None;
-        };
-        let Some(table) = value.get_ref().as_table() else {
-            self.at(
-                &[Seg::Key("vehicle")],
-                "`vehicle` must be a table ([vehicle])",
-            );
-            return None;
-        };
-        let mut header = table.clone();
-        let primitives_value = header.remove("primitives");
-        let header_value = toml::Spanned::new(value.span(), DeValue::Table(header));
-        let head: Option<VehicleFile> = self.decode(&header_value);
-        let mut ok = head.is_some();
-        let mut primitives = Vec::new();
-        match primitives_value
-            .as_ref()
-            .map(|v| (v, v.get_ref().as_array()))
-        {
-            None => {}
-            Some((_, Some(items))) => {
-                for (i, item) in items.iter().enumerate() {
-                    let p = self.decode_entry::<PrimitiveFile, PrimitiveFileLoose>(item);
-                    match p.and_then(|p| self.primitive(i, &p)) {
-                        Some(p) => primitives.push(p),
-                        None => ok = false,
-                    }
-                }
-            }
-            Some((_, None)) => {
-                self.at(
-                    &[Seg::Key("vehicle"), Seg::Key("primitives")],
-                    "`vehicle.primitives` must be an array of tables ([[vehicle.primitives]])",
-                );
-                ok = false;
-            }
-        }
-        let head = head?;
-        if head.name.trim().is_empty() {
-            self.at(
-                &[Seg::Key("vehicle"), Seg::Key("name")],
-                "vehicle name is empty",
-            );
-            ok = false;
-        }
-        let mesh = match &head.mesh {
-            Some(m) => {
-                let mesh = self.mesh(m);
-                ok &= mesh.is_some();
-                mesh
-            }
-            None => None,
-        };
-        if primitives.is_empty() && mesh.is_none() && ok {
-            self.at(
-                &[Seg::Key("vehicle")],
-                "the vehicle body is empty: give [[vehicle.primitives]] or [vehicle.mesh]",
-            );
-            ok = false;
-        }
-        ok.then_some(Vehicle {
-            name: head.name,
-            primitives,
-            mesh,
-        })
-    }
-
-    fn primitive(&mut self, i: usize, p: &PrimitiveFile) -> Option<Primitive> {
-        let base = [Seg::Key("vehicle"), Seg::Key("primitives"), Seg::Index(i)];
-        let path = |k: &'static str| [base[0], base[1], base[2], Seg::Key(k)];
-        let label = if p.name.is_empty() {
-            format!("primitive {}", i + 1)
-        } else {
-            format!("primitive `{}`", p.name)
-        };
-        let mut ok = true;
-        let mut positive = |me: &mut Self, key: &'static str, v: Option<f64>| -> f64 {
-            match v {
-                None => {
-                    me.at(
-                        &base,
-                        format!("{label}: a {} needs `{key}`", p.shape.name()),
-                    );
-                    ok = false;
-                    0.0
-                }
-                Some(x) if !(x.is_finite() && x > 0.0) => {
-                    me.at(
-                        &path(key),
-                        format!("{label}: {key} must be a positive number, got {x}"),
-                    );
-                    ok = false;
-                    0.0
-                }
-                Some(x) => x,
-            }
-        };
-        let shape = match p.shape {
-            ShapeKind::Box => {
-                let size = p.size_m.unwrap_or([f64::NAN; 3]);
-                if p.size_m.is_none() {
-                    self.at(&base, format!("{label}: a box needs `size_m`"));
-                    ok = false;
-                } else if !size.iter().all(|c| c.is_finite() && *c > 0.0) {
-                    self.at(
-                        &path("size_m"),
-                        format!("{label}: size_m must be three positive numbers, got {size:?}"),
-                    );
-                    ok = false;
-                }
-                for key in ["radius_m", "length_m"] {
-                    if (key == "radius_m" && p.radius_m.is_some())
-                        || (key == "length_m" && p.length_m.is_some())
-                    {
-                        self.at(
-                            &path(key),
-                            format!("{label}: a box takes `size_m`, not `{key}`"),
-                        );
-                        ok = false;
-                    }
-                }
-                PrimitiveShape::Box {
-                    size_m: size.into(),
-                }
-            }
-            ShapeKind::Cylinder | ShapeKind::Capsule => {
-                let radius_m = positive(self, "radius_m", p.radius_m);
-                let length_m = positive(self, "length_m", p.length_m);
-                if p.size_m.is_some() {
-                    self.at(
-                        &path("size_m"),
-                        format!(
-                            "{label}: a {} takes radius_m and length_m, not size_m",
-                            p.shape.name()
-                        ),
-                    );
-                    ok = false;
-                }
-                if p.shape == ShapeKind::Capsule {
-                    if radius_m > 0.0 && length_m > 0.0 && length_m < 2.0 * radius_m {
-                        self.at(
-                            &path("length_m"),
-                            format!(
-                                "{label}: a capsule's length_m ({length_m}) is end to end and must be at least twice its radius ({radius_m})"
-                            ),
-                        );
-                        ok = false;
-                    }
-                    PrimitiveShape::Capsule { radius_m, length_m }
-                } else {
-                    PrimitiveShape::Cylinder { radius_m, length_m }
-                }
-            }
-        };
-        if !finite3(&p.position) {
-            self.at(
-                &path("position"),
-                format!("{label}: position must be finite"),
-            );
-            ok = false;
-        }
-        if !finite3(&p.rpy_rad) {
-            self.at(&path("rpy_rad"), format!("{label}: rpy_rad must be finite"));
-            ok = false;
-        }
-        if !ok {
-            return None;
-        }
-        let prim = Primitive {
-            name: p.name.clone(),
-            shape,
-            position: p.position.into(),
-            rpy_rad: p.rpy_rad.into(),
-        };
-        let (lo, _) = shape_bounds(&prim.placed());
-        if lo.z < -0.01 {
-            self.at(
-                &path("position"),
-                format!(
-                    "{label} extends below the ground (lowest z = {:.3} m)",
-                    lo.z
-                ),
-            );
-            return None;
-        }
-        Some(prim)
-    }
-
-    fn mesh(&mut self, m: &MeshFile) -> Option<VehicleMesh> {
-        let key = [Seg::Key("vehicle"), Seg::Key("mesh"), Seg::Key("file")];
-        if !(m.scale.is_finite() && m.scale > 0.0) {
-            self.at(
-                &[Seg::Key("vehicle"), Seg::Key("mesh"), Seg::Key("scale")],
-                format!("mesh scale must be a positive number, got {}", m.scale),
-            );
-            return None;
-        }
-        if !finite3(&m.position) || !finite3(&m.rpy_rad) {
-            self.at(&key, "mesh position and rpy_rad must be finite");
-            return None;
-        }
-        let path = self.base_dir.join(&m.file);
-        let ext = path
-            .extension()
-            .map(|e| e.to_string_lossy().to_lowercase())
-            .unwrap_or_default();
-        let bytes = match std::fs::read(&path) {
-            Ok(b) => b,
-            Err(e) => {
-                self.at(&key, format!("mesh file `{}` cannot be read: {e}", m.file));
-                return None;
-            }
-        };
-        let raw = match parse_mesh(&bytes, &ext) {
-            Ok(r) => r,
-            Err(e) => {
-                self.at(&key, format!("mesh file `{}`: {e}", m.file));
-                return None;
-            }
-        };
-        let pose = pose_from(&m.position.into(), &m.rpy_rad.into());
-        let vertices_in_world: Vec<[f64; 3]> = raw
-            .vertices
-            .iter()
-            .map(|v| {
-                let w = pose * Point3::new(v[0] * m.scale, v[1] * m.scale, v[2] * m.scale);
-                [w.x, w.y, w.z]
-            })
-            .collect();
-        let lowest = vertices_in_world
-            .iter()
-            .map(|v| v[2])
-            .fold(f64::INFINITY, f64::min);
-        if lowest < -0.01 {
-            self.at(
-                &key,
-                format!("the mesh extends below the ground (lowest z = {lowest:.3} m)"),
-            );
-            return None;
-        }
-        Some(VehicleMesh {
-            file: m.file.clone(),
-            path,
-            position: m.position.into(),
-            rpy_rad: m.rpy_rad.into(),
-            scale: m.scale,
-            vertices_in_world,
-            triangles: raw.triangles,
-        })
-    }
-
     fn targets(&mut self, body: Option<&[PlacedShape]>) -> Option<Vec<Target>> {
         let Some(value) = self.root.get("targets") else {
             self.at(
@@ -539,6 +334,16 @@ impl Loader<'_, '_, '_> {
             self.at(
                 &[Seg::Key("targets")],
                 "`targets` is empty: a scenario needs at least one target",
+            );
+            return None;
+        }
+        if items.len() > MAX_TARGETS {
+            self.at(
+                &[Seg::Key("targets"), Seg::Index(MAX_TARGETS)],
+                format!(
+                    "the scenario has {} targets; the limit is {MAX_TARGETS}: split the inspection into scenarios of at most {MAX_TARGETS} targets",
+                    items.len()
+                ),
             );
             return None;
         }
@@ -597,11 +402,18 @@ impl Loader<'_, '_, '_> {
             ok = false;
         }
         let pose = tf.pose.as_ref().map(Pose3::from);
-        if let Some(p) = &pose
-            && !(p.position.iter().all(|c| c.is_finite())
-                && p.rpy_rad.iter().all(|c| c.is_finite()))
-        {
-            self.at(&path("pose"), format!("{who}: pose must be finite"));
+        if let Some(p) = &pose {
+            if let Some(problem) = position_problem(&p.position.into()) {
+                self.at(&path("pose"), format!("{who}: pose position {problem}"));
+                return None;
+            }
+            if !p.rpy_rad.iter().all(|c| c.is_finite()) {
+                self.at(&path("pose"), format!("{who}: pose rpy_rad must be finite"));
+                return None;
+            }
+        }
+        if let Some(problem) = super::checks::STANDOFF_M.check(tf.standoff_m, "m") {
+            self.at(&path("standoff_m"), format!("{who}: standoff_m {problem}"));
             return None;
         }
         let derived = pose.map(|p| {
@@ -636,8 +448,8 @@ impl Loader<'_, '_, '_> {
                 self.at(
                     &path("pose"),
                     format!(
-                        "{who}: pose is {:.3} m away from position + standoff_m * normal",
-                        (dp - position).norm()
+                        "{who}: pose is {} m away from position + standoff_m * normal",
+                        super::checks::compact_mm((dp - position).norm())
                     ),
                 );
                 ok = false;
@@ -717,23 +529,23 @@ impl Loader<'_, '_, '_> {
                 .unwrap_or_else(|| PoseFile::from(&default_tool_offset())),
         };
         let urdf_path = self.base_dir.join(&rf.urdf);
-        if urdf_given && !urdf_path.is_file() {
+        if urdf_given && let Err(problem) = check_regular(&urdf_path, MAX_URDF_FILE_BYTES) {
+            let hint = match problem {
+                super::files::FileProblem::Missing => " (paths are relative to the scenario file)",
+                _ => "",
+            };
             self.at(
                 &key("urdf"),
-                format!(
-                    "URDF file `{}` not found (paths are relative to the scenario file)",
-                    rf.urdf
-                ),
+                format!("URDF file `{}` {problem}{hint}", rf.urdf),
             );
             ok = false;
         }
-        if !(rf.scanner_mass_kg.is_finite() && (0.0..=10.0).contains(&rf.scanner_mass_kg)) {
+        if let Some(problem) =
+            robot::number::Bounds::closed(0.0, 10.0).check(rf.scanner_mass_kg, "kg")
+        {
             self.at(
                 &key("scanner_mass_kg"),
-                format!(
-                    "scanner_mass_kg must be in [0, 10] kg, got {}",
-                    rf.scanner_mass_kg
-                ),
+                format!("scanner_mass_kg {problem}"),
             );
             ok = false;
         }
@@ -782,125 +594,4 @@ fn placeholder_robot() -> RobotSetup {
         scanner_mass_kg: 0.0,
         tool_offset: super::file::default_tool_offset(),
     }
-}
-
-/// Why a start or end pose is not acceptable, if it is not.
-fn stance_problem(pose: &Pose2, body: Option<&[PlacedShape]>) -> Option<String> {
-    if !(pose.x_m.is_finite() && pose.y_m.is_finite() && pose.yaw_rad.is_finite()) {
-        return Some("must be finite".to_string());
-    }
-    let body = body?;
-    STANCE_PROBE_HEIGHTS_M.iter().find_map(|&z| {
-        let p = Vector3::new(pose.x_m, pose.y_m, z);
-        (body_signed_distance(body, &p) < 0.0).then(|| {
-            format!(
-                "({:.2}, {:.2}) is inside the vehicle body (at height {z} m)",
-                pose.x_m, pose.y_m
-            )
-        })
-    })
-}
-
-/// Range and geometry problems of one target: `(key, message)`, key `None` for the whole entry.
-/// `body` (when known) is used for the inside-the-body tests.
-pub(crate) fn target_problems(
-    t: &Target,
-    body: Option<&[PlacedShape]>,
-) -> Vec<(Option<&'static str>, String)> {
-    let mut out = Vec::new();
-    let finite = |v: &Vector3<f64>| v.iter().all(|c| c.is_finite());
-    if !finite(&t.position) {
-        out.push((Some("position"), "position must be finite".to_string()));
-        return out;
-    }
-    if !finite(&t.normal) || (t.normal.norm() - 1.0).abs() > UNIT_TOLERANCE {
-        out.push((
-            Some("normal"),
-            format!(
-                "normal is not a unit vector (length {:.4})",
-                t.normal.norm()
-            ),
-        ));
-        return out;
-    }
-    match (&t.gap_direction, t.kind) {
-        (None, TargetKind::Gap) if t.pose.is_none() => {
-            out.push((
-                None,
-                "a gap target needs `gap_direction` (unit tangent along the seam)".to_string(),
-            ));
-        }
-        (Some(g), _) => {
-            if !finite(g) || (g.norm() - 1.0).abs() > UNIT_TOLERANCE {
-                out.push((
-                    Some("gap_direction"),
-                    format!(
-                        "gap_direction is not a unit vector (length {:.4})",
-                        g.norm()
-                    ),
-                ));
-            } else if t.normal.dot(g).abs() > TANGENT_TOLERANCE {
-                out.push((
-                    Some("gap_direction"),
-                    format!(
-                        "gap_direction is not tangent to the surface (normal . gap_direction = {:.3})",
-                        t.normal.dot(g)
-                    ),
-                ));
-            }
-        }
-        _ => {}
-    }
-    if !(t.standoff_m.is_finite() && t.standoff_m > 0.0 && t.standoff_m <= 0.5) {
-        out.push((
-            Some("standoff_m"),
-            format!("standoff_m must be in (0, 0.5] m, got {}", t.standoff_m),
-        ));
-    }
-    if !(t.dwell_s.is_finite() && (0.0..=600.0).contains(&t.dwell_s)) {
-        out.push((
-            Some("dwell_s"),
-            format!("dwell_s must be in [0, 600] s, got {}", t.dwell_s),
-        ));
-    }
-    if !out.is_empty() {
-        return out;
-    }
-    let scanner = t.position + t.standoff_m * t.normal;
-    if t.position.z < 0.0 {
-        out.push((
-            Some("position"),
-            format!("target is below the ground (z = {:.3} m)", t.position.z),
-        ));
-    } else if scanner.z < 0.0 {
-        out.push((
-            Some("normal"),
-            format!(
-                "the scanner would be below the ground (z = {:.3} m)",
-                scanner.z
-            ),
-        ));
-    }
-    if let Some(body) = body {
-        let probe = t.position + SURFACE_PROBE_M * t.normal;
-        let deepest = body
-            .iter()
-            .map(|s| signed_distance(s, &probe))
-            .fold(f64::INFINITY, f64::min);
-        if deepest < 0.0 {
-            out.push((
-                Some("position"),
-                format!(
-                    "target is inside the vehicle body ({:.3} m deep {SURFACE_PROBE_M} m out along the normal; is the normal outward?)",
-                    -deepest
-                ),
-            ));
-        } else if body_signed_distance(body, &scanner) < 0.0 {
-            out.push((
-                Some("standoff_m"),
-                "the scanner at standoff_m along the normal is inside the vehicle body".to_string(),
-            ));
-        }
-    }
-    out
 }

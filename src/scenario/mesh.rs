@@ -1,5 +1,21 @@
 //! Minimal readers for vehicle body meshes: Wavefront OBJ (`v` and `f` records, polygons fanned
-//! into triangles, negative indices allowed) and STL (ASCII or binary).
+//! into triangles, negative indices allowed) and STL (ASCII or binary). Reading stops with an
+//! error past [`MAX_MESH_TRIANGLES`] triangles or [`MAX_MESH_VERTICES`] vertices, before the
+//! memory for them is taken (a binary STL's announced count is checked first).
+
+/// Most triangles a body mesh may have (a car body scan decimated for collision checks has
+/// 10^4 to 10^5).
+pub const MAX_MESH_TRIANGLES: usize = 1_000_000;
+/// Most vertices a body mesh may have (an STL stores three per triangle).
+pub const MAX_MESH_VERTICES: usize = 3 * MAX_MESH_TRIANGLES;
+
+fn too_many(what: &str, limit: usize) -> String {
+    format!(
+        "mesh has more than {} {what}; the limit is {}: decimate the mesh",
+        robot::number::compact(limit as f64),
+        robot::number::compact(limit as f64)
+    )
+}
 
 /// A triangle mesh as read from a file, in the file's own units and frame.
 #[derive(Clone, Debug, Default, PartialEq)]
@@ -42,7 +58,10 @@ fn parse_obj(text: &str) -> Result<RawMesh, String> {
             Some("v") => {
                 let c: Vec<f64> = it.take(3).map(|s| s.parse().unwrap_or(f64::NAN)).collect();
                 if c.len() != 3 || c.iter().any(|x| x.is_nan()) {
-                    return Err(format!("OBJ line {}: bad vertex `{line}`", n + 1));
+                    return Err(format!("OBJ line {}: bad vertex `{}`", n + 1, clip(line)));
+                }
+                if m.vertices.len() == MAX_MESH_VERTICES {
+                    return Err(too_many("vertices", MAX_MESH_VERTICES));
                 }
                 m.vertices.push([c[0], c[1], c[2]]);
             }
@@ -52,11 +71,14 @@ fn parse_obj(text: &str) -> Result<RawMesh, String> {
                     let first = s.split('/').next().unwrap_or("");
                     let i: i64 = first
                         .parse()
-                        .map_err(|_| format!("OBJ line {}: bad face index `{s}`", n + 1))?;
+                        .map_err(|_| format!("OBJ line {}: bad face index `{}`", n + 1, clip(s)))?;
                     let nv = m.vertices.len() as i64;
                     let resolved = if i < 0 { nv + i } else { i - 1 };
                     if !(0..nv).contains(&resolved) {
                         return Err(format!("OBJ line {}: face index {i} out of range", n + 1));
+                    }
+                    if m.triangles.len() + idx.len() >= MAX_MESH_TRIANGLES + 2 {
+                        return Err(too_many("triangles", MAX_MESH_TRIANGLES));
                     }
                     idx.push(resolved as u32);
                 }
@@ -65,6 +87,9 @@ fn parse_obj(text: &str) -> Result<RawMesh, String> {
                         "OBJ line {}: face with fewer than 3 vertices",
                         n + 1
                     ));
+                }
+                if m.triangles.len() + idx.len() - 2 > MAX_MESH_TRIANGLES {
+                    return Err(too_many("triangles", MAX_MESH_TRIANGLES));
                 }
                 for k in 1..idx.len() - 1 {
                     m.triangles.push([idx[0], idx[k], idx[k + 1]]);
@@ -86,13 +111,23 @@ fn parse_stl(bytes: &[u8]) -> Result<RawMesh, String> {
         return Err("binary STL shorter than its 84-byte header".to_string());
     }
     let count = u32::from_le_bytes([bytes[80], bytes[81], bytes[82], bytes[83]]) as usize;
+    if count > MAX_MESH_TRIANGLES {
+        return Err(format!(
+            "binary STL announces {} triangles; the limit is {}: decimate the mesh",
+            robot::number::compact(count as f64),
+            robot::number::compact(MAX_MESH_TRIANGLES as f64)
+        ));
+    }
     if bytes.len() < 84 + count.saturating_mul(50) {
         return Err(format!(
             "binary STL announces {count} triangles but holds {} bytes",
             bytes.len()
         ));
     }
-    let mut m = RawMesh::default();
+    let mut m = RawMesh {
+        vertices: Vec::with_capacity(3 * count),
+        triangles: Vec::with_capacity(count),
+    };
     for t in 0..count {
         let rec = &bytes[84 + 50 * t..84 + 50 * (t + 1)];
         let f = |k: usize| {
@@ -115,7 +150,10 @@ fn parse_stl_ascii(text: &str) -> Result<RawMesh, String> {
         if it.next() == Some("vertex") {
             let c: Vec<f64> = it.take(3).map(|s| s.parse().unwrap_or(f64::NAN)).collect();
             if c.len() != 3 || c.iter().any(|x| x.is_nan()) {
-                return Err(format!("STL line {}: bad vertex `{line}`", n + 1));
+                return Err(format!("STL line {}: bad vertex `{}`", n + 1, clip(line)));
+            }
+            if m.vertices.len() == MAX_MESH_VERTICES {
+                return Err(too_many("vertices", MAX_MESH_VERTICES));
             }
             m.vertices.push([c[0], c[1], c[2]]);
         }
@@ -127,6 +165,14 @@ fn parse_stl_ascii(text: &str) -> Result<RawMesh, String> {
         .map(|t| [3 * t, 3 * t + 1, 3 * t + 2])
         .collect();
     Ok(m)
+}
+
+/// At most 40 characters of `s` (a bad line of a binary file can be megabytes long).
+fn clip(s: &str) -> String {
+    match s.char_indices().nth(40) {
+        Some((i, _)) => format!("{}...", &s[..i]),
+        None => s.to_string(),
+    }
 }
 
 #[cfg(test)]
@@ -158,5 +204,22 @@ mod tests {
         let b = parse_mesh(&bin, "stl").unwrap();
         assert_eq!(a, b);
         assert!(parse_mesh(&bin[..100], "stl").is_err());
+        // A header announcing four billion triangles is refused before anything is allocated.
+        bin[80..84].copy_from_slice(&u32::MAX.to_le_bytes());
+        let e = parse_mesh(&bin, "stl").unwrap_err();
+        assert!(
+            e.contains("announces 4.29497e9 triangles; the limit is 1e6"),
+            "{e}"
+        );
+    }
+
+    #[test]
+    fn a_face_fanned_past_the_triangle_limit_is_refused() {
+        let mut obj = String::from("v 0 0 0\nv 1 0 0\nv 0 1 0\nf");
+        for _ in 0..MAX_MESH_TRIANGLES + 3 {
+            obj.push_str(" 1");
+        }
+        let e = parse_mesh(obj.as_bytes(), "obj").unwrap_err();
+        assert!(e.contains("more than 1e6 triangles"), "{e}");
     }
 }

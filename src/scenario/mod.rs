@@ -10,8 +10,11 @@
 //! - [`random::generate`] makes random target sets as in the paper's section V.C.1;
 //!   [`preview::render_svg`] draws a scenario.
 
+mod body;
+mod checks;
 mod diagnostics;
 mod file;
+pub mod files;
 pub mod geometry;
 mod load;
 pub mod mesh;
@@ -19,6 +22,7 @@ pub mod preview;
 pub mod random;
 mod types;
 
+pub use checks::{MAX_MESH_TESTS, MAX_PRIMITIVES, WORLD_EXTENT_M};
 pub use diagnostics::{Diagnostic, ScenarioErrors};
 pub use file::{DEFAULT_DWELL_S, DEFAULT_SCANNER_MASS_KG, DEFAULT_STANDOFF_M, default_tool_offset};
 pub use types::{

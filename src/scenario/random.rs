@@ -16,9 +16,9 @@
 //!    corners and centre) comes closer than `arm_clearance_m` to the body, or when the target
 //!    fails the scenario checker.
 
+use super::checks::target_problems;
 use super::file::DEFAULT_STANDOFF_M;
 use super::geometry::{body_bounds, body_signed_distance};
-use super::load::target_problems;
 use super::types::{Pose3, Scenario, Target, TargetKind};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
