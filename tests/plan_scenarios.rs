@@ -77,7 +77,8 @@ fn random_target_sets_are_planned_exactly() {
 /// The shipped sedan leaves the scanner's roll free (a 3D area scanner), and every target is
 /// planned and checked. Fixing the roll of its gap targets (laser line across the seam) makes the
 /// low door seams unreachable for the Kuavo arm from any heading (measured: 0 of ~2000 cells at
-/// 12 headings, 20 restarts each), which the planner reports as the first unreachable target.
+/// 12 headings, 20 restarts each), which the planner reports with each such target's diagnosis:
+/// the wrist's joint limits.
 #[test]
 fn sedan_is_planned_with_free_roll_and_reports_unreachable_fixed_roll_targets() {
     let scenario = Scenario::load(sedan_dts14_path()).unwrap();
@@ -93,7 +94,19 @@ fn sedan_is_planned_with_free_roll_and_reports_unreachable_fixed_roll_targets() 
     }
     let fixed = plan_with_model(&fixed_roll, &model, Method::Mip, &|_| {});
     match &fixed {
-        Err(e) => assert!(matches!(e, planner::Error::NoFeasibleStance { .. }), "{e}"),
+        Err(planner::Error::Unreachable(targets)) => {
+            assert!(!targets.is_empty());
+            for u in targets {
+                assert!(u.id.ends_with("_gap"), "{u}");
+                assert_eq!(
+                    u.diagnosis.blocking,
+                    planner::reachability::Blocking::JointLimit,
+                    "{u}"
+                );
+                assert!(u.diagnosis.detail.contains("zarm_r"), "{u}");
+            }
+        }
+        Err(e) => panic!("expected unreachable targets, got {e}"),
         Ok(_) => panic!("fixed-roll door seams were expected to be unreachable"),
     }
     let plan = plan_with_model(&problem, &model, Method::Mip, &|_| {}).unwrap();

@@ -30,6 +30,10 @@ pub enum Error {
         /// Target id.
         target: String,
     },
+    /// Targets no base position reaches, each with its diagnosis
+    /// ([`crate::reachability`]).
+    #[error("{}", unreachable_list(.0))]
+    Unreachable(Vec<crate::reachability::Unreachable>),
     /// A vehicle shape cannot be used for collision checking.
     #[error("vehicle shape {index}: {problem}")]
     BadVehicleShape {
@@ -52,4 +56,16 @@ pub enum Error {
     /// The selection instance is malformed (sizes, an uncoverable target).
     #[error("selection instance: {0}")]
     Instance(String),
+}
+
+fn unreachable_list(targets: &[crate::reachability::Unreachable]) -> String {
+    let mut out = format!(
+        "no stance reaches {} target{}:",
+        targets.len(),
+        if targets.len() == 1 { "" } else { "s" }
+    );
+    for t in targets {
+        out += &format!("\n  {t}");
+    }
+    out
 }

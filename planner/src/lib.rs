@@ -14,6 +14,7 @@ pub mod error;
 pub mod ik_sampling;
 pub mod overlap;
 pub mod plan;
+pub mod reachability;
 pub mod region;
 pub mod selection;
 pub mod settings;
@@ -25,7 +26,10 @@ pub mod tolerance_circle;
 pub mod travel;
 
 pub use error::Error;
-pub use plan::{Method, Plan, Stance, StanceSequence, plan, plan_with_model, region_iou};
+pub use plan::{
+    Method, Plan, PlanOptions, Stance, StanceSequence, plan, plan_with_model, plan_with_options,
+    region_iou,
+};
 pub use settings::{PlannerSettings, TravelDistance};
 pub use stats::PlannerStats;
 pub use target::{PlanTarget, PlanningProblem, Pose2};

@@ -157,6 +157,10 @@ pub struct Plan {
     pub grid_cell_m: f64,
     /// Timings and counters.
     pub stats: PlannerStats,
+    /// Targets left out because no base position reaches them (only with
+    /// [`PlanOptions::skip_unreachable`]), each with its diagnosis; their indices are those of
+    /// the problem given, not of [`Plan::targets`].
+    pub skipped: Vec<crate::reachability::Unreachable>,
 }
 
 /// Plans with the shipped Kuavo 4Pro model.
@@ -239,17 +243,94 @@ fn has_margin_cell(
     })
 }
 
-/// Plans with a given robot model; `progress` receives a line when each stage starts.
+/// Plans with a given robot model; `progress` receives a line when each stage starts. A target
+/// no base position reaches fails the plan with [`Error::Unreachable`], which explains it
+/// ([`plan_with_options`] can plan the others instead).
 pub fn plan_with_model(
     problem: &PlanningProblem,
     model: &Model,
     method: Method,
     progress: &(dyn Fn(&str) + Sync),
 ) -> Result<Plan, Error> {
+    plan_with_options(problem, model, method, &PlanOptions::default(), progress)
+}
+
+/// [`plan_with_model`] with options: with `skip_unreachable`, the targets no base position
+/// reaches are left out, diagnosed and listed in [`Plan::skipped`] (see [`crate::reachability`]).
+pub fn plan_with_options(
+    problem: &PlanningProblem,
+    model: &Model,
+    method: Method,
+    options: &PlanOptions,
+    progress: &(dyn Fn(&str) + Sync),
+) -> Result<Plan, Error> {
+    crate::reachability::plan_reachable(problem, model, method, options, progress)
+}
+
+/// How [`plan_with_options`] treats unreachable targets.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct PlanOptions {
+    /// Plan the reachable targets and list the others in [`Plan::skipped`]; otherwise any
+    /// unreachable target fails the plan with [`Error::Unreachable`].
+    pub skip_unreachable: bool,
+}
+
+/// The setup and stage 1's regions, handed to the later stages ([`select_stage`]).
+pub(crate) struct Sampled {
+    pub(crate) t_all: Instant,
+    pub(crate) arm: ArmModel,
+    pub(crate) env: ParryVehicle,
+    pub(crate) travel: TravelMap,
+    pub(crate) lattice: Lattice,
+    pub(crate) stats: PlannerStats,
+    /// One region per target (empty for a target no base cell reaches).
+    pub(crate) regions: Vec<Region>,
+    /// Whether each target's stances must hold the reach margin.
+    pub(crate) holding: Vec<bool>,
+}
+
+impl Sampled {
+    /// Targets whose region is empty.
+    pub(crate) fn unreachable(&self) -> Vec<usize> {
+        (0..self.regions.len())
+            .filter(|&t| self.regions[t].mask.is_empty())
+            .collect()
+    }
+
+    /// Keeps the regions of targets `keep` (ascending), renumbered `0..keep.len()`.
+    pub(crate) fn retain(&mut self, keep: &[usize]) {
+        let mut regions = std::mem::take(&mut self.regions);
+        let holding = std::mem::take(&mut self.holding);
+        for (new, &old) in keep.iter().enumerate() {
+            let mut r = std::mem::replace(
+                &mut regions[old],
+                Region {
+                    target: old,
+                    group: 0,
+                    yaw_rad: 0.0,
+                    mask: CellMask::empty(self.lattice),
+                    solutions: BTreeMap::new(),
+                },
+            );
+            r.target = new;
+            self.regions.push(r);
+            self.holding.push(holding[old]);
+        }
+    }
+}
+
+/// The setup (after the resource check of [`crate::budget`]) and stage 1: each target's
+/// IK-sampled region; a target no cell reaches gets an empty one.
+pub(crate) fn sample_stage(
+    problem: &PlanningProblem,
+    model: &Model,
+    progress: &(dyn Fn(&str) + Sync),
+) -> Result<Sampled, Error> {
     let t_all = Instant::now();
     problem.validate()?;
     let s = &problem.settings;
     let arm = ArmModel::new(model, problem)?;
+    crate::budget::check(s, problem.targets.len(), arm.reach_m())?;
     let sampler = arm.with_tolerances(
         SAMPLING_POSITION_TOLERANCE_M,
         SAMPLING_ORIENTATION_TOLERANCE_RAD,
@@ -333,11 +414,6 @@ pub fn plan_with_model(
         stats.sampling += r.counts;
         stats.targets_without_margin += usize::from(!margin_kept);
         holding.push(margin_kept);
-        if r.mask.is_empty() {
-            return Err(Error::NoFeasibleStance {
-                target: problem.targets[t].id.clone(),
-            });
-        }
         regions.push(Region {
             target: t,
             group,
@@ -347,6 +423,37 @@ pub fn plan_with_model(
         });
     }
     stats.ik_s = t_ik.elapsed().as_secs_f64();
+    Ok(Sampled {
+        t_all,
+        arm,
+        env,
+        travel,
+        lattice,
+        stats,
+        regions,
+        holding,
+    })
+}
+
+/// Stages 2 to 4 on the regions of `sampled` (none empty), and the plan.
+pub(crate) fn select_stage(
+    problem: &PlanningProblem,
+    sampled: Sampled,
+    method: Method,
+    progress: &(dyn Fn(&str) + Sync),
+) -> Result<Plan, Error> {
+    let Sampled {
+        t_all,
+        arm,
+        env,
+        travel,
+        lattice,
+        mut stats,
+        regions,
+        holding,
+    } = sampled;
+    let s = &problem.settings;
+    let n = problem.targets.len();
 
     // Stage 2: overlaps.
     progress("overlap: arrangement of the regions");
@@ -794,6 +901,7 @@ pub fn plan_with_model(
         inflated_footprint_m: travel.obstacle.clone(),
         grid_cell_m: s.grid_cell_m,
         stats,
+        skipped: Vec::new(),
     })
 }
 

@@ -4,8 +4,8 @@
 //! `DIR/ablation.svg` (scatter of final positions with the minimum tolerance circle, box plots of
 //! the final error). The summary table goes to stdout; progress, wall time and trial rate to stderr.
 
+use super::args::{MAX_ABLATION_TRIALS, check_simulated_time, parse_pose};
 use anyhow::{Context, bail};
-use controller::PlanarPose;
 use inspect::ablation::{AblationConfig, AblationReport, Condition, run_ablation, svg};
 use std::io::{IsTerminal, Write};
 use std::path::{Path, PathBuf};
@@ -22,8 +22,14 @@ pub struct Args {
     /// Seed of the start poses.
     #[arg(long, default_value_t = 0)]
     pub seed: u64,
-    /// Target `X,Y[,YAW]` in the world: metres, metres, radians.
-    #[arg(long, value_name = "X,Y[,YAW]", default_value = "1,0")]
+    /// Target `X,Y[,YAW]` in the world: metres, metres, radians (negative numbers allowed:
+    /// `--target -1,0`).
+    #[arg(
+        long,
+        value_name = "X,Y[,YAW]",
+        default_value = "1,0",
+        allow_hyphen_values = true
+    )]
     pub target: String,
     /// Radius of the start disc around the origin, m.
     #[arg(long, default_value_t = 0.3)]
@@ -37,20 +43,6 @@ pub struct Args {
     /// Output directory (created if missing).
     #[arg(long)]
     pub out: PathBuf,
-}
-
-fn parse_target(s: &str) -> anyhow::Result<PlanarPose> {
-    let parts: Vec<f64> = s
-        .split(',')
-        .map(|p| p.trim().parse::<f64>())
-        .collect::<Result<_, _>>()
-        .with_context(|| format!("--target {s:?}: expected numbers X,Y[,YAW]"))?;
-    let (x_m, y_m, yaw_rad) = match parts.as_slice() {
-        [x, y] => (*x, *y, 0.0),
-        [x, y, yaw] => (*x, *y, *yaw),
-        _ => bail!("--target {s:?}: expected 2 or 3 comma-separated numbers"),
-    };
-    Ok(PlanarPose { x_m, y_m, yaw_rad })
 }
 
 /// A progress bar on stderr: redrawn in place on a terminal, a line every 10 % otherwise.
@@ -194,10 +186,17 @@ fn print_table(report: &AblationReport) {
 /// Runs `inspect ablate`. Exit code 0 when no trial fell, 1 when any did (the files are written
 /// either way).
 pub fn run(args: Args) -> anyhow::Result<ExitCode> {
+    if args.trials > MAX_ABLATION_TRIALS {
+        bail!(
+            "--trials {} is more than the limit of {MAX_ABLATION_TRIALS} starts (each walked twice): use fewer",
+            args.trials
+        );
+    }
+    check_simulated_time("max-time", args.max_time)?;
     let cfg = AblationConfig {
         trials: args.trials,
         seed: args.seed,
-        target: parse_target(&args.target)?,
+        target: parse_pose("target", &args.target)?,
         start_radius_m: args.start_radius,
         start_yaw_max_rad: args.start_yaw,
         max_time_s: args.max_time,

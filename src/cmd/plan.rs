@@ -1,11 +1,14 @@
-//! `inspect plan SCENARIO [--method mip|mip-mtz|heuristic|naive] [--straight-line] --out DIR`:
-//! runs the standing-position planner on a scenario and writes `DIR/plan.json` and
-//! `DIR/plan.svg`, printing the stage timings in the paper's Table I layout.
+//! `inspect plan SCENARIO [--method mip|mip-mtz|heuristic|naive] [--straight-line]
+//! [--skip-unreachable] --out DIR`: runs the standing-position planner on a scenario and writes
+//! `DIR/plan.json` and `DIR/plan.svg`, printing the stage timings in the paper's Table I layout.
+//! A target no base position reaches is reported with its diagnosis at its line in the scenario
+//! (exit 2); with `--skip-unreachable` the others are planned, the skipped ones listed on stdout
+//! and in `plan.json` (`skipped`), and the exit code is 1.
 
 use anyhow::Context;
 use inspect::scenario::Scenario;
-use planner::{Method, TravelDistance};
-use std::path::PathBuf;
+use planner::{Method, PlanOptions, TravelDistance};
+use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 /// Selection method on the command line.
@@ -32,9 +35,32 @@ pub struct Args {
     /// Measure travel as the straight line (the paper's d_ij) instead of around the car.
     #[arg(long)]
     pub straight_line: bool,
+    /// Plan the reachable targets when some are not; the skipped ones are listed with their
+    /// diagnosis (exit code 1).
+    #[arg(long)]
+    pub skip_unreachable: bool,
     /// Output directory for plan.json and plan.svg.
     #[arg(long)]
     pub out: PathBuf,
+}
+
+/// One line per unreachable target, at its `id` key in the scenario file, with the fix.
+pub fn unreachable_lines(
+    scenario: &Path,
+    targets: &[planner::reachability::Unreachable],
+) -> Vec<String> {
+    let at = Scenario::target_locations(scenario);
+    targets
+        .iter()
+        .map(|u| {
+            let (line, column) = at.get(&u.id).copied().unwrap_or((1, 1));
+            format!(
+                "{}:{line}:{column}: {u}; {}",
+                scenario.display(),
+                u.diagnosis.blocking.fix()
+            )
+        })
+        .collect()
 }
 
 /// Runs `inspect plan`.
@@ -56,8 +82,24 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         .with_context(|| format!("loading {}", scenario.robot.urdf_path.display()))?;
     let t0 = std::time::Instant::now();
     let progress = move |stage: &str| eprintln!("[{:>7.3} s] {stage}", t0.elapsed().as_secs_f64());
-    let plan =
-        planner::plan_with_model(&problem, &model, method, &progress).context("planning failed")?;
+    let options = PlanOptions {
+        skip_unreachable: args.skip_unreachable,
+    };
+    let plan = match planner::plan_with_options(&problem, &model, method, &options, &progress) {
+        Ok(plan) => plan,
+        Err(planner::Error::Unreachable(targets)) => {
+            for line in unreachable_lines(&args.scenario, &targets) {
+                eprintln!("{line}");
+            }
+            eprintln!(
+                "error: no stance reaches {} target{}; plan the others with --skip-unreachable",
+                targets.len(),
+                if targets.len() == 1 { "" } else { "s" }
+            );
+            return Ok(ExitCode::from(2));
+        }
+        Err(e) => return Err(e).context("planning failed"),
+    };
     std::fs::create_dir_all(&args.out)
         .with_context(|| format!("creating {}", args.out.display()))?;
     let json_path = args.out.join("plan.json");
@@ -86,5 +128,16 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         plan.naive.stops, plan.naive.distance_m, plan.naive.objective, plan.path_length_m
     );
     println!("wrote {} and {}", json_path.display(), svg_path.display());
-    Ok(ExitCode::SUCCESS)
+    if plan.skipped.is_empty() {
+        return Ok(ExitCode::SUCCESS);
+    }
+    println!(
+        "skipped {} unreachable target{} (listed in plan.json):",
+        plan.skipped.len(),
+        if plan.skipped.len() == 1 { "" } else { "s" }
+    );
+    for line in unreachable_lines(&args.scenario, &plan.skipped) {
+        println!("  {line}");
+    }
+    Ok(ExitCode::from(1))
 }

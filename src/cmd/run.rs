@@ -5,7 +5,7 @@
 //! summary. Exit code 0 when the trial completed (every target scanned, end reached, no fall),
 //! 1 when it ran but did not, 2 on an error.
 
-use anyhow::{Context, bail};
+use anyhow::Context;
 use inspect::inspection::{
     InspectionReport, InspectionTrialConfig, TrialPhase, TrialProgress, method_name,
     run_inspection_trial,
@@ -70,10 +70,7 @@ pub fn load_scenario(path: &Path) -> anyhow::Result<Scenario> {
 
 /// Checks `--max-time`.
 pub fn check_max_time(max_time_s: f64) -> anyhow::Result<()> {
-    if !(max_time_s.is_finite() && max_time_s > 0.0) {
-        bail!("--max-time must be a positive number of seconds, got {max_time_s}");
-    }
-    Ok(())
+    super::args::check_simulated_time("max-time", max_time_s)
 }
 
 /// Creates `dir` and checks that files can be written there, before any long computation.

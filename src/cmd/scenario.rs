@@ -21,6 +21,10 @@ enum Command {
     Check {
         /// The scenario file.
         file: PathBuf,
+        /// Also run the planner's reachability test (its IK sampling, stage 1) on every target
+        /// and diagnose those no base position reaches (exit 1 when there is one).
+        #[arg(long)]
+        reach: bool,
     },
     /// Draw a scenario (top and side views) as SVG; nothing is written unless the file is valid.
     Preview {
@@ -47,7 +51,7 @@ enum Command {
 /// Runs `inspect scenario`.
 pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     match args.command {
-        Command::Check { file } => check(&file),
+        Command::Check { file, reach } => check(&file, reach),
         Command::Preview { file, out } => preview(&file, &out),
         Command::Random {
             targets,
@@ -116,12 +120,48 @@ pub fn summary(file: &Path, s: &Scenario) -> String {
     )
 }
 
-fn check(file: &Path) -> anyhow::Result<ExitCode> {
+fn check(file: &Path, reach: bool) -> anyhow::Result<ExitCode> {
     let Some(s) = load_or_report(file) else {
         return Ok(ExitCode::from(1));
     };
     println!("{}", summary(file, &s));
-    Ok(ExitCode::SUCCESS)
+    if !reach {
+        return Ok(ExitCode::SUCCESS);
+    }
+    let problem = inspect::planning::planning_problem(&s);
+    let model = robot::Model::from_urdf_file(&s.robot.urdf_path)
+        .with_context(|| format!("loading {}", s.robot.urdf_path.display()))?;
+    let t0 = std::time::Instant::now();
+    let progress = move |stage: &str| eprintln!("[{:>7.3} s] {stage}", t0.elapsed().as_secs_f64());
+    let verdicts = planner::reachability::check_reach(&problem, &model, &progress)
+        .context("reachability test")?;
+    let unreachable: Vec<_> = verdicts
+        .iter()
+        .filter_map(|v| v.unreachable.clone())
+        .collect();
+    for v in verdicts.iter().filter(|v| v.unreachable.is_none()) {
+        println!(
+            "reach: target `{}`: {} feasible base cells ({:.3} m^2) at heading {:.0} deg",
+            v.id,
+            v.cells,
+            v.area_m2,
+            v.yaw_rad.to_degrees()
+        );
+    }
+    if unreachable.is_empty() {
+        println!("reach: every target is reachable");
+        return Ok(ExitCode::SUCCESS);
+    }
+    for line in super::plan::unreachable_lines(file, &unreachable) {
+        eprintln!("{line}");
+    }
+    eprintln!(
+        "{}: {} of {} targets unreachable",
+        file.display(),
+        unreachable.len(),
+        verdicts.len()
+    );
+    Ok(ExitCode::from(1))
 }
 
 fn preview(file: &Path, out: &Path) -> anyhow::Result<ExitCode> {

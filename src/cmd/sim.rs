@@ -36,8 +36,8 @@ struct StandArgs {
     /// Base height of the standing pose, m.
     #[arg(long, default_value_t = sim::NOMINAL_BASE_HEIGHT_M)]
     base_height: f64,
-    /// Lateral (+y) push on the base, N (0 = none).
-    #[arg(long, default_value_t = 0.0)]
+    /// Lateral (+y) push on the base, N (0 = none; negative pushes towards -y).
+    #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
     push_n: f64,
     /// Start of the push, s.
     #[arg(long, default_value_t = 1.0)]
@@ -58,6 +58,16 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
 }
 
 fn stand(a: StandArgs) -> anyhow::Result<ExitCode> {
+    super::args::check_simulated_time("seconds", a.seconds)?;
+    for (flag, v) in [
+        ("push-n", a.push_n),
+        ("push-at", a.push_at),
+        ("push-for", a.push_for),
+    ] {
+        if !v.is_finite() {
+            anyhow::bail!("--{flag} must be a finite number");
+        }
+    }
     let model = robot::kuavo_4pro().context("loading the Kuavo 4Pro model")?;
     let settings = sim::SimSettings {
         dt_s: a.dt,

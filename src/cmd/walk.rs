@@ -2,16 +2,16 @@
 //! walking trial from the standing start to a goal, in velocity mode with (by default) the
 //! single-step planner near the goal.
 
-use anyhow::{Context, bail};
-use controller::PlanarPose;
+use super::args::{check_simulated_time, parse_pose};
 use inspect::trial::{WalkTask, WalkTrialConfig, run_walk_trial};
 use std::process::ExitCode;
 
 /// Arguments of `inspect walk`.
 #[derive(clap::Args)]
 pub struct Args {
-    /// Goal `X,Y[,YAW]` in the world: metres, metres, radians.
-    #[arg(long, value_name = "X,Y[,YAW]")]
+    /// Goal `X,Y[,YAW]` in the world: metres, metres, radians (negative numbers allowed:
+    /// `--to -1,0`).
+    #[arg(long, value_name = "X,Y[,YAW]", allow_hyphen_values = true)]
     pub to: String,
     /// Seed of the start-pose jitter.
     #[arg(long, default_value_t = 0)]
@@ -33,33 +33,10 @@ pub struct Args {
     pub no_single_step: bool,
 }
 
-fn parse_goal(s: &str) -> anyhow::Result<PlanarPose> {
-    let parts: Vec<f64> = s
-        .split(',')
-        .map(|p| p.trim().parse::<f64>())
-        .collect::<Result<_, _>>()
-        .with_context(|| format!("--to {s:?}: expected numbers X,Y[,YAW]"))?;
-    match parts.as_slice() {
-        [x, y] => Ok(PlanarPose {
-            x_m: *x,
-            y_m: *y,
-            yaw_rad: 0.0,
-        }),
-        [x, y, yaw] => Ok(PlanarPose {
-            x_m: *x,
-            y_m: *y,
-            yaw_rad: *yaw,
-        }),
-        _ => bail!("--to {s:?}: expected 2 or 3 comma-separated numbers"),
-    }
-}
-
 /// Runs `inspect walk`. Exit code 0 when the goal was reached without a fall, 1 otherwise.
 pub fn run(args: Args) -> anyhow::Result<ExitCode> {
-    let goal = parse_goal(&args.to)?;
-    if !(args.max_time.is_finite() && args.max_time > 0.0) {
-        bail!("--max-time must be a positive number of seconds");
-    }
+    let goal = parse_pose("to", &args.to)?;
+    check_simulated_time("max-time", args.max_time)?;
     let mut cfg = WalkTrialConfig::new(WalkTask::Goal(goal));
     cfg.seed = args.seed;
     cfg.max_time_s = args.max_time;

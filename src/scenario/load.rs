@@ -100,6 +100,40 @@ impl Scenario {
     }
 }
 
+impl Scenario {
+    /// `(line, column)` of each target's `id` key in the scenario file at `path`, by id (empty
+    /// when the file cannot be read or parsed): where messages about a target point.
+    pub fn target_locations(path: impl AsRef<Path>) -> HashMap<String, (usize, usize)> {
+        let Ok(bytes) = read_bounded(path.as_ref(), MAX_SCENARIO_FILE_BYTES) else {
+            return HashMap::new();
+        };
+        let text = String::from_utf8_lossy(&bytes);
+        let Ok(root) = DeTable::parse(&text) else {
+            return HashMap::new();
+        };
+        let rep = Reporter::new("", &text);
+        let root = root.get_ref();
+        let Some(items) = root.get("targets").and_then(|t| t.get_ref().as_array()) else {
+            return HashMap::new();
+        };
+        let mut out = HashMap::new();
+        for (i, item) in items.iter().enumerate() {
+            let Some(id) = item
+                .get_ref()
+                .as_table()
+                .and_then(|t| t.get("id"))
+                .and_then(|v| v.get_ref().as_str())
+            else {
+                continue;
+            };
+            let span = span_at(root, &[Seg::Key("targets"), Seg::Index(i), Seg::Key("id")]);
+            out.entry(id.to_string())
+                .or_insert_with(|| rep.locate(span.start));
+        }
+        out
+    }
+}
+
 trait UnwrapErrOrEmpty {
     fn unwrap_err_or_empty(self) -> ScenarioErrors;
 }

@@ -1,0 +1,65 @@
+//! Argument checks shared by the subcommands: planar poses given as `X,Y[,YAW]` (negative
+//! numbers included: those options take values that start with `-`), and the caps on simulated
+//! time and trial counts, so that no command line runs without bound.
+
+use anyhow::{Context, bail};
+use controller::PlanarPose;
+use inspect::scenario::WORLD_EXTENT_M;
+use robot::number::compact;
+
+/// Longest simulated time of one trial, s (the sedan's inspection takes about 300 s).
+pub const MAX_SIMULATED_S: f64 = 3600.0;
+/// Most starts of an ablation (each walked twice).
+pub const MAX_ABLATION_TRIALS: usize = 1000;
+
+/// Parses `X,Y[,YAW]` (metres, metres, radians) given to `--{flag}`: finite numbers, the
+/// position within the world (every coordinate within `WORLD_EXTENT_M`).
+pub fn parse_pose(flag: &str, s: &str) -> anyhow::Result<PlanarPose> {
+    let parts: Vec<f64> = s
+        .split(',')
+        .map(|p| p.trim().parse::<f64>())
+        .collect::<Result<_, _>>()
+        .with_context(|| format!("--{flag} {s:?}: expected numbers X,Y[,YAW], e.g. -1,0.5,1.57"))?;
+    let (x_m, y_m, yaw_rad) = match parts.as_slice() {
+        [x, y] => (*x, *y, 0.0),
+        [x, y, yaw] => (*x, *y, *yaw),
+        _ => bail!("--{flag} {s:?}: expected 2 or 3 comma-separated numbers X,Y[,YAW]"),
+    };
+    if !(x_m.is_finite() && y_m.is_finite() && yaw_rad.is_finite()) {
+        bail!("--{flag} {s:?}: X, Y and YAW must be finite numbers");
+    }
+    if x_m.abs() > WORLD_EXTENT_M || y_m.abs() > WORLD_EXTENT_M {
+        bail!(
+            "--{flag} {s:?}: the position must lie within {WORLD_EXTENT_M} m of the origin in x and y"
+        );
+    }
+    Ok(PlanarPose { x_m, y_m, yaw_rad })
+}
+
+/// Checks a simulated-time limit given to `--{flag}`: in `(0, MAX_SIMULATED_S]` seconds.
+pub fn check_simulated_time(flag: &str, seconds: f64) -> anyhow::Result<()> {
+    if !(seconds.is_finite() && seconds > 0.0 && seconds <= MAX_SIMULATED_S) {
+        bail!(
+            "--{flag} must be in (0, {MAX_SIMULATED_S}] s of simulated time, got {}",
+            compact(seconds)
+        );
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn poses_take_negative_numbers_and_refuse_the_rest() {
+        let p = parse_pose("to", "-1,-0.5,-1.57").unwrap();
+        assert_eq!((p.x_m, p.y_m, p.yaw_rad), (-1.0, -0.5, -1.57));
+        assert_eq!(parse_pose("to", " 2, 3 ").unwrap().yaw_rad, 0.0);
+        for bad in ["1", "1,2,3,4", "a,b", "nan,0", "1e308,0", ""] {
+            assert!(parse_pose("to", bad).is_err(), "{bad}");
+        }
+        assert!(check_simulated_time("max-time", 1e308).is_err());
+        assert!(check_simulated_time("max-time", 60.0).is_ok());
+    }
+}
