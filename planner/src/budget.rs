@@ -11,11 +11,18 @@ use robot::number::compact;
 use std::f64::consts::PI;
 
 /// Most targets one problem may have (the paper plans up to 50; the MIP's size grows with the
-/// square of the candidates).
-pub const MAX_TARGETS: usize = 500;
-/// Most base cells the sampling may visit over all targets at one heading each: about 10 s of IK
-/// on two cores and 0.7 GB of regions.
-pub const MAX_SAMPLED_CELLS: f64 = 4e6;
+/// square of the candidates, and each unreachable target's diagnosis takes about 0.3 s).
+pub const MAX_TARGETS: usize = 200;
+/// Most base cells in one target's reach disc: the Kuavo's at a 5 mm lattice. A region's
+/// sampling time grows faster than its cells (its margin and circle queries measure each cell's
+/// distance to the region's boundary): 14 targets take 0.1 s at the default 20 mm, 2 s at 5 mm,
+/// and three take 12 s at 2.4 mm (two cores).
+pub const MAX_CELLS_PER_TARGET: f64 = 6.6e4;
+/// Most base cells in the reach discs of all targets together: 15 targets at a 5 mm lattice
+/// (the sedan's 14 take 2 s on two cores), or the 200 allowed at the default 20 mm (8e5), and
+/// 160 MB of regions. A target no heading reaches costs the sampling up to eight times its
+/// disc (every heading tried, densely seeded): 15 s on two cores at this limit.
+pub const MAX_SAMPLED_CELLS: f64 = 1e6;
 /// Shoulder-to-flange reach of the Kuavo 4Pro's arm (long arm, biped_s45), m, rounded up: the
 /// radius of every reach disc, used for the estimate before the robot model is loaded.
 pub const NOMINAL_REACH_M: f64 = 0.72;
@@ -73,13 +80,28 @@ pub fn check(
     }
     let cell_m = settings.grid_cell_m;
     let e = estimate(n_targets, reach_m, cell_m, rayon::current_num_threads());
+    let per_target = estimate(1, reach_m, cell_m, 1).cells;
     // A NaN estimate (a NaN cell or reach) is refused too.
-    if e.cells.is_nan() || e.cells > MAX_SAMPLED_CELLS {
+    if per_target.is_nan() || per_target > MAX_CELLS_PER_TARGET {
+        let fits = (PI * reach_m * reach_m / MAX_CELLS_PER_TARGET).sqrt();
+        return Err(Error::TooLarge {
+            field: "grid_cell_m",
+            problem: format!(
+                "{} m gives {} base cells in each target's reach disc ({} m); the limit is {}: use grid_cell_m >= {}",
+                compact(cell_m),
+                compact(round_sig(per_target, 2)),
+                compact(reach_m),
+                compact(MAX_CELLS_PER_TARGET),
+                compact(round_up_sig(fits, 2)),
+            ),
+        });
+    }
+    if e.cells > MAX_SAMPLED_CELLS {
         let fits = (n_targets as f64 * PI * reach_m * reach_m / MAX_SAMPLED_CELLS).sqrt();
         return Err(Error::TooLarge {
             field: "grid_cell_m",
             problem: format!(
-                "{} m gives {} base cells to sample ({n_targets} target{}, reach disc {} m, about {} of memory); the limit is {}: use grid_cell_m >= {}",
+                "{} m gives {} base cells to sample ({n_targets} target{}, reach disc {} m, about {} of memory); the limit is {}: use grid_cell_m >= {} or fewer targets",
                 compact(cell_m),
                 compact(round_sig(e.cells, 2)),
                 if n_targets == 1 { "" } else { "s" },
@@ -143,32 +165,35 @@ mod tests {
 
     #[test]
     fn a_fine_grid_is_refused_with_the_cell_that_fits() {
-        let fine = PlannerSettings {
-            grid_cell_m: 1e-6,
+        let at = |grid_cell_m| PlannerSettings {
+            grid_cell_m,
             ..Default::default()
         };
-        let e = check(&fine, 14, NOMINAL_REACH_M).unwrap_err().to_string();
+        let e = check(&at(1e-6), 14, NOMINAL_REACH_M)
+            .unwrap_err()
+            .to_string();
+        assert_eq!(
+            e,
+            "grid_cell_m: 1e-6 m gives 1.6e12 base cells in each target's reach disc (0.72 m); the limit is 66000: use grid_cell_m >= 0.005"
+        );
+        assert!(check(&at(0.0005), 1, NOMINAL_REACH_M).is_err());
+        // The advice fits; many targets at that cell do not.
+        assert!(check(&at(0.005), 14, NOMINAL_REACH_M).is_ok());
+        let e = check(&at(0.005), 100, NOMINAL_REACH_M)
+            .unwrap_err()
+            .to_string();
         assert!(
-            e.starts_with("grid_cell_m: 1e-6 m gives 2.3e13 base cells"),
+            e.contains("the limit is 1e6: use grid_cell_m >= 0.013 or fewer targets"),
             "{e}"
         );
-        assert!(
-            e.contains("the limit is 4e6: use grid_cell_m >= 0.0024"),
-            "{e}"
-        );
-        // The advice fits, and the default lattice fits the most targets.
-        let fits = PlannerSettings {
-            grid_cell_m: 0.0024,
-            ..Default::default()
-        };
-        assert!(check(&fits, 14, NOMINAL_REACH_M).is_ok());
+        // The default lattice fits the most targets.
         assert!(check(&PlannerSettings::default(), MAX_TARGETS, NOMINAL_REACH_M).is_ok());
         let e = check(
             &PlannerSettings::default(),
             MAX_TARGETS + 1,
             NOMINAL_REACH_M,
         );
-        assert!(e.unwrap_err().to_string().contains("the limit is 500"));
+        assert!(e.unwrap_err().to_string().contains("the limit is 200"));
     }
 
     #[test]

@@ -5,8 +5,8 @@
 //! completed, 1 otherwise.
 
 use super::run::{
-    check_max_time, load_scenario, prepare_out_dir, stderr_progress, write_files_atomically,
-    write_report,
+    check_max_time, load_scenario, prepare_out_dir, stderr_progress, unreachable_exit,
+    write_files_atomically, write_report,
 };
 use anyhow::Context;
 use inspect::inspection::{InspectionReport, InspectionTrialConfig, run_inspection_trial};
@@ -232,8 +232,14 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         || run_inspection_trial(&cfg_mip, &stderr_progress(Some("[mip]".into()), false)),
         || run_inspection_trial(&cfg_naive, &stderr_progress(Some("[naive]".into()), false)),
     );
-    let mip = mip.context("MIP trial")?;
-    let naive = naive.context("naive trial")?;
+    let mip = match mip {
+        Ok(r) => r,
+        Err(e) => return unreachable_exit(&args.scenario, e, "MIP trial"),
+    };
+    let naive = match naive {
+        Ok(r) => r,
+        Err(e) => return unreachable_exit(&args.scenario, e, "naive trial"),
+    };
     let c = Comparison {
         vehicle: mip.vehicle.clone(),
         seed: args.seed,

@@ -7,8 +7,8 @@
 
 use anyhow::Context;
 use inspect::inspection::{
-    InspectionReport, InspectionTrialConfig, TrialPhase, TrialProgress, method_name,
-    run_inspection_trial,
+    InspectionError, InspectionReport, InspectionTrialConfig, TrialPhase, TrialProgress,
+    method_name, run_inspection_trial,
 };
 use inspect::scenario::Scenario;
 use planner::Method;
@@ -271,6 +271,28 @@ pub fn summary(r: &InspectionReport) -> String {
     s
 }
 
+/// The exit of a trial that failed with `e`: unreachable targets are printed at their lines in
+/// `scenario` with their diagnosis and fix (exit 2); any other error is returned with `what`.
+pub fn unreachable_exit(
+    scenario: &Path,
+    e: InspectionError,
+    what: &'static str,
+) -> anyhow::Result<ExitCode> {
+    let InspectionError::Planner(planner::Error::Unreachable(targets)) = e else {
+        return Err(e).context(what);
+    };
+    eprintln!();
+    for line in super::plan::unreachable_lines(scenario, &targets) {
+        eprintln!("{line}");
+    }
+    eprintln!(
+        "error: {what}: no stance reaches {} target{}; plan the others with `inspect plan --skip-unreachable`",
+        targets.len(),
+        if targets.len() == 1 { "" } else { "s" }
+    );
+    Ok(ExitCode::from(2))
+}
+
 /// Runs `inspect run`.
 pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     check_max_time(args.max_time)?;
@@ -280,7 +302,10 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     cfg.seed = args.seed;
     cfg.max_time_s = args.max_time;
     let progress = stderr_progress(None, std::io::stderr().is_terminal());
-    let report = run_inspection_trial(&cfg, &progress).context("inspection trial")?;
+    let report = match run_inspection_trial(&cfg, &progress) {
+        Ok(r) => r,
+        Err(e) => return unreachable_exit(&args.scenario, e, "inspection trial"),
+    };
     write_report(&args.out, &report)?;
     print!("{}", summary(&report));
     println!(

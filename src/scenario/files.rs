@@ -5,7 +5,7 @@
 use std::io::Read;
 use std::path::Path;
 
-/// Largest scenario file, bytes (the shipped sedan is 10 kB; 500 targets take about 150 kB).
+/// Largest scenario file, bytes (the shipped sedan is 10 kB; 200 targets take about 60 kB).
 pub const MAX_SCENARIO_FILE_BYTES: u64 = 16 << 20;
 /// Largest mesh file, bytes.
 pub const MAX_MESH_FILE_BYTES: u64 = 256 << 20;
