@@ -2,12 +2,18 @@
 //! so users can cross-check their own models against ours.
 
 use anyhow::{Context, Result, bail};
+use inspect::scenario::files::{MAX_URDF_FILE_BYTES, check_regular, read_bounded};
 use robot::math::{DVector, Isometry3, Translation3, UnitQuaternion};
 use robot::{Data, Model};
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
+
+/// Largest `robot eval` input file, bytes.
+const MAX_EVAL_INPUT_BYTES: u64 = 64 << 20;
+/// Most configurations one `robot eval` evaluates (each prints a 26 x 26 mass matrix).
+const MAX_EVAL_CONFIGURATIONS: usize = 10_000;
 
 /// Arguments of `inspect robot`.
 #[derive(clap::Args)]
@@ -48,7 +54,12 @@ pub fn run(args: Args) -> Result<ExitCode> {
 
 fn load(urdf: Option<&Path>) -> Result<Model> {
     Ok(match urdf {
-        Some(p) => Model::from_urdf_file(p)?,
+        Some(p) => {
+            // Refuse a device or a huge file before the URDF reader reads it whole.
+            check_regular(p, MAX_URDF_FILE_BYTES)
+                .map_err(|e| anyhow::anyhow!("URDF file {} {e}", p.display()))?;
+            Model::from_urdf_file(p)?
+        }
         None => robot::kuavo_4pro().context("loading the shipped Kuavo 4Pro URDF")?,
     })
 }
@@ -175,10 +186,17 @@ fn joint_vector(
 
 fn eval(input: &Path, urdf: Option<&Path>) -> Result<ExitCode> {
     let m = load(urdf)?;
-    let text =
-        std::fs::read_to_string(input).with_context(|| format!("reading {}", input.display()))?;
-    let configs: Vec<ConfigIn> = serde_json::from_str(&text)
+    let text = read_bounded(input, MAX_EVAL_INPUT_BYTES)
+        .map_err(|e| anyhow::anyhow!("input file {} {e}", input.display()))?;
+    let configs: Vec<ConfigIn> = serde_json::from_slice(&text)
         .map_err(|e| anyhow::anyhow!("{}:{}:{}: {}", input.display(), e.line(), e.column(), e))?;
+    if configs.len() > MAX_EVAL_CONFIGURATIONS {
+        bail!(
+            "{}: {} configurations; the limit is {MAX_EVAL_CONFIGURATIONS}: split the file",
+            input.display(),
+            configs.len()
+        );
+    }
     let mut data = Data::new(&m);
     let mut out = Vec::with_capacity(configs.len());
     for (i, c) in configs.iter().enumerate() {

@@ -180,6 +180,11 @@ fn preview(file: &Path, out: &Path) -> anyhow::Result<ExitCode> {
 
 fn random_targets(n: usize, seed: u64, vehicle: Option<PathBuf>) -> anyhow::Result<ExitCode> {
     anyhow::ensure!(n > 0, "--targets must be at least 1");
+    anyhow::ensure!(
+        n <= planner::budget::MAX_TARGETS,
+        "--targets {n} is more than a scenario may have: use at most {}",
+        planner::budget::MAX_TARGETS
+    );
     let vehicle = vehicle.unwrap_or_else(scenario::sedan_dts14_path);
     let Some(mut template) = load_or_report(&vehicle) else {
         return Ok(ExitCode::from(1));
