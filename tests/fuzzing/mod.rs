@@ -611,6 +611,12 @@ impl Tally {
             let result = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| one(k)));
             let s = begun.elapsed().as_secs_f64();
             let peak = peak_since(start);
+            if std::env::var_os("INSPECT_FUZZ_LOG").is_some() {
+                eprintln!(
+                    "input {k}: {s:.3} s, {peak} bytes, {:?}",
+                    result.as_ref().ok()
+                );
+            }
             match result {
                 Ok(Ok((accepted, planned))) => {
                     t.accepted += usize::from(accepted);
