@@ -26,10 +26,8 @@ pub mod tolerance_circle;
 pub mod travel;
 
 pub use error::Error;
-pub use plan::{
-    Method, Plan, PlanOptions, Stance, StanceSequence, plan, plan_with_model, plan_with_options,
-    region_iou,
-};
+pub use plan::{Method, Plan, Stance, StanceSequence, plan, plan_with_model, region_iou};
+pub use reachability::{PlanOptions, plan_with_options};
 pub use settings::{PlannerSettings, TravelDistance};
 pub use stats::PlannerStats;
 pub use target::{PlanTarget, PlanningProblem, Pose2};

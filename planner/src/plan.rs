@@ -5,6 +5,7 @@ use crate::collision::ParryVehicle;
 use crate::error::Error;
 use crate::ik_sampling::{ArmModel, SamplingEffort};
 use crate::overlap::{Arrangement, Piece, Region};
+use crate::reachability::Sampled;
 use crate::region::{CellMask, EdgePolygon, Lattice};
 use crate::selection::baseline::{NaiveCost, naive_cost};
 use crate::selection::mip::{Formulation, MipLimits};
@@ -158,8 +159,8 @@ pub struct Plan {
     /// Timings and counters.
     pub stats: PlannerStats,
     /// Targets left out because no base position reaches them (only with
-    /// [`PlanOptions::skip_unreachable`]), each with its diagnosis; their indices are those of
-    /// the problem given, not of [`Plan::targets`].
+    /// [`crate::PlanOptions::skip_unreachable`]), each with its diagnosis; their indices are
+    /// those of the problem given, not of [`Plan::targets`].
     pub skipped: Vec<crate::reachability::Unreachable>,
 }
 
@@ -245,78 +246,14 @@ fn has_margin_cell(
 
 /// Plans with a given robot model; `progress` receives a line when each stage starts. A target
 /// no base position reaches fails the plan with [`Error::Unreachable`], which explains it
-/// ([`plan_with_options`] can plan the others instead).
+/// ([`crate::plan_with_options`] can plan the others instead).
 pub fn plan_with_model(
     problem: &PlanningProblem,
     model: &Model,
     method: Method,
     progress: &(dyn Fn(&str) + Sync),
 ) -> Result<Plan, Error> {
-    plan_with_options(problem, model, method, &PlanOptions::default(), progress)
-}
-
-/// [`plan_with_model`] with options: with `skip_unreachable`, the targets no base position
-/// reaches are left out, diagnosed and listed in [`Plan::skipped`] (see [`crate::reachability`]).
-pub fn plan_with_options(
-    problem: &PlanningProblem,
-    model: &Model,
-    method: Method,
-    options: &PlanOptions,
-    progress: &(dyn Fn(&str) + Sync),
-) -> Result<Plan, Error> {
-    crate::reachability::plan_reachable(problem, model, method, options, progress)
-}
-
-/// How [`plan_with_options`] treats unreachable targets.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
-pub struct PlanOptions {
-    /// Plan the reachable targets and list the others in [`Plan::skipped`]; otherwise any
-    /// unreachable target fails the plan with [`Error::Unreachable`].
-    pub skip_unreachable: bool,
-}
-
-/// The setup and stage 1's regions, handed to the later stages ([`select_stage`]).
-pub(crate) struct Sampled {
-    pub(crate) t_all: Instant,
-    pub(crate) arm: ArmModel,
-    pub(crate) env: ParryVehicle,
-    pub(crate) travel: TravelMap,
-    pub(crate) lattice: Lattice,
-    pub(crate) stats: PlannerStats,
-    /// One region per target (empty for a target no base cell reaches).
-    pub(crate) regions: Vec<Region>,
-    /// Whether each target's stances must hold the reach margin.
-    pub(crate) holding: Vec<bool>,
-}
-
-impl Sampled {
-    /// Targets whose region is empty.
-    pub(crate) fn unreachable(&self) -> Vec<usize> {
-        (0..self.regions.len())
-            .filter(|&t| self.regions[t].mask.is_empty())
-            .collect()
-    }
-
-    /// Keeps the regions of targets `keep` (ascending), renumbered `0..keep.len()`.
-    pub(crate) fn retain(&mut self, keep: &[usize]) {
-        let mut regions = std::mem::take(&mut self.regions);
-        let holding = std::mem::take(&mut self.holding);
-        for (new, &old) in keep.iter().enumerate() {
-            let mut r = std::mem::replace(
-                &mut regions[old],
-                Region {
-                    target: old,
-                    group: 0,
-                    yaw_rad: 0.0,
-                    mask: CellMask::empty(self.lattice),
-                    solutions: BTreeMap::new(),
-                },
-            );
-            r.target = new;
-            self.regions.push(r);
-            self.holding.push(holding[old]);
-        }
-    }
+    crate::reachability::plan_with_options(problem, model, method, &Default::default(), progress)
 }
 
 /// The setup (after the resource check of [`crate::budget`]) and stage 1: each target's
