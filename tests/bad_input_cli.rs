@@ -324,3 +324,22 @@ fn negative_numbers_are_coordinates_not_flags() {
     );
     assert_eq!(run.stderr.lines().count(), 1, "{}", run.stderr);
 }
+
+#[test]
+fn a_flood_of_bad_keys_is_cut_short() {
+    let (path, text) = sedan_with("flood.toml", |t| {
+        let keys: String = (0..100_000).map(|i| format!("k{i} = 1\n")).collect();
+        t.replace("[planner]\n", &format!("[planner]\n{keys}"))
+    });
+    let run = check(&path);
+    assert_eq!(run.code, Some(1), "{}", &run.stderr[..500]);
+    let lines: Vec<&str> = run.stderr.lines().collect();
+    assert_eq!(lines.len(), 202, "{}", &run.stderr[..500]);
+    let first = line_of(&text, "k0 = 1");
+    assert!(
+        lines[0].starts_with(&format!("{}:{first}:1: unknown field `k0`", path.display())),
+        "{}",
+        lines[0]
+    );
+    assert!(lines[200].ends_with("further problems from here on not shown"));
+}

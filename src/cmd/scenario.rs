@@ -66,7 +66,9 @@ fn load_or_report(file: &Path) -> Option<Scenario> {
     match Scenario::load(file) {
         Ok(s) => Some(s),
         Err(errors) => {
-            eprintln!("{errors}");
+            // One write: stderr is unbuffered.
+            let text = errors.to_string();
+            eprintln!("{text}");
             eprintln!(
                 "{}: {} problem{}",
                 file.display(),

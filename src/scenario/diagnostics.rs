@@ -5,6 +5,10 @@ use std::ops::Range;
 use toml::Spanned;
 use toml::de::{DeArray, DeTable, DeValue};
 
+/// Most problems reported for one file (a file of a million bad keys would print a million
+/// lines); one more says that there are others.
+pub const MAX_DIAGNOSTICS: usize = 200;
+
 /// One problem in a scenario file.
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub struct Diagnostic {
@@ -109,13 +113,25 @@ impl<'a> Reporter<'a> {
         self.at(offset, message);
     }
 
-    /// Sorted diagnostics, or `Ok` when there are none.
+    /// Whether enough problems are known that looking for more is not worth it (the checks
+    /// of a million bad keys would take seconds for messages nobody reads).
+    pub(crate) fn full(&self) -> bool {
+        self.diagnostics.len() > MAX_DIAGNOSTICS
+    }
+
+    /// Sorted diagnostics (the first [`MAX_DIAGNOSTICS`], then one that says there are more),
+    /// or `Ok` when there are none.
     pub(crate) fn finish(mut self) -> Result<(), ScenarioErrors> {
         if self.diagnostics.is_empty() {
             return Ok(());
         }
         self.diagnostics.sort_by_key(|d| (d.line, d.column));
         self.diagnostics.dedup();
+        if self.diagnostics.len() > MAX_DIAGNOSTICS {
+            self.diagnostics.truncate(MAX_DIAGNOSTICS + 1);
+            let last = &mut self.diagnostics[MAX_DIAGNOSTICS];
+            last.message = "further problems from here on not shown".to_string();
+        }
         Err(ScenarioErrors {
             diagnostics: self.diagnostics,
         })
@@ -166,6 +182,22 @@ mod tests {
         assert_eq!(r.locate(3), (2, 1));
         // 'ç' is two bytes but one column.
         assert_eq!(r.locate(5), (2, 2));
+    }
+
+    #[test]
+    fn a_flood_of_problems_is_cut_to_the_first_ones_and_a_count() {
+        let text = "x\n".repeat(1000);
+        let mut r = Reporter::new("f", &text);
+        for i in 0..1000 {
+            r.at(2 * i, "bad");
+        }
+        let e = r.finish().unwrap_err();
+        assert_eq!(e.diagnostics.len(), MAX_DIAGNOSTICS + 1);
+        assert_eq!(e.diagnostics[MAX_DIAGNOSTICS].line, MAX_DIAGNOSTICS + 1);
+        assert_eq!(
+            e.diagnostics[MAX_DIAGNOSTICS].message,
+            "further problems from here on not shown"
+        );
     }
 
     #[test]

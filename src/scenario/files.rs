@@ -5,8 +5,9 @@
 use std::io::Read;
 use std::path::Path;
 
-/// Largest scenario file, bytes (the shipped sedan is 10 kB; 200 targets take about 60 kB).
-pub const MAX_SCENARIO_FILE_BYTES: u64 = 16 << 20;
+/// Largest scenario file, bytes (the shipped sedan is 10 kB; 200 targets take about 60 kB, 10,000
+/// primitives 1.5 MB).
+pub const MAX_SCENARIO_FILE_BYTES: u64 = 4 << 20;
 /// Largest mesh file, bytes.
 pub const MAX_MESH_FILE_BYTES: u64 = 256 << 20;
 /// Largest URDF file, bytes (the shipped robot's is 26 kB).

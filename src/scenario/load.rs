@@ -187,6 +187,10 @@ impl Loader<'_, '_, '_> {
         let mut good = DeTable::new();
         let mut all_good = true;
         for (k, v) in value.get_ref().as_table().into_iter().flatten() {
+            if self.rep.full() {
+                all_good = false;
+                break;
+            }
             let mut one = DeTable::new();
             one.insert(k.clone(), v.clone());
             let alone = toml::Spanned::new(value.span(), DeValue::Table(one));
@@ -233,6 +237,9 @@ impl Loader<'_, '_, '_> {
     fn run(&mut self) -> Option<Scenario> {
         let root = self.root;
         for (key, _) in root.iter() {
+            if self.rep.full() {
+                break;
+            }
             if !SECTIONS.contains(&key.get_ref().as_ref()) {
                 self.rep.at(
                     key.span().start,
