@@ -153,6 +153,14 @@ impl ControllerSettings {
     /// within a step, the MPC within the control loop, the horizon's length); returns
     /// `(field, problem)` for each one out of range, the problem naming the range.
     pub fn validate(&self) -> Vec<(&'static str, String)> {
+        let mut out = self.range_problems();
+        let bad: Vec<&'static str> = out.iter().map(|(f, _)| *f).collect();
+        out.extend(self.agreement_problems(&bad));
+        out
+    }
+
+    /// Each value against its own range.
+    fn range_problems(&self) -> Vec<(&'static str, String)> {
         use ranges::*;
         let checks = [
             ("control_dt_s", self.control_dt_s, CONTROL_DT_S, "s"),
@@ -248,11 +256,16 @@ impl ControllerSettings {
                 "s",
             ),
         ];
-        let mut out: Vec<(&'static str, String)> = checks
+        checks
             .into_iter()
             .filter_map(|(name, v, range, unit)| range.check(v, unit).map(|m| (name, m)))
-            .collect();
-        let bad = |name: &str| out.iter().any(|(f, _)| *f == name);
+            .collect()
+    }
+
+    /// The values that must agree, among those in range (`bad` lists the others).
+    fn agreement_problems(&self, bad: &[&str]) -> Vec<(&'static str, String)> {
+        use ranges::MPC_HORIZON_S;
+        let bad = |name: &str| bad.contains(&name);
         let mut joint = Vec::new();
         if !bad("swing_duration_s")
             && !bad("step_duration_s")
@@ -290,8 +303,7 @@ impl ControllerSettings {
                 ),
             ));
         }
-        out.extend(joint);
-        out
+        joint
     }
 }
 

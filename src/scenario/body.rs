@@ -108,6 +108,46 @@ impl Loader<'_, '_, '_> {
         } else {
             format!("primitive `{}`", p.name)
         };
+        let shape = self.primitive_shape(i, p, &label);
+        let mut ok = shape.is_some();
+        if let Some(problem) = position_problem(&p.position) {
+            self.at(&path("position"), format!("{label}: position {problem}"));
+            ok = false;
+        }
+        if !finite3(&p.rpy_rad) {
+            self.at(&path("rpy_rad"), format!("{label}: rpy_rad must be finite"));
+            ok = false;
+        }
+        let shape = shape.filter(|_| ok)?;
+        let prim = Primitive {
+            name: p.name.clone(),
+            shape,
+            position: p.position.into(),
+            rpy_rad: p.rpy_rad.into(),
+        };
+        let (lo, _) = shape_bounds(&prim.placed());
+        if lo.z < -0.01 {
+            self.at(
+                &path("position"),
+                format!(
+                    "{label} extends below the ground (lowest z = {} m): raise its position",
+                    compact_mm(lo.z)
+                ),
+            );
+            return None;
+        }
+        Some(prim)
+    }
+
+    /// The shape of primitive `i` (labelled `label` in messages), its sizes in range.
+    fn primitive_shape(
+        &mut self,
+        i: usize,
+        p: &PrimitiveFile,
+        label: &str,
+    ) -> Option<PrimitiveShape> {
+        let base = [Seg::Key("vehicle"), Seg::Key("primitives"), Seg::Index(i)];
+        let path = |k: &'static str| [base[0], base[1], base[2], Seg::Key(k)];
         let mut ok = true;
         let mut positive = |me: &mut Self, key: &'static str, v: Option<f64>| -> f64 {
             match v {
@@ -193,35 +233,7 @@ impl Loader<'_, '_, '_> {
                 }
             }
         };
-        if let Some(problem) = position_problem(&p.position) {
-            self.at(&path("position"), format!("{label}: position {problem}"));
-            ok = false;
-        }
-        if !finite3(&p.rpy_rad) {
-            self.at(&path("rpy_rad"), format!("{label}: rpy_rad must be finite"));
-            ok = false;
-        }
-        if !ok {
-            return None;
-        }
-        let prim = Primitive {
-            name: p.name.clone(),
-            shape,
-            position: p.position.into(),
-            rpy_rad: p.rpy_rad.into(),
-        };
-        let (lo, _) = shape_bounds(&prim.placed());
-        if lo.z < -0.01 {
-            self.at(
-                &path("position"),
-                format!(
-                    "{label} extends below the ground (lowest z = {} m): raise its position",
-                    compact_mm(lo.z)
-                ),
-            );
-            return None;
-        }
-        Some(prim)
+        ok.then_some(shape)
     }
 
     fn mesh(&mut self, m: &MeshFile) -> Option<VehicleMesh> {

@@ -265,53 +265,9 @@ fn mutate_once(rng: &mut ChaCha8Rng, text: &[u8], mesh: &str) -> Vec<u8> {
     let pick_line = |rng: &mut ChaCha8Rng| rng.gen_range(0..lines.len().max(1));
     match rng.gen_range(0..12) {
         // A number replaced by an extreme, or scaled.
-        0 | 1 => {
-            let starts: Vec<usize> = s
-                .char_indices()
-                .filter(|&(i, c)| {
-                    (c.is_ascii_digit() || c == '-')
-                        && (i == 0 || !s.as_bytes()[i - 1].is_ascii_alphanumeric())
-                })
-                .map(|(i, _)| i)
-                .collect();
-            if starts.is_empty() {
-                return text.to_vec();
-            }
-            let a = starts[rng.gen_range(0..starts.len())];
-            let len = s[a..]
-                .find(|c: char| !(c.is_ascii_digit() || "+-.eE_".contains(c)))
-                .unwrap_or(s.len() - a);
-            let old: f64 = s[a..a + len].parse().unwrap_or(1.0);
-            let new = if rng.gen_bool(0.5) {
-                EXTREMES[rng.gen_range(0..EXTREMES.len())].to_string()
-            } else {
-                let k: i32 = rng.gen_range(-12..=12);
-                format!(
-                    "{:?}",
-                    old * 10f64.powi(k) * if rng.gen_bool(0.2) { -1.0 } else { 1.0 }
-                )
-            };
-            format!("{}{}{}", &s[..a], new, &s[a + len..]).into_bytes()
-        }
+        0 | 1 => replace_number(rng, text, &s),
         // A section (from its header to the next) dropped or duplicated.
-        2 | 3 => {
-            let heads: Vec<usize> = (0..lines.len())
-                .filter(|&i| lines[i].trim_start().starts_with('['))
-                .collect();
-            if heads.is_empty() {
-                return text.to_vec();
-            }
-            let h = rng.gen_range(0..heads.len());
-            let (a, b) = (heads[h], heads.get(h + 1).copied().unwrap_or(lines.len()));
-            let section: String = lines[a..b].concat();
-            let mut out: String = lines[..a].concat();
-            if rng.gen_bool(0.5) {
-                out += &section;
-                out += &section;
-            }
-            out += &lines[b..].concat();
-            out.into_bytes()
-        }
+        2 | 3 => drop_or_double_section(rng, text, &lines),
         // A byte flipped or replaced.
         4 => {
             let mut b = text.to_vec();
@@ -358,35 +314,9 @@ fn mutate_once(rng: &mut ChaCha8Rng, text: &[u8], mesh: &str) -> Vec<u8> {
             l.concat().into_bytes()
         }
         // A string value replaced.
-        9 => {
-            let quotes: Vec<usize> = s.match_indices('"').map(|(i, _)| i).collect();
-            if quotes.len() < 2 {
-                return text.to_vec();
-            }
-            let q = rng.gen_range(0..quotes.len() / 2) * 2;
-            let (a, b) = (quotes[q], quotes[q + 1]);
-            let new = STRINGS[rng.gen_range(0..STRINGS.len())];
-            format!("{}\"{}\"{}", &s[..a], new.escape_default(), &s[b + 1..]).into_bytes()
-        }
+        9 => replace_string(rng, text, &s),
         // An array grown or shrunk by one element.
-        10 => {
-            let opens: Vec<usize> = s.match_indices("= [").map(|(i, _)| i + 2).collect();
-            if opens.is_empty() {
-                return text.to_vec();
-            }
-            let a = opens[rng.gen_range(0..opens.len())];
-            let Some(close) = s[a..].find(']').map(|c| a + c) else {
-                return text.to_vec();
-            };
-            let inner = &s[a + 1..close];
-            let mut items: Vec<String> = inner.split(',').map(|x| x.trim().to_string()).collect();
-            if rng.gen_bool(0.5) && items.len() > 1 {
-                items.pop();
-            } else {
-                items.push(EXTREMES[rng.gen_range(0..EXTREMES.len())].to_string());
-            }
-            format!("{}[{}]{}", &s[..a], items.join(", "), &s[close + 1..]).into_bytes()
-        }
+        10 => resize_array(rng, text, &s),
         // The body given as the fuzzed mesh.
         _ => {
             let i = lines
@@ -401,6 +331,88 @@ fn mutate_once(rng: &mut ChaCha8Rng, text: &[u8], mesh: &str) -> Vec<u8> {
             l.concat().into_bytes()
         }
     }
+}
+
+/// A number replaced by an extreme, or scaled.
+fn replace_number(rng: &mut ChaCha8Rng, text: &[u8], s: &str) -> Vec<u8> {
+    let starts: Vec<usize> = s
+        .char_indices()
+        .filter(|&(i, c)| {
+            (c.is_ascii_digit() || c == '-')
+                && (i == 0 || !s.as_bytes()[i - 1].is_ascii_alphanumeric())
+        })
+        .map(|(i, _)| i)
+        .collect();
+    if starts.is_empty() {
+        return text.to_vec();
+    }
+    let a = starts[rng.gen_range(0..starts.len())];
+    let len = s[a..]
+        .find(|c: char| !(c.is_ascii_digit() || "+-.eE_".contains(c)))
+        .unwrap_or(s.len() - a);
+    let old: f64 = s[a..a + len].parse().unwrap_or(1.0);
+    let new = if rng.gen_bool(0.5) {
+        EXTREMES[rng.gen_range(0..EXTREMES.len())].to_string()
+    } else {
+        let k: i32 = rng.gen_range(-12..=12);
+        format!(
+            "{:?}",
+            old * 10f64.powi(k) * if rng.gen_bool(0.2) { -1.0 } else { 1.0 }
+        )
+    };
+    format!("{}{}{}", &s[..a], new, &s[a + len..]).into_bytes()
+}
+
+/// A section (from its header to the next) dropped or duplicated.
+fn drop_or_double_section(rng: &mut ChaCha8Rng, text: &[u8], lines: &[&str]) -> Vec<u8> {
+    let heads: Vec<usize> = (0..lines.len())
+        .filter(|&i| lines[i].trim_start().starts_with('['))
+        .collect();
+    if heads.is_empty() {
+        return text.to_vec();
+    }
+    let h = rng.gen_range(0..heads.len());
+    let (a, b) = (heads[h], heads.get(h + 1).copied().unwrap_or(lines.len()));
+    let section: String = lines[a..b].concat();
+    let mut out: String = lines[..a].concat();
+    if rng.gen_bool(0.5) {
+        out += &section;
+        out += &section;
+    }
+    out += &lines[b..].concat();
+    out.into_bytes()
+}
+
+/// A string value replaced.
+fn replace_string(rng: &mut ChaCha8Rng, text: &[u8], s: &str) -> Vec<u8> {
+    let quotes: Vec<usize> = s.match_indices('"').map(|(i, _)| i).collect();
+    if quotes.len() < 2 {
+        return text.to_vec();
+    }
+    let q = rng.gen_range(0..quotes.len() / 2) * 2;
+    let (a, b) = (quotes[q], quotes[q + 1]);
+    let new = STRINGS[rng.gen_range(0..STRINGS.len())];
+    format!("{}\"{}\"{}", &s[..a], new.escape_default(), &s[b + 1..]).into_bytes()
+}
+
+/// An array grown or shrunk by one element.
+fn resize_array(rng: &mut ChaCha8Rng, text: &[u8], s: &str) -> Vec<u8> {
+    let opens: Vec<usize> = s.match_indices("= [").map(|(i, _)| i + 2).collect();
+    if opens.is_empty() {
+        return text.to_vec();
+    }
+    let a = opens[rng.gen_range(0..opens.len())];
+    let Some(close) = s[a..].find(']').map(|c| a + c) else {
+        return text.to_vec();
+    };
+    let inner = &s[a + 1..close];
+    let mut items: Vec<String> = inner.split(',').map(|x| x.trim().to_string()).collect();
+    if rng.gen_bool(0.5) && items.len() > 1 {
+        items.pop();
+    } else {
+        items.push(EXTREMES[rng.gen_range(0..EXTREMES.len())].to_string());
+    }
+    format!("{}[{}]{}", &s[..a], items.join(", "), &s[close + 1..]).into_bytes()
 }
 
 /// `text` with only `1..=max_targets` of its `[[targets]]` entries (a random choice, in order).
