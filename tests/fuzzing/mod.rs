@@ -616,7 +616,23 @@ impl Tally {
         };
         let quiet = std::panic::take_hook();
         std::panic::set_hook(Box::new(|_| {}));
+        // Progress on long runs: a line every 5 %.
+        let report_every = if range.len() >= 10_000 {
+            range.len() / 20
+        } else {
+            usize::MAX
+        };
+        let total = range.len();
         for k in range {
+            if t.inputs > 0 && t.inputs % report_every == 0 {
+                eprintln!(
+                    "{}/{total} inputs, {} accepted, {} failing so far, {:.0} s",
+                    t.inputs,
+                    t.accepted,
+                    t.panics.len() + t.over_time.len() + t.over_memory.len() + t.broken.len(),
+                    t0.elapsed().as_secs_f64()
+                );
+            }
             t.inputs += 1;
             let start = start_peak();
             let begun = Instant::now();
