@@ -5,8 +5,8 @@
 //! or not) under a time and a memory budget (a counting global allocator): the planner must
 //! return a plan or explain the unreachable targets, never panic, never run over the budget.
 //!
-//! CI runs 60 inputs; `INSPECT_FUZZ_INPUTS=100000 cargo test --release --test fuzz_planner --
-//! --nocapture` runs 100,000 (`scenarios/README.md`, "Fuzzing").
+//! CI runs 60 inputs; `INSPECT_FUZZ_INPUTS=10000 cargo test --release --test fuzz_planner --
+//! --nocapture` runs 10,000 (`scenarios/README.md`, "Fuzzing").
 
 mod fuzzing;
 
