@@ -24,7 +24,8 @@ static ALLOCATOR: fuzzing::CountingAllocator = fuzzing::CountingAllocator;
 
 /// Inputs in CI.
 const CI_INPUTS: usize = 60;
-/// Longest a plan may take, s (a 3-target plan takes about 0.05 s, its unreachable targets' diagnosis 0.3 s each).
+/// Most CPU time a plan may take, s (a 3-target plan takes about 0.1 s; three targets at the
+/// finest lattice allowed, 5 mm, that no heading reaches take 11 s: stage 1 tries eight headings).
 const TIME_BUDGET: Duration = Duration::from_secs(20);
 /// Most memory a plan may hold at once, bytes.
 const MEMORY_BUDGET: usize = 2 << 30;

@@ -20,7 +20,7 @@ static ALLOCATOR: fuzzing::CountingAllocator = fuzzing::CountingAllocator;
 
 /// Inputs in CI.
 const CI_INPUTS: usize = 2_000;
-/// Longest a load may take, s.
+/// Most CPU time a load may take, s.
 const TIME_BUDGET: Duration = Duration::from_secs(2);
 /// Most memory a load may hold at once, bytes.
 const MEMORY_BUDGET: usize = 512 << 20;

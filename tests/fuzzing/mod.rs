@@ -55,6 +55,18 @@ unsafe impl GlobalAlloc for CountingAllocator {
     }
 }
 
+/// CPU time of this process so far (every thread, user and system), s.
+pub fn cpu_s() -> f64 {
+    // SAFETY: getrusage only writes the struct it is given.
+    let mut u: libc::rusage = unsafe { std::mem::zeroed() };
+    // SAFETY: `u` is a valid, writable rusage.
+    if unsafe { libc::getrusage(libc::RUSAGE_SELF, &mut u) } != 0 {
+        return 0.0;
+    }
+    let t = |tv: libc::timeval| tv.tv_sec as f64 + tv.tv_usec as f64 * 1e-6;
+    t(u.ru_utime) + t(u.ru_stime)
+}
+
 /// Starts measuring one input's peak: returns the bytes in use now.
 pub fn start_peak() -> usize {
     let now = IN_USE.load(Ordering::Relaxed);
@@ -574,6 +586,9 @@ pub fn write_mesh(rng: &mut ChaCha8Rng, dir: &Path) -> PathBuf {
     path
 }
 
+/// The wall-clock allowance of an input, in multiples of its CPU budget.
+pub const WALL_FACTOR: f64 = 6.0;
+
 /// What a run found.
 #[derive(Debug, Default)]
 pub struct Tally {
@@ -585,14 +600,16 @@ pub struct Tally {
     pub planned: usize,
     /// Panics (each input's index).
     pub panics: Vec<usize>,
-    /// Inputs over the time budget (index, seconds).
-    pub over_time: Vec<(usize, f64)>,
+    /// Inputs over the time budget (index, CPU seconds, wall seconds).
+    pub over_time: Vec<(usize, f64, f64)>,
     /// Inputs over the memory budget (index, bytes).
     pub over_memory: Vec<(usize, usize)>,
     /// Inputs whose result broke a property (index, what).
     pub broken: Vec<(usize, String)>,
-    /// Slowest input (index, seconds) and largest peak (index, bytes).
+    /// Slowest input (index, CPU seconds).
     pub slowest: (usize, f64),
+    /// Slowest input by the wall clock (index, seconds).
+    pub slowest_wall: (usize, f64),
     /// Largest peak memory (index, bytes).
     pub largest: (usize, usize),
     /// Wall time, s.
@@ -601,7 +618,9 @@ pub struct Tally {
 
 impl Tally {
     /// Runs `inputs` inputs through `one` (which returns whether the input was accepted and
-    /// planned, or a broken property), under a time and a memory budget each.
+    /// planned, or a broken property), under a time and a memory budget each. The time budget
+    /// is CPU time (every thread), which other work on the machine does not inflate; the wall
+    /// clock gets [`WALL_FACTOR`] times as much, which catches an input blocked without working.
     pub fn run(
         inputs: usize,
         time_budget: Duration,
@@ -636,12 +655,14 @@ impl Tally {
             t.inputs += 1;
             let start = start_peak();
             let begun = Instant::now();
+            let cpu0 = cpu_s();
             let result = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| one(k)));
-            let s = begun.elapsed().as_secs_f64();
+            let wall = begun.elapsed().as_secs_f64();
+            let s = cpu_s() - cpu0;
             let peak = peak_since(start);
             if std::env::var_os("INSPECT_FUZZ_LOG").is_some() {
                 eprintln!(
-                    "input {k}: {s:.3} s, {peak} bytes, {:?}",
+                    "input {k}: {s:.3} s CPU, {wall:.3} s wall, {peak} bytes, {:?}",
                     result.as_ref().ok()
                 );
             }
@@ -653,14 +674,18 @@ impl Tally {
                 Ok(Err(what)) => t.broken.push((k, what)),
                 Err(_) => t.panics.push(k),
             }
-            if s > time_budget.as_secs_f64() {
-                t.over_time.push((k, s));
+            let budget = time_budget.as_secs_f64();
+            if s > budget || wall > WALL_FACTOR * budget {
+                t.over_time.push((k, s, wall));
             }
             if peak > memory_budget {
                 t.over_memory.push((k, peak));
             }
             if s > t.slowest.1 {
                 t.slowest = (k, s);
+            }
+            if wall > t.slowest_wall.1 {
+                t.slowest_wall = (k, wall);
             }
             if peak > t.largest.1 {
                 t.largest = (k, peak);
@@ -674,7 +699,7 @@ impl Tally {
     /// The one-line summary.
     pub fn summary(&self, name: &str) -> String {
         format!(
-            "{name}: {} inputs, {} accepted, {} planned; {} panics, {} over the time budget, {} over the memory budget, {} broken properties; slowest input {} ({:.3} s), largest peak {} ({:.1} MB); wall {:.1} s",
+            "{name}: {} inputs, {} accepted, {} planned; {} panics, {} over the time budget, {} over the memory budget, {} broken properties; slowest input {} ({:.3} s CPU), slowest by the clock {} ({:.3} s), largest peak {} ({:.1} MB); wall {:.1} s",
             self.inputs,
             self.accepted,
             self.planned,
@@ -684,6 +709,8 @@ impl Tally {
             self.broken.len(),
             self.slowest.0,
             self.slowest.1,
+            self.slowest_wall.0,
+            self.slowest_wall.1,
             self.largest.0,
             self.largest.1 as f64 / 1e6,
             self.wall_s
