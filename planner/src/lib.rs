@@ -8,11 +8,13 @@
 // Links the Cbc libraries built from source, so good_lp's `coin_cbc` needs no system library.
 extern crate cbc_src;
 
+pub mod budget;
 pub mod collision;
 pub mod error;
 pub mod ik_sampling;
 pub mod overlap;
 pub mod plan;
+pub mod reachability;
 pub mod region;
 pub mod route;
 mod select_stage;
@@ -27,6 +29,7 @@ pub mod travel;
 
 pub use error::Error;
 pub use plan::{Method, Plan, Stance, StanceSequence, plan, plan_with_model, region_iou};
+pub use reachability::{PlanOptions, plan_with_options};
 pub use route::trajectory::WalkingLimits;
 pub use route::{Route, RouteLeg, RouteStance};
 pub use settings::{CostModel, PlannerSettings, RouteSettings, TravelDistance};

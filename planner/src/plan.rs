@@ -5,6 +5,7 @@ use crate::collision::ParryVehicle;
 use crate::error::Error;
 use crate::ik_sampling::{ArmModel, SamplingEffort};
 use crate::overlap::{Arrangement, Piece, Region};
+use crate::reachability::Sampled;
 use crate::region::{CellMask, EdgePolygon, Lattice};
 use crate::route::Route;
 use crate::select_stage::{NaiveStance, SelectInput};
@@ -163,6 +164,10 @@ pub struct Plan {
     pub grid_cell_m: f64,
     /// Timings and counters.
     pub stats: PlannerStats,
+    /// Targets left out because no base position reaches them (only with
+    /// [`crate::PlanOptions::skip_unreachable`]), each with its diagnosis; their indices are
+    /// those of the problem given, not of [`Plan::targets`].
+    pub skipped: Vec<crate::reachability::Unreachable>,
 }
 
 /// Plans with the shipped Kuavo 4Pro model.
@@ -245,17 +250,30 @@ fn has_margin_cell(
     })
 }
 
-/// Plans with a given robot model; `progress` receives a line when each stage starts.
+/// Plans with a given robot model; `progress` receives a line when each stage starts. A target
+/// no base position reaches fails the plan with [`Error::Unreachable`], which explains it
+/// ([`crate::plan_with_options`] can plan the others instead).
 pub fn plan_with_model(
     problem: &PlanningProblem,
     model: &Model,
     method: Method,
     progress: &(dyn Fn(&str) + Sync),
 ) -> Result<Plan, Error> {
+    crate::reachability::plan_with_options(problem, model, method, &Default::default(), progress)
+}
+
+/// The setup (after the resource check of [`crate::budget`]) and stage 1: each target's
+/// IK-sampled region; a target no cell reaches gets an empty one.
+pub(crate) fn sample_stage(
+    problem: &PlanningProblem,
+    model: &Model,
+    progress: &(dyn Fn(&str) + Sync),
+) -> Result<Sampled, Error> {
     let t_all = Instant::now();
     problem.validate()?;
     let s = &problem.settings;
     let arm = ArmModel::new(model, problem)?;
+    crate::budget::check(s, problem.targets.len(), arm.reach_m())?;
     let sampler = arm.with_tolerances(
         SAMPLING_POSITION_TOLERANCE_M,
         SAMPLING_ORIENTATION_TOLERANCE_RAD,
@@ -339,11 +357,6 @@ pub fn plan_with_model(
         stats.sampling += r.counts;
         stats.targets_without_margin += usize::from(!margin_kept);
         holding.push(margin_kept);
-        if r.mask.is_empty() {
-            return Err(Error::NoFeasibleStance {
-                target: problem.targets[t].id.clone(),
-            });
-        }
         regions.push(Region {
             target: t,
             group,
@@ -353,6 +366,38 @@ pub fn plan_with_model(
         });
     }
     stats.ik_s = t_ik.elapsed().as_secs_f64();
+    Ok(Sampled {
+        t_all,
+        arm,
+        env,
+        travel,
+        lattice,
+        stats,
+        regions,
+        holding,
+    })
+}
+
+/// Stages 2 to 4 on the regions of `sampled` (none empty), and the plan.
+pub(crate) fn select_stage(
+    problem: &PlanningProblem,
+    model: &Model,
+    sampled: Sampled,
+    method: Method,
+    progress: &(dyn Fn(&str) + Sync),
+) -> Result<Plan, Error> {
+    let Sampled {
+        t_all,
+        arm,
+        env,
+        travel,
+        lattice,
+        mut stats,
+        regions,
+        holding,
+    } = sampled;
+    let s = &problem.settings;
+    let n = problem.targets.len();
 
     // Stage 2: overlaps.
     progress("overlap: arrangement of the regions");
@@ -726,6 +771,7 @@ pub fn plan_with_model(
         inflated_footprint_m: travel.obstacle.clone(),
         grid_cell_m: s.grid_cell_m,
         stats,
+        skipped: Vec::new(),
     })
 }
 

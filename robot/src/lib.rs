@@ -30,6 +30,7 @@ pub mod jacobian;
 pub mod kinematics;
 pub mod math;
 pub mod model;
+pub mod number;
 pub mod planar;
 pub mod rnea;
 pub mod spatial;
