@@ -132,6 +132,16 @@ pub fn render(report: &AblationReport, min_tolerance_radius_m: f64) -> String {
     s
 }
 
+/// The scatter plot's frame: its centre on the target and its scale.
+struct ScatterFrame {
+    cx: f64,
+    cy: f64,
+    px_per_m: f64,
+    extent_m: f64,
+}
+
+/// Panel (a): each trial's final base position about the target, in a frame large enough for
+/// the farthest, with the minimum tolerance circle, a scale bar and a legend.
 fn scatter(s: &mut String, report: &AblationReport, tol_m: f64) {
     let [tx, ty, _] = report.config.target;
     let mut extent_m: f64 = tol_m.max(0.01);
@@ -146,13 +156,43 @@ fn scatter(s: &mut String, report: &AblationReport, tol_m: f64) {
     let half = SC_SIZE / 2.0;
     let (cx, cy) = (SC_X0 + half, SC_Y0 + half);
     let px_per_m = half / extent_m;
-    let to_px = |dx: f64, dy: f64| (cx + dx * px_per_m, cy - dy * px_per_m);
     let _ = writeln!(
         s,
         r#"<text x="{cx}" y="{:.1}" text-anchor="middle" font-size="13">(a) final base positions</text>"#,
         SC_Y0 - 10.0
     );
-    // Grid and ticks in cm relative to the target.
+    let frame = ScatterFrame {
+        cx,
+        cy,
+        px_per_m,
+        extent_m,
+    };
+    scatter_grid(s, &frame, [tx, ty]);
+    // Minimum tolerance circle and the target.
+    let _ = writeln!(
+        s,
+        r#"<circle class="tolerance" cx="{cx}" cy="{cy}" r="{:.2}" fill="none" stroke="black" stroke-width="1.5"/>"#,
+        tol_m * px_per_m
+    );
+    let _ = writeln!(
+        s,
+        r#"<path class="target" d="M{:.1} {cy}h12M{cx} {:.1}v12" stroke="black" stroke-width="1"/>"#,
+        cx - 6.0,
+        cy - 6.0
+    );
+    scatter_points(s, report, &frame, [tx, ty]);
+    scatter_scale_bar(s, &frame);
+    scatter_legend(s, report, tol_m);
+}
+
+/// Grid lines and ticks every nice step in cm from the target, the box and the axis labels.
+fn scatter_grid(s: &mut String, f: &ScatterFrame, [tx, ty]: [f64; 2]) {
+    let ScatterFrame {
+        cx,
+        cy,
+        px_per_m,
+        extent_m,
+    } = *f;
     let step_cm = nice_step(extent_m * 100.0 * 2.0 / 6.0);
     let n = (extent_m * 100.0 / step_cm).floor() as i64;
     let _ = writeln!(s, r##"<g stroke="#e5e5e5" stroke-width="1">"##);
@@ -195,19 +235,11 @@ fn scatter(s: &mut String, report: &AblationReport, tol_m: f64) {
         SC_X0 - 42.0,
         SC_X0 - 42.0
     );
-    // Minimum tolerance circle and the target.
-    let _ = writeln!(
-        s,
-        r#"<circle class="tolerance" cx="{cx}" cy="{cy}" r="{:.2}" fill="none" stroke="black" stroke-width="1.5"/>"#,
-        tol_m * px_per_m
-    );
-    let _ = writeln!(
-        s,
-        r#"<path class="target" d="M{:.1} {cy}h12M{cx} {:.1}v12" stroke="black" stroke-width="1"/>"#,
-        cx - 6.0,
-        cy - 6.0
-    );
-    // Points.
+}
+
+/// One mark per trial: a dot for single steps, a cross for velocity only, faint when it fell.
+fn scatter_points(s: &mut String, report: &AblationReport, f: &ScatterFrame, [tx, ty]: [f64; 2]) {
+    let to_px = |dx: f64, dy: f64| (f.cx + dx * f.px_per_m, f.cy - dy * f.px_per_m);
     for c in &report.conditions {
         let col = colour(c.condition);
         let name = match c.condition {
@@ -239,7 +271,11 @@ fn scatter(s: &mut String, report: &AblationReport, tol_m: f64) {
             }
         }
     }
-    // Scale bar, bottom left inside the plot.
+}
+
+/// A scale bar, bottom left inside the plot.
+fn scatter_scale_bar(s: &mut String, f: &ScatterFrame) {
+    let (extent_m, px_per_m) = (f.extent_m, f.px_per_m);
     let bar_cm = nice_step(extent_m * 100.0 / 2.5);
     let bar_px = bar_cm / 100.0 * px_per_m;
     let (bx, by) = (SC_X0 + 14.0, SC_Y0 + SC_SIZE - 16.0);
@@ -256,7 +292,10 @@ fn scatter(s: &mut String, report: &AblationReport, tol_m: f64) {
         tick_label(bar_cm),
         x2 = bx + bar_px
     );
-    // Legend, top left inside the plot.
+}
+
+/// The legend, top left inside the plot.
+fn scatter_legend(s: &mut String, report: &AblationReport, tol_m: f64) {
     let (lx, ly) = (SC_X0 + 10.0, SC_Y0 + 10.0);
     let _ = writeln!(
         s,
