@@ -5,6 +5,9 @@
 pub mod ablation;
 pub mod calibration;
 pub mod inspection;
+pub mod observer;
 pub mod planning;
+#[cfg(feature = "rerun")]
+pub mod recording;
 pub mod scenario;
 pub mod trial;

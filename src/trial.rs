@@ -5,6 +5,7 @@
 //! controller for 26 joint commands, and steps the physics with them. The MPC runs synchronously
 //! inside the controller's tick (physics paused), so the same seed gives a bit-identical trial.
 
+use crate::observer::{Scene, Tap, TrialObserver};
 use anyhow::Context;
 use controller::{
     ControllerSettings, PlanarPose, StateEstimate, VelocityCommand, WalkingController,
@@ -232,11 +233,13 @@ fn trace_sample(est: &StateEstimate, st: &sim::SimState, ctl: &WalkingController
     }
 }
 
-/// Runs one walking trial from the standing start.
-pub fn run_walk_trial(cfg: &WalkTrialConfig) -> anyhow::Result<WalkTrialReport> {
-    let model = robot::kuavo_4pro().context("loading the Kuavo model")?;
-    let mut world = SimWorld::new(&model, &cfg.sim).context("building the simulator")?;
-    let mut q = sim::standing_configuration(&model, cfg.controller.base_height_m)
+/// The standing configuration at the trial's start pose (explicit, or the origin with the seeded
+/// jitter).
+fn start_configuration(
+    cfg: &WalkTrialConfig,
+    model: &robot::Model,
+) -> anyhow::Result<DVector<f64>> {
+    let mut q = sim::standing_configuration(model, cfg.controller.base_height_m)
         .context("standing configuration")?;
     let (dx, dy, dyaw) = match cfg.start {
         Some(p) => (p.x_m, p.y_m, p.yaw_rad),
@@ -254,6 +257,23 @@ pub fn run_walk_trial(cfg: &WalkTrialConfig) -> anyhow::Result<WalkTrialReport> 
         UnitQuaternion::from_euler_angles(0.0, 0.0, dyaw),
     );
     robot::configuration::set_base_pose(q.as_mut_slice(), &(jitter * base));
+    Ok(q)
+}
+
+/// Runs one walking trial from the standing start.
+pub fn run_walk_trial(cfg: &WalkTrialConfig) -> anyhow::Result<WalkTrialReport> {
+    run_observed_walk_trial(cfg, None)
+}
+
+/// [`run_walk_trial`] with an observer (the goal as its scene, then the trial's frames and MPC
+/// solves); the report is the same with or without it.
+pub fn run_observed_walk_trial(
+    cfg: &WalkTrialConfig,
+    observer: Option<&mut dyn TrialObserver>,
+) -> anyhow::Result<WalkTrialReport> {
+    let model = robot::kuavo_4pro().context("loading the Kuavo model")?;
+    let mut world = SimWorld::new(&model, &cfg.sim).context("building the simulator")?;
+    let q = start_configuration(cfg, &model)?;
     let v = DVector::zeros(model.nv);
     world
         .set_configuration(q.as_slice(), v.as_slice())
@@ -281,9 +301,12 @@ pub fn run_walk_trial(cfg: &WalkTrialConfig) -> anyhow::Result<WalkTrialReport> 
     let mut trace = Vec::new();
     let max_ticks = (cfg.max_time_s / dt).ceil() as usize;
     let efforts: Vec<f64> = model.joints.iter().map(|j| j.effort_nm).collect();
+    let mut tap = Tap::new(observer, dt);
+    tap.scene(|| Scene::open_ground(&model, &cfg.task));
     for tick in 0..max_ticks {
         let cmds = ctl.step(&est).context("controller tick")?;
         let st = world.step(&cmds).context("physics step")?;
+        tap.after_step(tick + 1, st, &ctl, 0);
         est.t_s = st.t_s;
         est.q.copy_from(&st.q);
         est.v.copy_from(&st.v);

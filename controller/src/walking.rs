@@ -364,6 +364,12 @@ impl WalkingController {
         self.solution.as_ref()
     }
 
+    /// Time of the state the last MPC solve started from, s: its predicted state `x_k` (in
+    /// [`last_solution`](Self::last_solution)) is for this time plus `k` MPC intervals.
+    pub fn last_solve_t_s(&self) -> Option<f64> {
+        self.last_mpc_t_s
+    }
+
     /// The problem of the last MPC solve.
     pub fn last_problem(&self) -> Option<&CentroidalProblem> {
         self.last_problem.as_ref()

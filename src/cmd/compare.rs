@@ -1,15 +1,16 @@
-//! `inspect compare SCENARIO [--seed S] [--max-time S] --out DIR`: the paper's car-inspection
-//! experiment (section V.C.3): the same trial with the MIP plan and with the naive plan, run in
-//! parallel (one thread each). Writes `DIR/mip/`, `DIR/naive/` (as `inspect run`) and
-//! `DIR/compare.json`, and prints the side-by-side table. Exit code 0 when both trials
-//! completed, 1 otherwise.
+//! `inspect compare SCENARIO [--seed S] [--max-time S] --out DIR [--record FILE.rrd]`: the paper's
+//! car-inspection experiment (section V.C.3): the same trial with the MIP plan and with the naive
+//! plan, run in parallel (one thread each). Writes `DIR/mip/`, `DIR/naive/` (as `inspect run`) and
+//! `DIR/compare.json` (and, with `--record`, one recording per plan), and prints the side-by-side
+//! table. Exit code 0 when both trials completed, 1 otherwise.
 
+use super::record;
 use super::run::{
     check_max_time, load_scenario, prepare_out_dir, stderr_progress, unreachable_exit,
     write_files_atomically, write_report,
 };
 use anyhow::Context;
-use inspect::inspection::{InspectionReport, InspectionTrialConfig, run_inspection_trial};
+use inspect::inspection::{InspectionReport, InspectionTrialConfig, run_observed_inspection_trial};
 use planner::Method;
 use serde::Serialize;
 use std::path::PathBuf;
@@ -29,6 +30,10 @@ pub struct Args {
     /// Output directory.
     #[arg(long)]
     pub out: PathBuf,
+    /// Write a 3D recording of each trial for the Rerun viewer, one file per plan: `FILE.rrd`
+    /// gives `FILE-mip.rrd` and `FILE-naive.rrd`; needs a build with `--features rerun`.
+    #[arg(long, value_name = "FILE.rrd")]
+    pub record: Option<PathBuf>,
 }
 
 /// One column of the comparison.
@@ -241,13 +246,24 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         c
     };
     let (cfg_mip, cfg_naive) = (config(Method::Mip), config(Method::Naive));
+    let rec_path = |plan| args.record.as_ref().map(|p| record::per_plan_path(p, plan));
+    let (path_mip, path_naive) = (rec_path("mip"), rec_path("naive"));
+    let mut rec_mip = record::open(path_mip.as_deref(), "mip")?;
+    let mut rec_naive = record::open(path_naive.as_deref(), "naive")?;
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(2)
         .build()
         .context("starting the trial threads")?;
     let (mip, naive) = pool.join(
-        || run_inspection_trial(&cfg_mip, &stderr_progress(Some("[mip]".into()), false)),
-        || run_inspection_trial(&cfg_naive, &stderr_progress(Some("[naive]".into()), false)),
+        || {
+            let progress = stderr_progress(Some("[mip]".into()), false);
+            run_observed_inspection_trial(&cfg_mip, &progress, record::observer(&mut rec_mip))
+        },
+        || {
+            let progress = stderr_progress(Some("[naive]".into()), false);
+            let observer = record::observer(&mut rec_naive);
+            run_observed_inspection_trial(&cfg_naive, &progress, observer)
+        },
     );
     let mip = match mip {
         Ok(r) => r,
@@ -269,6 +285,8 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     };
     write_report(&dir_mip, &mip)?;
     write_report(&dir_naive, &naive)?;
+    record::finish(rec_mip, path_mip.as_deref())?;
+    record::finish(rec_naive, path_naive.as_deref())?;
     write_files_atomically(
         &args.out,
         &[(

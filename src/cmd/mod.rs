@@ -5,6 +5,7 @@ pub mod args;
 pub mod calibrate;
 pub mod compare;
 pub mod plan;
+pub mod record;
 pub mod robot;
 pub mod run;
 pub mod scenario;

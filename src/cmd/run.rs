@@ -1,14 +1,15 @@
-//! `inspect run SCENARIO [--plan mip|naive] [--seed S] [--max-time S] --out DIR`: the full
-//! inspection trial (plan, walk to every stance, scan every target, walk to the end) in the
-//! simulator. Writes `DIR/trial.json` (the report), `DIR/trial.svg` (plan view with the walked
-//! path) and `DIR/trace.csv`, each through a temporary file renamed into place, and prints a
-//! summary. Exit code 0 when the trial completed (every target scanned, end reached, no fall),
-//! 1 when it ran but did not, 2 on an error.
+//! `inspect run SCENARIO [--plan mip|naive] [--seed S] [--max-time S] --out DIR [--record
+//! FILE.rrd]`: the full inspection trial (plan, walk to every stance, scan every target, walk to
+//! the end) in the simulator. Writes `DIR/trial.json` (the report), `DIR/trial.svg` (plan view with
+//! the walked path) and `DIR/trace.csv`, each through a temporary file renamed into place, and
+//! prints a summary; `--record` also writes a 3D recording (feature `rerun`, [`super::record`]).
+//! Exit code 0 when the trial completed (every target scanned, end reached, no fall), 1 when it ran
+//! but did not, 2 on an error.
 
 use anyhow::Context;
 use inspect::inspection::{
     InspectionError, InspectionReport, InspectionTrialConfig, TrialPhase, TrialProgress,
-    method_name, run_inspection_trial,
+    method_name, run_observed_inspection_trial,
 };
 use inspect::scenario::Scenario;
 use planner::Method;
@@ -59,6 +60,10 @@ pub struct Args {
     /// Output directory for trial.json, trial.svg and trace.csv.
     #[arg(long)]
     pub out: PathBuf,
+    /// Write a 3D recording of the trial for the Rerun viewer to this file (`rerun FILE.rrd`);
+    /// needs a build with `--features rerun`.
+    #[arg(long, value_name = "FILE.rrd")]
+    pub record: Option<PathBuf>,
 }
 
 /// Loads a scenario with a readable error.
@@ -298,15 +303,19 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     check_max_time(args.max_time)?;
     let scenario = load_scenario(&args.scenario)?;
     prepare_out_dir(&args.out)?;
+    let mut recorder =
+        super::record::open(args.record.as_deref(), method_name(args.plan.method()))?;
     let mut cfg = InspectionTrialConfig::new(scenario, args.plan.method());
     cfg.seed = args.seed;
     cfg.max_time_s = args.max_time;
     let progress = stderr_progress(None, std::io::stderr().is_terminal());
-    let report = match run_inspection_trial(&cfg, &progress) {
+    let observer = super::record::observer(&mut recorder);
+    let report = match run_observed_inspection_trial(&cfg, &progress, observer) {
         Ok(r) => r,
         Err(e) => return unreachable_exit(&args.scenario, e, "inspection trial"),
     };
     write_report(&args.out, &report)?;
+    super::record::finish(recorder, args.record.as_deref())?;
     print!("{}", summary(&report));
     println!(
         "wrote {}, {} and {}",

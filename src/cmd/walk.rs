@@ -1,9 +1,9 @@
-//! `inspect walk --to X,Y[,YAW] [--seed S] [--json] [--single-step | --no-single-step]`: a headless
-//! walking trial from the standing start to a goal, in velocity mode with (by default) the
-//! single-step planner near the goal.
+//! `inspect walk --to X,Y[,YAW] [--seed S] [--json] [--single-step | --no-single-step] [--record
+//! FILE.rrd]`: a headless walking trial from the standing start to a goal, in velocity mode with
+//! (by default) the single-step planner near the goal.
 
 use super::args::{check_simulated_time, parse_pose};
-use inspect::trial::{WalkTask, WalkTrialConfig, run_walk_trial};
+use inspect::trial::{WalkTask, WalkTrialConfig, run_observed_walk_trial};
 use std::process::ExitCode;
 
 /// Arguments of `inspect walk`.
@@ -31,6 +31,10 @@ pub struct Args {
     /// Velocity mode only: stop wherever the gait comes to rest (the ablation's baseline).
     #[arg(long, overrides_with = "single_step")]
     pub no_single_step: bool,
+    /// Write a 3D recording of the trial for the Rerun viewer to this file (`rerun FILE.rrd`);
+    /// needs a build with `--features rerun`.
+    #[arg(long, value_name = "FILE.rrd")]
+    pub record: Option<std::path::PathBuf>,
 }
 
 /// Runs `inspect walk`. Exit code 0 when the goal was reached without a fall, 1 otherwise.
@@ -42,7 +46,9 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     cfg.max_time_s = args.max_time;
     cfg.trace_every = args.trace_every;
     cfg.controller.single_step_enabled = !args.no_single_step;
-    let r = run_walk_trial(&cfg)?;
+    let mut recorder = super::record::open(args.record.as_deref(), "walk")?;
+    let r = run_observed_walk_trial(&cfg, super::record::observer(&mut recorder))?;
+    super::record::finish(recorder, args.record.as_deref())?;
     if args.json {
         println!("{}", serde_json::to_string_pretty(&r)?);
     } else {

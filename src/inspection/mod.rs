@@ -25,6 +25,7 @@ mod scan;
 
 pub use report::*;
 
+use crate::observer::{Tap, TrialObserver, inspection_scene};
 use crate::planning::planning_problem;
 use crate::scenario::Scenario;
 use controller::arm::{ArmReach, ArmReachSettings, ScanTarget, with_payload};
@@ -292,6 +293,7 @@ fn rig<'a>(
     model: &robot::Model,
     problem: &planner::PlanningProblem,
     n_stances: usize,
+    tap: Tap<'a>,
 ) -> InspectionResult<Runner<'a>> {
     let sc = &cfg.scenario;
     let s = &cfg.settings;
@@ -353,6 +355,7 @@ fn rig<'a>(
         contact_ticks_by_stance: Vec::new(),
         leg_path: Vec::new(),
         leg_deviation_m: 0.0,
+        tap,
     })
 }
 
@@ -586,6 +589,16 @@ pub fn run_inspection_trial(
     cfg: &InspectionTrialConfig,
     progress: &dyn Fn(TrialProgress),
 ) -> InspectionResult<InspectionReport> {
+    run_observed_inspection_trial(cfg, progress, None)
+}
+
+/// [`run_inspection_trial`] with an observer, which sees the scene once the plan is made, then
+/// the trial's frames, MPC solves and scanner errors; the report is the same with or without it.
+pub fn run_observed_inspection_trial(
+    cfg: &InspectionTrialConfig,
+    progress: &dyn Fn(TrialProgress),
+    observer: Option<&mut dyn TrialObserver>,
+) -> InspectionResult<InspectionReport> {
     let wall = Instant::now();
     cfg.settings.validate()?;
     if !(cfg.max_time_s.is_finite() && cfg.max_time_s > 0.0) {
@@ -607,7 +620,10 @@ pub fn run_inspection_trial(
     let plan: Plan = planner::plan_with_model(&problem, &model, cfg.method, &|_| {})?;
     let planning_s = t_plan.elapsed().as_secs_f64();
     let n_stances = plan.stances.stances.len();
-    let mut r = rig(cfg, progress, &model, &problem, n_stances)?;
+    let observer = observer.map(|o| o as &mut dyn TrialObserver);
+    let tap = Tap::new(observer, cfg.settings.sim.dt_s);
+    let mut r = rig(cfg, progress, &model, &problem, n_stances, tap)?;
+    r.tap.scene(|| inspection_scene(sc, &plan, &model));
     let loop_wall = Instant::now();
 
     let mut visits = Visits::default();

@@ -6,6 +6,7 @@
 use super::contacts::{ContactContext, ContactReport};
 use super::report::{FallReport, TraceMode, TraceSample};
 use super::{InspectionResult, InspectionTrialConfig, TrialPhase, TrialProgress};
+use crate::observer::Tap;
 use controller::arm::{ArmClearance, ArmReach};
 use controller::navigation::RouteFollower;
 use controller::{ArmCommander, StateEstimate, WalkingController};
@@ -93,6 +94,8 @@ pub(crate) struct Runner<'a> {
     pub leg_path: Vec<[f64; 2]>,
     /// Largest distance of the base from `leg_path` since the leg began, m.
     pub leg_deviation_m: f64,
+    /// The trial's observer, if any (it only reads).
+    pub tap: Tap<'a>,
 }
 
 impl Runner<'_> {
@@ -133,6 +136,7 @@ impl Runner<'_> {
         }
         let st = self.world.step(&cmds)?;
         self.tick += 1;
+        self.tap.after_step(self.tick, st, &self.ctl, self.stance);
         self.est.t_s = st.t_s;
         self.est.q.copy_from(&st.q);
         self.est.v.copy_from(&st.v);

@@ -185,6 +185,8 @@ impl Runner<'_> {
             let (pe, oe) = self
                 .arm
                 .scanner_error(&self.world.state().world_from_end_effector, target);
+            self.tap
+                .scan_error(self.tick, self.est.t_s, &target.id, pe, oe);
             if !dwelling && start_error_m > 0.0 && t_after >= hold_from + settle - steady_s {
                 steady = if pe <= start_error_m { steady + 1 } else { 0 };
             }
