@@ -285,8 +285,10 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     };
     write_report(&dir_mip, &mip)?;
     write_report(&dir_naive, &naive)?;
-    record::finish(rec_mip, path_mip.as_deref())?;
-    record::finish(rec_naive, path_naive.as_deref())?;
+    let recorded = [
+        record::finish(rec_mip, path_mip.as_deref())?,
+        record::finish(rec_naive, path_naive.as_deref())?,
+    ];
     write_files_atomically(
         &args.out,
         &[(
@@ -296,6 +298,9 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     )?;
     print!("{}", table(&c));
     println!("wrote {}", args.out.display());
+    for line in recorded.iter().flatten() {
+        println!("{line}");
+    }
     Ok(if mip.completed && naive.completed {
         ExitCode::SUCCESS
     } else {

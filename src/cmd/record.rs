@@ -48,23 +48,22 @@ pub fn observer(recorder: &mut Option<Recorder>) -> Option<&mut dyn TrialObserve
     return recorder.as_mut().map(|r| match *r {});
 }
 
-/// Writes the recording out and says where it is.
-pub fn finish(recorder: Option<Recorder>, path: Option<&Path>) -> anyhow::Result<()> {
+/// Writes the recording out; returns the line that says where it is.
+pub fn finish(recorder: Option<Recorder>, path: Option<&Path>) -> anyhow::Result<Option<String>> {
     let (Some(recorder), Some(path)) = (recorder, path) else {
-        return Ok(());
+        return Ok(None);
     };
     #[cfg(feature = "rerun")]
     {
         let s = recorder.finish()?;
-        println!(
+        Ok(Some(format!(
             "wrote {} ({} frames to t={:.2} s, {} MPC solves; view with `rerun {}`)",
             path.display(),
             s.frames,
             s.last_frame_t_s,
             s.mpc_solves,
             path.display()
-        );
-        Ok(())
+        )))
     }
     #[cfg(not(feature = "rerun"))]
     {

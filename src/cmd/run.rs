@@ -315,7 +315,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         Err(e) => return unreachable_exit(&args.scenario, e, "inspection trial"),
     };
     write_report(&args.out, &report)?;
-    super::record::finish(recorder, args.record.as_deref())?;
+    let recorded = super::record::finish(recorder, args.record.as_deref())?;
     print!("{}", summary(&report));
     println!(
         "wrote {}, {} and {}",
@@ -323,6 +323,9 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         args.out.join("trial.svg").display(),
         args.out.join("trace.csv").display()
     );
+    if let Some(line) = recorded {
+        println!("{line}");
+    }
     Ok(if report.completed {
         ExitCode::SUCCESS
     } else {

@@ -48,7 +48,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     cfg.controller.single_step_enabled = !args.no_single_step;
     let mut recorder = super::record::open(args.record.as_deref(), "walk")?;
     let r = run_observed_walk_trial(&cfg, super::record::observer(&mut recorder))?;
-    super::record::finish(recorder, args.record.as_deref())?;
+    let recorded = super::record::finish(recorder, args.record.as_deref())?;
     if args.json {
         println!("{}", serde_json::to_string_pretty(&r)?);
     } else {
@@ -83,6 +83,12 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
             "real-time       {:.2}x ({:.1} s wall)",
             r.real_time_factor, r.wall_s
         );
+    }
+    // The JSON report alone on stdout.
+    match (recorded, args.json) {
+        (Some(line), true) => eprintln!("{line}"),
+        (Some(line), false) => println!("{line}"),
+        (None, _) => {}
     }
     Ok(if r.reached && !r.fell {
         ExitCode::SUCCESS
