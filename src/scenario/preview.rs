@@ -191,86 +191,99 @@ pub fn render_svg(scenario: &Scenario) -> String {
         scenario.targets.len()
     );
     for view in [&top, &side] {
-        let _ = writeln!(
-            s,
-            r#"<text x="8" y="{:.1}" font-size="12">{}</text>"#,
-            view.top_px + 14.0,
-            view.title
-        );
-        // Ground line in the side view.
-        if view.axes[1] == 2 {
-            let (x0, y0) = view.px(&Vector3::new(lo.x - MARGIN_M, 0.0, 0.0));
-            let (x1, _) = view.px(&Vector3::new(hi.x + MARGIN_M, 0.0, 0.0));
-            let _ = writeln!(
-                s,
-                r##"<line x1="{x0:.1}" y1="{y0:.1}" x2="{x1:.1}" y2="{y0:.1}" stroke="#7f8c8d" stroke-dasharray="6,4"/>"##
-            );
-        }
-        // World axes at the origin.
-        let (ox, oy) = view.px(&Vector3::zeros());
-        let mut ex = Vector3::zeros();
-        ex[view.axes[0]] = 0.3;
-        let mut ey = Vector3::zeros();
-        ey[view.axes[1]] = 0.3;
-        let (ax, ay) = view.px(&ex);
-        let (bx, by) = view.px(&ey);
-        let _ = writeln!(
-            s,
-            r##"<line x1="{ox:.1}" y1="{oy:.1}" x2="{ax:.1}" y2="{ay:.1}" stroke="#e74c3c"/><line x1="{ox:.1}" y1="{oy:.1}" x2="{bx:.1}" y2="{by:.1}" stroke="#27ae60"/>"##
-        );
-        for (outline, shape) in outlines.iter().zip(&body) {
-            let pts: Vec<[f64; 2]> = outline
-                .iter()
-                .map(|p| {
-                    let (x, y) = view.px(p);
-                    [x, y]
-                })
-                .collect();
-            let poly: Vec<String> = hull(pts)
-                .iter()
-                .map(|p| format!("{:.1},{:.1}", p[0], p[1]))
-                .collect();
-            let fill = match shape.geometry {
-                Geometry::Cylinder { .. } => "#555555",
-                _ => "#aab7c4",
-            };
-            let _ = writeln!(
-                s,
-                r##"<polygon points="{}" fill="{fill}" fill-opacity="0.35" stroke="#34495e" stroke-width="1"/>"##,
-                poly.join(" ")
-            );
-        }
-        for t in &scenario.targets {
-            let (x, y) = view.px(&t.position);
-            let (nx, ny) = view.px(&(t.position + NORMAL_LEN_M * t.normal));
-            let color = match t.kind {
-                super::TargetKind::Gap => "#c0392b",
-                super::TargetKind::Flush => "#8e44ad",
-            };
-            let _ = writeln!(
-                s,
-                r##"<line x1="{x:.1}" y1="{y:.1}" x2="{nx:.1}" y2="{ny:.1}" stroke="#c0392b" stroke-width="1.5" marker-end="url(#arrow)"/><circle cx="{x:.1}" cy="{y:.1}" r="3.5" fill="{color}"/><text x="{:.1}" y="{:.1}" fill="{color}">{}</text>"##,
-                nx + 3.0,
-                // In the side view left and right targets coincide: right-side labels go below.
-                if view.axes[1] == 2 && t.position.y < 0.0 {
-                    ny + 12.0
-                } else {
-                    ny - 3.0
-                },
-                escape(&t.id)
-            );
-        }
-        if view.axes[1] == 1 {
-            for (label, pose) in [
-                ("start", &scenario.robot.start),
-                ("end", &scenario.robot.end),
-            ] {
-                pose_marker(&mut s, view, label, pose);
-            }
-        }
+        render_view(&mut s, view, scenario, &outlines, &body, [lo.x, hi.x]);
     }
     s.push_str("</svg>\n");
     s
+}
+
+/// One view: its title, the ground line (side view), the world axes, the body's outlines, the
+/// targets with their normals and labels, and the start and end poses (top view).
+fn render_view(
+    s: &mut String,
+    view: &View,
+    scenario: &Scenario,
+    outlines: &[Vec<Vector3<f64>>],
+    body: &[PlacedShape],
+    x_range_m: [f64; 2],
+) {
+    let _ = writeln!(
+        s,
+        r#"<text x="8" y="{:.1}" font-size="12">{}</text>"#,
+        view.top_px + 14.0,
+        view.title
+    );
+    // Ground line in the side view.
+    if view.axes[1] == 2 {
+        let (x0, y0) = view.px(&Vector3::new(x_range_m[0] - MARGIN_M, 0.0, 0.0));
+        let (x1, _) = view.px(&Vector3::new(x_range_m[1] + MARGIN_M, 0.0, 0.0));
+        let _ = writeln!(
+            s,
+            r##"<line x1="{x0:.1}" y1="{y0:.1}" x2="{x1:.1}" y2="{y0:.1}" stroke="#7f8c8d" stroke-dasharray="6,4"/>"##
+        );
+    }
+    // World axes at the origin.
+    let (ox, oy) = view.px(&Vector3::zeros());
+    let mut ex = Vector3::zeros();
+    ex[view.axes[0]] = 0.3;
+    let mut ey = Vector3::zeros();
+    ey[view.axes[1]] = 0.3;
+    let (ax, ay) = view.px(&ex);
+    let (bx, by) = view.px(&ey);
+    let _ = writeln!(
+        s,
+        r##"<line x1="{ox:.1}" y1="{oy:.1}" x2="{ax:.1}" y2="{ay:.1}" stroke="#e74c3c"/><line x1="{ox:.1}" y1="{oy:.1}" x2="{bx:.1}" y2="{by:.1}" stroke="#27ae60"/>"##
+    );
+    for (outline, shape) in outlines.iter().zip(body) {
+        let pts: Vec<[f64; 2]> = outline
+            .iter()
+            .map(|p| {
+                let (x, y) = view.px(p);
+                [x, y]
+            })
+            .collect();
+        let poly: Vec<String> = hull(pts)
+            .iter()
+            .map(|p| format!("{:.1},{:.1}", p[0], p[1]))
+            .collect();
+        let fill = match shape.geometry {
+            Geometry::Cylinder { .. } => "#555555",
+            _ => "#aab7c4",
+        };
+        let _ = writeln!(
+            s,
+            r##"<polygon points="{}" fill="{fill}" fill-opacity="0.35" stroke="#34495e" stroke-width="1"/>"##,
+            poly.join(" ")
+        );
+    }
+    for t in &scenario.targets {
+        let (x, y) = view.px(&t.position);
+        let (nx, ny) = view.px(&(t.position + NORMAL_LEN_M * t.normal));
+        let color = match t.kind {
+            super::TargetKind::Gap => "#c0392b",
+            super::TargetKind::Flush => "#8e44ad",
+        };
+        let _ = writeln!(
+            s,
+            r##"<line x1="{x:.1}" y1="{y:.1}" x2="{nx:.1}" y2="{ny:.1}" stroke="#c0392b" stroke-width="1.5" marker-end="url(#arrow)"/><circle cx="{x:.1}" cy="{y:.1}" r="3.5" fill="{color}"/><text x="{:.1}" y="{:.1}" fill="{color}">{}</text>"##,
+            nx + 3.0,
+            // In the side view left and right targets coincide: right-side labels go below.
+            if view.axes[1] == 2 && t.position.y < 0.0 {
+                ny + 12.0
+            } else {
+                ny - 3.0
+            },
+            escape(&t.id)
+        );
+    }
+    if view.axes[1] == 1 {
+        for (label, pose) in [
+            ("start", &scenario.robot.start),
+            ("end", &scenario.robot.end),
+        ] {
+            pose_marker(s, view, label, pose);
+        }
+    }
 }
 
 fn pose_marker(s: &mut String, view: &View, label: &str, p: &Pose2) {
