@@ -20,8 +20,9 @@ use serde::{Deserialize, Serialize};
 /// check uses: two random 14-target sets around the sedan (`inspect scenario random --targets 14
 /// --seed 11` and `--seed 12`), the van (`scenarios/vehicles/van_12.toml`) and a random
 /// 12-target set around it (`--targets 12 --seed 21 --vehicle scenarios/vehicles/van_12.toml`):
-/// 109 legs (RMS residual 0.62 s) and 101 stances (0.55 s). The stance overhead came out at its
-/// lower bound, 0.
+/// 110 legs (RMS residual 0.63 s) and 102 stances (0.33 s). The target overhead came out at its
+/// lower bound, 0. No scan of those trials needed a planned path, so `planned_path_s` is not
+/// fitted: it stays at its prior, 10 s.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct TimeModel {
@@ -43,11 +44,11 @@ pub struct TimeModel {
 impl Default for TimeModel {
     fn default() -> Self {
         Self {
-            leg_overhead_s: 1.425,
-            leg_motion_scale: 1.059,
-            stance_overhead_s: 0.0,
-            target_overhead_s: 0.458,
-            arm_motion_scale: 1.613,
+            leg_overhead_s: 1.748,
+            leg_motion_scale: 1.017,
+            stance_overhead_s: 1.573,
+            target_overhead_s: 0.0,
+            arm_motion_scale: 0.841,
             planned_path_s: 10.0,
         }
     }
