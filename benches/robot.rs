@@ -3,10 +3,10 @@
 use criterion::{Criterion, criterion_group, criterion_main};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
-use robot::math::DVector;
+use robot::math::{DVector, Isometry3};
 use robot::{
-    Data, IkChain, IkSettings, IkTarget, ReferenceFrame, centroidal_momentum_matrix, crba,
-    forward_kinematics, frame_jacobian, kuavo_4pro, random_configuration, rnea,
+    AnalyticArm, Data, IkChain, IkSettings, IkTarget, ReferenceFrame, centroidal_momentum_matrix,
+    crba, forward_kinematics, frame_jacobian, kuavo_4pro, random_configuration, rnea,
 };
 use std::hint::black_box;
 
@@ -73,6 +73,27 @@ fn bench(c: &mut Criterion) {
                 .unwrap()
         })
     });
+    let analytic = AnalyticArm::new(&chain).expect("the Kuavo arm has a closed-form solver");
+    let poses: Vec<Isometry3<f64>> = (0..256)
+        .map(|_| {
+            let qg: Vec<f64> = (0..7)
+                .map(|k| rng.gen_range(chain.lower_rad[k]..=chain.upper_rad[k]))
+                .collect();
+            chain.forward(&qg)
+        })
+        .collect();
+    let mut sols = Vec::with_capacity(8);
+    c.bench_function(
+        "analytic ik (7-DoF arm, every branch at one last angle)",
+        |b| {
+            b.iter(|| {
+                k = (k + 1) % poses.len();
+                sols.clear();
+                analytic.solve_with_last(black_box(&poses[k]), 0.1, &mut sols);
+                sols.len()
+            })
+        },
+    );
     c.bench_function("ik solve (7-DoF arm, with restarts)", |b| {
         b.iter(|| {
             k = (k + 1) % goals.len();

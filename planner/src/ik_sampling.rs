@@ -17,8 +17,12 @@ use crate::target::{PlanTarget, PlanningProblem};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use robot::math::{Isometry3, Translation3, Unit, UnitQuaternion, Vector3};
-use robot::{IkChain, IkSettings, IkTarget, Model, ON_LIMIT_TOLERANCE_RAD, OrientationTarget};
+use robot::{
+    AnalyticArm, IkChain, IkSettings, IkTarget, Model, ON_LIMIT_TOLERANCE_RAD, OrientationTarget,
+};
 use std::collections::{BTreeMap, VecDeque};
+
+mod analytic;
 
 /// Root frame of the virtual arm chain.
 pub const CHAIN_ROOT: &str = "base_link";
@@ -53,6 +57,8 @@ pub struct SamplingEffort {
     pub iterations: usize,
     /// Iterations per warm-started attempt (the neighbour's solution is close).
     pub warm_iterations: usize,
+    /// Closed-form solver: samples of the last joint over its range in a cell's sweep.
+    pub last_joint_samples: usize,
 }
 
 impl SamplingEffort {
@@ -66,6 +72,7 @@ impl SamplingEffort {
             extra_random_attempts: 0,
             iterations: 60,
             warm_iterations: 60,
+            last_joint_samples: 17,
         }
     }
 
@@ -79,6 +86,7 @@ impl SamplingEffort {
             extra_random_attempts: 1,
             iterations: 100,
             warm_iterations: 100,
+            last_joint_samples: 49,
         }
     }
 }
@@ -117,6 +125,8 @@ pub struct SamplingCounts {
 #[derive(Clone)]
 pub struct ArmModel {
     chain: IkChain,
+    /// The chain's closed-form solver, when it has the structure ([`AnalyticArm::new`]).
+    analytic: Option<AnalyticArm>,
     base_height_m: f64,
     flange_from_scanner: Isometry3<f64>,
     optical_axis_in_scanner: Unit<Vector3<f64>>,
@@ -245,6 +255,7 @@ impl ArmModel {
             }
         }
         Ok(Self {
+            analytic: AnalyticArm::new(&chain),
             chain,
             base_height_m: problem.settings.base_height_m,
             flange_from_scanner: problem.flange_from_scanner,
@@ -330,6 +341,21 @@ impl ArmModel {
         }
     }
 
+    /// The same arm sampled with the numeric solver only (random restarts and warm-started
+    /// damped least squares), as for an arm without a closed-form solver: a reference
+    /// independent of [`AnalyticArm`].
+    pub fn numeric_only(&self) -> Self {
+        Self {
+            analytic: None,
+            ..self.clone()
+        }
+    }
+
+    /// Whether region sampling uses the closed-form solver.
+    pub fn has_analytic(&self) -> bool {
+        self.analytic.is_some()
+    }
+
     /// The arm's reach from its shoulder joint to the flange, m (an upper bound).
     pub fn reach_m(&self) -> f64 {
         self.reach_m
@@ -346,6 +372,18 @@ impl ArmModel {
             Translation3::new(xy[0], xy[1], self.base_height_m),
             UnitQuaternion::from_axis_angle(&Vector3::z_axis(), yaw_rad),
         )
+    }
+
+    /// The flange pose that puts the scanner on `target` (at its nominal roll), seen from a base
+    /// pose.
+    pub fn base_from_flange(
+        &self,
+        target: &PlanTarget,
+        world_from_base: &Isometry3<f64>,
+    ) -> Isometry3<f64> {
+        world_from_base.inverse()
+            * target.scanner_pose_in_world
+            * self.flange_from_scanner.inverse()
     }
 
     /// The IK target for `target` seen from a base pose.
@@ -576,6 +614,12 @@ impl ArmModel {
         effort: &SamplingEffort,
         seed: u64,
     ) -> RegionSample {
+        // A roll-free target leaves the closed-form solver a second free angle (the roll) to
+        // sweep at every undecided cell, which costs more than the numeric flood's warm starts:
+        // it is sampled numerically.
+        if let Some(analytic) = self.analytic.as_ref().filter(|_| !target.roll_free) {
+            return self.sample_region_analytic(analytic, env, target, yaw_rad, lattice, effort);
+        }
         let mut counts = SamplingCounts::default();
         let Some((centre, radius)) = self.reach_disk(target, yaw_rad) else {
             return RegionSample {

@@ -182,7 +182,7 @@ pub fn sway_offsets(horizontal_m: f64, vertical_m: f64, yaw_rad: f64) -> Vec<Iso
 }
 
 #[derive(Clone, Copy, Debug)]
-enum Element {
+pub(crate) enum Element {
     Fixed(Isometry3<f64>),
     /// Rotation by `sign * q[var]` about `axis` at the current frame origin.
     Joint {
@@ -261,6 +261,17 @@ impl IkChain {
             lower_rad,
             upper_rad,
         })
+    }
+
+    /// The chain's fixed transforms and joint rotations, root to tip.
+    pub(crate) fn elements(&self) -> &[Element] {
+        &self.elements
+    }
+
+    /// The elements, for tests that build chains of other geometry.
+    #[cfg(test)]
+    pub(crate) fn elements_mut(&mut self) -> &mut Vec<Element> {
+        &mut self.elements
     }
 
     /// Number of chain variables.

@@ -24,6 +24,7 @@ pub mod crba;
 pub mod data;
 pub mod error;
 pub mod ik;
+pub mod ik_analytic;
 pub mod jacobian;
 pub mod kinematics;
 pub mod math;
@@ -44,6 +45,7 @@ pub use ik::{
     IkChain, IkResult, IkSettings, IkTarget, LimitRetryResult, ON_LIMIT_TOLERANCE_RAD,
     OrientationTarget, sway_offsets,
 };
+pub use ik_analytic::AnalyticArm;
 pub use jacobian::{ReferenceFrame, frame_jacobian};
 pub use kinematics::forward_kinematics;
 pub use model::{Body, Collision, Frame, Geometry, Inertia, Joint, Model, PlacedShape};

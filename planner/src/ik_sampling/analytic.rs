@@ -1,0 +1,352 @@
+//! Eq. (ik) at one base cell in closed form ([`robot::AnalyticArm`]), for a target whose whole
+//! scanner pose is given: the arm's one-dimensional self-motion is swept by sampling its last
+//! joint, every solution within the joint limits is a candidate, and the first that keeps clear,
+//! in order of distance from the joint limits, is the cell's solution. A cell whose sweep finds
+//! no clear solution is infeasible up to the sampling of the last angle, whatever the warm
+//! start: there are no random restarts, and no cell is solved twice.
+
+use super::{ArmModel, RegionSample, SamplingCounts, SamplingEffort};
+use crate::collision::CollisionCheck;
+use crate::region::{CellMask, Lattice};
+use crate::target::PlanTarget;
+use robot::AnalyticArm;
+use robot::math::{Isometry3, UnitQuaternion, Vector3};
+use std::collections::{BTreeMap, VecDeque};
+
+/// Joint-limit margin of `q`: the smallest distance of a joint from its nearer limit, as a
+/// fraction of that joint's range.
+fn limit_margin(arm: &ArmModel, q: &[f64; 7]) -> f64 {
+    let c = arm.chain();
+    (0..7)
+        .map(|k| {
+            let range = c.upper_rad[k] - c.lower_rad[k];
+            ((q[k] - c.lower_rad[k]).min(c.upper_rad[k] - q[k]) / range).max(0.0)
+        })
+        .fold(f64::INFINITY, f64::min)
+}
+
+/// Squared joint-space distance.
+fn dist2(a: &[f64; 7], b: &[f64]) -> f64 {
+    a.iter().zip(b).map(|(x, y)| (x - y) * (x - y)).sum()
+}
+
+/// A sweep's branches whose excess over the joint limits is below this are refined, rad.
+const REFINE_EXCESS_RAD: f64 = 0.3;
+/// How many of the least-violating branches a failed sweep refines.
+const REFINE_BRANCHES: usize = 4;
+/// Golden-section steps of one refinement (the bracket shrinks by 0.618 per step).
+const REFINE_STEPS: usize = 6;
+
+/// The last joint's samples: `n` evenly over its range, from the middle outwards.
+fn last_joint_samples(analytic: &AnalyticArm, n: usize) -> Vec<f64> {
+    let (lo, hi) = (analytic.last_lower_rad(), analytic.last_upper_rad());
+    let n = n.max(1);
+    let mut out: Vec<f64> = (0..n)
+        .map(|k| {
+            if n == 1 {
+                0.5 * (lo + hi)
+            } else {
+                lo + (hi - lo) * k as f64 / (n - 1) as f64
+            }
+        })
+        .collect();
+    let mid = 0.5 * (lo + hi);
+    out.sort_by(|a, b| {
+        (a - mid)
+            .abs()
+            .total_cmp(&(b - mid).abs())
+            .then(a.total_cmp(b))
+    });
+    out
+}
+
+impl ArmModel {
+    /// Solves one cell in closed form for the flange pose `base_from_flange`: with `warm` (a
+    /// neighbouring cell's angles), first the solution at the warm last-joint angle nearest to
+    /// it; failing that (or without `warm`), the sweep ([`Self::sweep_cell`]). Returns the
+    /// clear solution found, if any. The caller has checked `body_is_clear`.
+    #[allow(clippy::too_many_arguments)]
+    fn solve_cell_analytic(
+        &self,
+        analytic: &AnalyticArm,
+        env: &dyn CollisionCheck,
+        base_from_flange: &Isometry3<f64>,
+        world_from_base: &Isometry3<f64>,
+        warm: Option<&[f64]>,
+        effort: &SamplingEffort,
+        counts: &mut SamplingCounts,
+    ) -> Option<Vec<f64>> {
+        if let Some(w) = warm.filter(|w| w.len() == 7) {
+            counts.ik_attempts += 1;
+            let mut sols: Vec<[f64; 7]> = Vec::with_capacity(8);
+            analytic.solve_with_last(base_from_flange, w[6], &mut sols);
+            if let Some(best) = sols
+                .iter()
+                .min_by(|a, b| dist2(a, w).total_cmp(&dist2(b, w)))
+            {
+                counts.collision_checks += 1;
+                if self.is_clear(env, world_from_base, best) {
+                    return Some(best.to_vec());
+                }
+            }
+        }
+        self.sweep_cell(
+            analytic,
+            env,
+            base_from_flange,
+            world_from_base,
+            effort,
+            counts,
+        )
+    }
+
+    /// The sweep of one cell: every branch at `last_joint_samples` last-joint angles; the
+    /// solutions within the limits are tried for clearance, farthest from the limits first.
+    /// When none is clear, the branches that came closest to the limits (below
+    /// [`REFINE_EXCESS_RAD`]) are refined by golden-section search of their excess over the
+    /// last angle between the neighbouring samples: near the edge of a region the interval of
+    /// last angles within the limits is narrower than the samples' spacing.
+    fn sweep_cell(
+        &self,
+        analytic: &AnalyticArm,
+        env: &dyn CollisionCheck,
+        pose: &Isometry3<f64>,
+        world_from_base: &Isometry3<f64>,
+        effort: &SamplingEffort,
+        counts: &mut SamplingCounts,
+    ) -> Option<Vec<f64>> {
+        let lasts = last_joint_samples(analytic, effort.last_joint_samples);
+        let mut feasible: Vec<[f64; 7]> = Vec::new();
+        // Per branch: the least excess over the samples and its last angle.
+        let mut closest: BTreeMap<u8, (f64, f64)> = BTreeMap::new();
+        for &q7 in &lasts {
+            counts.ik_attempts += 1;
+            analytic.branches(pose, q7, REFINE_EXCESS_RAD, &mut |b| {
+                if b.excess_rad == 0.0 {
+                    feasible.push(b.q_rad);
+                }
+                let e = closest.entry(b.id).or_insert((f64::INFINITY, q7));
+                if b.excess_rad < e.0 {
+                    *e = (b.excess_rad, q7);
+                }
+            });
+        }
+        let mut ranked: Vec<(f64, [f64; 7])> = feasible
+            .into_iter()
+            .map(|q| (limit_margin(self, &q), q))
+            .collect();
+        ranked.sort_by(|a, b| b.0.total_cmp(&a.0));
+        for (_, q) in &ranked {
+            counts.collision_checks += 1;
+            if self.is_clear(env, world_from_base, q) {
+                return Some(q.to_vec());
+            }
+        }
+        let mut near: Vec<(u8, (f64, f64))> = closest
+            .into_iter()
+            .filter(|(_, (e, _))| *e > 0.0 && *e < REFINE_EXCESS_RAD)
+            .collect();
+        near.sort_by(|a, b| a.1.0.total_cmp(&b.1.0).then(a.0.cmp(&b.0)));
+        let (lo, hi) = (analytic.last_lower_rad(), analytic.last_upper_rad());
+        let step7 = (hi - lo) / (lasts.len().max(2) - 1) as f64;
+        for (id, (_, q7)) in near.into_iter().take(REFINE_BRANCHES) {
+            let excess = |q7: f64| {
+                counts.ik_attempts += 1;
+                let mut best: (f64, Option<[f64; 7]>) = (f64::INFINITY, None);
+                analytic.branches(pose, q7, f64::INFINITY, &mut |b| {
+                    if b.id == id {
+                        best = (b.excess_rad, Some(b.q_rad));
+                    }
+                });
+                best
+            };
+            if let Ok(q) = golden((q7 - step7).max(lo), (q7 + step7).min(hi), excess) {
+                counts.collision_checks += 1;
+                if self.is_clear(env, world_from_base, &q) {
+                    return Some(q.to_vec());
+                }
+            }
+        }
+        None
+    }
+}
+
+/// Golden-section search of `f`'s excess over `[a, b]`: the angles within the limits as soon as
+/// an evaluation has no excess, else the argument of the least excess found.
+fn golden(
+    mut a: f64,
+    mut b: f64,
+    mut f: impl FnMut(f64) -> (f64, Option<[f64; 7]>),
+) -> Result<[f64; 7], f64> {
+    const INV_PHI: f64 = 0.618_033_988_749_894_8;
+    let mut x1 = b - INV_PHI * (b - a);
+    let mut x2 = a + INV_PHI * (b - a);
+    let (mut f1, q1) = f(x1);
+    if let (0.0, Some(q)) = (f1, q1) {
+        return Ok(q);
+    }
+    let (mut f2, q2) = f(x2);
+    if let (0.0, Some(q)) = (f2, q2) {
+        return Ok(q);
+    }
+    for _ in 0..REFINE_STEPS {
+        if f1 <= f2 {
+            b = x2;
+            x2 = x1;
+            f2 = f1;
+            x1 = b - INV_PHI * (b - a);
+            let (v, q) = f(x1);
+            if let (0.0, Some(q)) = (v, q) {
+                return Ok(q);
+            }
+            f1 = v;
+        } else {
+            a = x1;
+            x1 = x2;
+            f1 = f2;
+            x2 = a + INV_PHI * (b - a);
+            let (v, q) = f(x2);
+            if let (0.0, Some(q)) = (v, q) {
+                return Ok(q);
+            }
+            f2 = v;
+        }
+    }
+    Err(if f1 <= f2 { x1 } else { x2 })
+}
+
+impl ArmModel {
+    /// The horizontal disk of base positions (centre, radius) from which the shoulder is within
+    /// [`AnalyticArm::last_origin_reach_m`] of the last joint's origin for the target's flange
+    /// pose (the reach test's outer sphere, cut at the shoulder's height); `None` when the
+    /// height alone is out of reach.
+    fn last_joint_reach_disk(
+        &self,
+        analytic: &AnalyticArm,
+        target: &PlanTarget,
+        yaw_rad: f64,
+    ) -> Option<([f64; 2], f64)> {
+        let world_from_flange = target.scanner_pose_in_world * self.flange_from_scanner.inverse();
+        let last = world_from_flange * analytic.last_origin_in_tip();
+        let shoulder: Vector3<f64> = UnitQuaternion::from_axis_angle(&Vector3::z_axis(), yaw_rad)
+            * analytic.shoulder_in_root();
+        let dz = last.z - (self.base_height_m + shoulder.z);
+        let reach = analytic.last_origin_reach_m();
+        let r2 = reach * reach - dz * dz;
+        (r2 > 0.0).then(|| ([last.x - shoulder.x, last.y - shoulder.y], r2.sqrt()))
+    }
+
+    /// [`ArmModel::sample_region`] with the closed-form solver: the seed cells in lattice order,
+    /// each one not yet decided swept, and a flood fill from each feasible seed in which every
+    /// neighbour of a feasible cell is solved once, warm from that cell.
+    pub(super) fn sample_region_analytic(
+        &self,
+        analytic: &AnalyticArm,
+        env: &dyn CollisionCheck,
+        target: &PlanTarget,
+        yaw_rad: f64,
+        lattice: &Lattice,
+        effort: &SamplingEffort,
+    ) -> RegionSample {
+        let mut counts = SamplingCounts::default();
+        let Some((centre, radius)) = self.last_joint_reach_disk(analytic, target, yaw_rad) else {
+            return RegionSample {
+                mask: CellMask::empty(*lattice),
+                solutions: BTreeMap::new(),
+                counts,
+            };
+        };
+        let (i0, j0) = lattice.index_of([centre[0] - radius, centre[1] - radius]);
+        let (i1, j1) = lattice.index_of([centre[0] + radius, centre[1] + radius]);
+        let nx = (i1 - i0 + 1) as usize;
+        let ny = (j1 - j0 + 1) as usize;
+        let at = |i: i32, j: i32| ((j - j0) as usize) * nx + (i - i0) as usize;
+        let in_reach = |i: i32, j: i32| {
+            let p = lattice.centre(i, j);
+            i >= i0
+                && i <= i1
+                && j >= j0
+                && j <= j1
+                && (p[0] - centre[0]).hypot(p[1] - centre[1]) <= radius
+        };
+        // 0 undecided, 1 feasible, 2 infeasible.
+        let mut state = vec![0u8; nx * ny];
+        let mut sol: Vec<Option<Vec<f64>>> = vec![None; nx * ny];
+        let solve = |i: i32, j: i32, warm: Option<&[f64]>, counts: &mut SamplingCounts| {
+            counts.cells_solved += 1;
+            let base = self.world_from_base(lattice.centre(i, j), yaw_rad);
+            let base_from_flange = self.base_from_flange(target, &base);
+            if !analytic.may_reach(&base_from_flange) || !self.body_is_clear(env, &base) {
+                return None;
+            }
+            self.solve_cell_analytic(
+                analytic,
+                env,
+                &base_from_flange,
+                &base,
+                warm,
+                effort,
+                counts,
+            )
+        };
+        counts.cells_in_reach = (j0..=j1)
+            .flat_map(|j| (i0..=i1).map(move |i| (i, j)))
+            .filter(|&(i, j)| in_reach(i, j))
+            .count();
+        let stride = ((effort.seed_spacing_m / lattice.cell_m).round() as i32).max(1);
+        let mut queue = VecDeque::new();
+        for j in (j0..=j1).filter(|j| j.rem_euclid(stride) == 0) {
+            for i in (i0..=i1).filter(|i| i.rem_euclid(stride) == 0) {
+                if !in_reach(i, j) || state[at(i, j)] != 0 {
+                    continue;
+                }
+                let k = at(i, j);
+                match solve(i, j, None, &mut counts) {
+                    Some(q) => {
+                        state[k] = 1;
+                        sol[k] = Some(q);
+                        queue.push_back((i, j));
+                    }
+                    None => state[k] = 2,
+                }
+                while let Some((ci, cj)) = queue.pop_front() {
+                    for (di, dj) in [(1, 0), (-1, 0), (0, 1), (0, -1)] {
+                        let (ni, nj) = (ci + di, cj + dj);
+                        if !in_reach(ni, nj) || state[at(ni, nj)] != 0 {
+                            continue;
+                        }
+                        let nk = at(ni, nj);
+                        let warm = sol[at(ci, cj)].as_deref();
+                        match solve(ni, nj, warm, &mut counts) {
+                            Some(q) => {
+                                state[nk] = 1;
+                                sol[nk] = Some(q);
+                                queue.push_back((ni, nj));
+                            }
+                            None => state[nk] = 2,
+                        }
+                    }
+                }
+            }
+        }
+        let mut mask = CellMask::empty(*lattice);
+        let mut solutions = BTreeMap::new();
+        for j in j0..=j1 {
+            for i in i0..=i1 {
+                let k = at(i, j);
+                if state[k] == 1 {
+                    mask.insert(i, j);
+                    if let Some(q) = sol[k].take() {
+                        solutions.insert((i, j), q);
+                    }
+                }
+            }
+        }
+        counts.cells_feasible = mask.len();
+        RegionSample {
+            mask,
+            solutions,
+            counts,
+        }
+    }
+}
