@@ -2,10 +2,15 @@
 //! the standing height and a fixed yaw, plus the scanner arm's 7 joints), joint limits, and
 //! clearance between the robot's collision shapes and the vehicle.
 //!
-//! Sampling is a deterministic flood fill over a lattice of base cells: coarse seed cells get a
-//! few random IK restarts, then every neighbour of a feasible cell is solved warm-started from
-//! that cell's joint angles (notes/planner.md section 3, option a). A reachability pre-filter
-//! keeps only cells whose shoulder is within the arm's reach of the flange target.
+//! Sampling is a deterministic flood fill over a lattice of base cells: coarse seed cells are
+//! solved from scratch, then every neighbour of a feasible cell is solved warm-started from that
+//! cell's joint angles (notes/planner.md section 3, option a). A reachability pre-filter keeps
+//! only cells whose shoulder is within the arm's reach of the flange target. Two solvers:
+//! - for a target with its whole scanner pose given, the closed-form solver of the arm
+//!   ([`robot::AnalyticArm`], `analytic`): a cell is swept over the arm's self-motion, so it is
+//!   decided once, with no random restarts;
+//! - for a roll-free target (or an arm without the closed-form structure), damped least squares
+//!   with random restarts at the seed cells (`numeric`).
 //!
 //! A stance's arm angles must also hold the reach margin ([`ArmModel::holds_reach_margin`]):
 //! re-solvable when the base sways, as it does while the robot holds the scanner.
@@ -20,15 +25,19 @@ use robot::math::{Isometry3, Translation3, Unit, UnitQuaternion, Vector3};
 use robot::{
     AnalyticArm, IkChain, IkSettings, IkTarget, Model, ON_LIMIT_TOLERANCE_RAD, OrientationTarget,
 };
-use std::collections::{BTreeMap, VecDeque};
+use std::collections::BTreeMap;
 
 mod analytic;
+mod numeric;
 
 /// Root frame of the virtual arm chain.
 pub const CHAIN_ROOT: &str = "base_link";
 /// Default flange frame at the tip of the scanner arm (the right hand).
 pub const CHAIN_TIP: &str = "zarm_r7_end_effector";
 
+/// Cells of a region whose sampled solutions [`ArmModel::has_margin_cell`] checks, deepest
+/// first.
+const MARGIN_PROBE_CELLS: usize = 32;
 /// Iterations of the first, short part of an IK attempt.
 const PROBE_ITERATIONS: usize = 10;
 /// An attempt continues after the probe only when its position error is below this, m.
@@ -59,6 +68,11 @@ pub struct SamplingEffort {
     pub warm_iterations: usize,
     /// Closed-form solver: samples of the last joint over its range in a cell's sweep.
     pub last_joint_samples: usize,
+    /// Closed-form solver: branches a sweep without a solution refines (those that came
+    /// closest to the joint limits).
+    pub refined_branches: usize,
+    /// Closed-form solver: golden-section steps of each refinement.
+    pub refine_steps: usize,
 }
 
 impl SamplingEffort {
@@ -73,6 +87,8 @@ impl SamplingEffort {
             iterations: 60,
             warm_iterations: 60,
             last_joint_samples: 17,
+            refined_branches: 4,
+            refine_steps: 6,
         }
     }
 
@@ -87,6 +103,8 @@ impl SamplingEffort {
             iterations: 100,
             warm_iterations: 100,
             last_joint_samples: 49,
+            refined_branches: 8,
+            refine_steps: 12,
         }
     }
 }
@@ -331,6 +349,37 @@ impl ArmModel {
         })
     }
 
+    /// Whether a sampled region has a cell whose solution holds the arm's reach margin
+    /// ([`holds_reach_margin`](Self::holds_reach_margin)), trying its `MARGIN_PROBE_CELLS`
+    /// deepest cells (deepest first): a region's deep cells are the ones a tolerance circle's
+    /// centre lands on. The checks are counted in the region's counters.
+    pub fn has_margin_cell(
+        &self,
+        target: &PlanTarget,
+        yaw_rad: f64,
+        r: &mut RegionSample,
+        seed: u64,
+    ) -> bool {
+        let lattice = r.mask.lattice;
+        let poly = crate::region::EdgePolygon::of_mask(&r.mask);
+        let mut cells: Vec<((i32, i32), f64)> = r
+            .mask
+            .cells()
+            .map(|(i, j)| ((i, j), poly.boundary_distance(lattice.centre(i, j))))
+            .collect();
+        cells.sort_by(|a, b| b.1.total_cmp(&a.1).then(a.0.cmp(&b.0)));
+        let (solutions, counts) = (&r.solutions, &mut r.counts);
+        cells.iter().take(MARGIN_PROBE_CELLS).any(|&((i, j), _)| {
+            let Some(q) = solutions.get(&(i, j)) else {
+                return false;
+            };
+            let base = self.world_from_base(lattice.centre(i, j), yaw_rad);
+            let cell_seed = crate::plan::mix(seed, i as i64 as u64, j as i64 as u64);
+            let mut rng = ChaCha8Rng::seed_from_u64(cell_seed);
+            self.holds_reach_margin(target, &base, q, &mut rng, counts)
+        })
+    }
+
     /// The same arm with other IK tolerances (m, rad): region sampling may use looser ones than
     /// the exact verification at circle centres.
     pub fn with_tolerances(&self, position_m: f64, orientation_rad: f64) -> Self {
@@ -487,6 +536,32 @@ impl ArmModel {
             && self.legs_are_clear(env, world_from_base, self.margin_m)
     }
 
+    /// [`is_clear`](Self::is_clear) at a base pose that [`body_is_clear`](Self::body_is_clear)
+    /// passed: the shapes that do not move with the arm kept their margin there (and the legs
+    /// their larger leg clearance), so only the arm's shapes are left to check.
+    pub(crate) fn is_clear_given_body(
+        &self,
+        env: &dyn CollisionCheck,
+        world_from_base: &Isometry3<f64>,
+        q_rad: &[f64],
+    ) -> bool {
+        if self.leg_margin_m < self.margin_m {
+            return self.is_clear(env, world_from_base, q_rad);
+        }
+        let mut t = world_from_base * self.base_from_arm_parent;
+        let mut link_poses = Vec::with_capacity(self.arm_links.len());
+        for (k, (placement, axis)) in self.arm_links.iter().enumerate() {
+            t = t * placement * UnitQuaternion::from_axis_angle(axis, q_rad[k]);
+            link_poses.push(t);
+        }
+        let posed: Vec<(Isometry3<f64>, &ParryShape)> = self
+            .arm_shapes
+            .iter()
+            .map(|(k, s)| (link_poses[*k] * s.pose, s))
+            .collect();
+        env.is_clear(&posed, self.margin_m)
+    }
+
     /// Solves eq. (ik) at one base pose: the warm start first (if any), then `random_attempts`
     /// random starts; returns the first solution that meets the tolerances and keeps clear.
     #[allow(clippy::too_many_arguments)]
@@ -620,125 +695,6 @@ impl ArmModel {
         if let Some(analytic) = self.analytic.as_ref().filter(|_| !target.roll_free) {
             return self.sample_region_analytic(analytic, env, target, yaw_rad, lattice, effort);
         }
-        let mut counts = SamplingCounts::default();
-        let Some((centre, radius)) = self.reach_disk(target, yaw_rad) else {
-            return RegionSample {
-                mask: CellMask::empty(*lattice),
-                solutions: BTreeMap::new(),
-                counts,
-            };
-        };
-        let (i0, j0) = lattice.index_of([centre[0] - radius, centre[1] - radius]);
-        let (i1, j1) = lattice.index_of([centre[0] + radius, centre[1] + radius]);
-        let nx = (i1 - i0 + 1) as usize;
-        let ny = (j1 - j0 + 1) as usize;
-        let at = |i: i32, j: i32| ((j - j0) as usize) * nx + (i - i0) as usize;
-        let in_reach = |i: i32, j: i32| {
-            let p = lattice.centre(i, j);
-            (p[0] - centre[0]).hypot(p[1] - centre[1]) <= radius
-        };
-        // 0 untried, 1 feasible, 2 failed.
-        let mut state = vec![0u8; nx * ny];
-        let mut tries = vec![0u8; nx * ny];
-        let mut sol: Vec<Option<Vec<f64>>> = vec![None; nx * ny];
-        let mut queue = VecDeque::new();
-        let rng_for = |i: i32, j: i32, pass: u64| {
-            let h = (i as i64 as u64).wrapping_mul(0x9E37_79B9_7F4A_7C15)
-                ^ (j as i64 as u64).wrapping_mul(0xC2B2_AE3D_27D4_EB4F)
-                ^ pass.wrapping_mul(0x1656_67B1_9E37_79F9);
-            ChaCha8Rng::seed_from_u64(seed ^ h)
-        };
-        for j in j0..=j1 {
-            for i in i0..=i1 {
-                if in_reach(i, j) {
-                    counts.cells_in_reach += 1;
-                }
-            }
-        }
-        let stride = ((effort.seed_spacing_m / lattice.cell_m).round() as i32).max(1);
-        for j in (j0..=j1).filter(|j| j.rem_euclid(stride) == 0) {
-            for i in (i0..=i1).filter(|i| i.rem_euclid(stride) == 0) {
-                if !in_reach(i, j) {
-                    continue;
-                }
-                let base = self.world_from_base(lattice.centre(i, j), yaw_rad);
-                let mut rng = rng_for(i, j, 0);
-                counts.cells_solved += 1;
-                let k = at(i, j);
-                tries[k] += 1;
-                match self.solve_at(
-                    env,
-                    target,
-                    &base,
-                    None,
-                    effort.seed_attempts,
-                    effort.iterations,
-                    &mut rng,
-                    &mut counts,
-                ) {
-                    Some(s) => {
-                        state[k] = 1;
-                        sol[k] = Some(s.q_rad);
-                        queue.push_back((i, j));
-                    }
-                    None => state[k] = 2,
-                }
-            }
-        }
-        while let Some((i, j)) = queue.pop_front() {
-            let warm = sol[at(i, j)].clone();
-            for (di, dj) in [(1, 0), (-1, 0), (0, 1), (0, -1)] {
-                let (ni, nj) = (i + di, j + dj);
-                if ni < i0 || ni > i1 || nj < j0 || nj > j1 || !in_reach(ni, nj) {
-                    continue;
-                }
-                let k = at(ni, nj);
-                if state[k] == 1 || tries[k] > effort.neighbour_tries {
-                    continue;
-                }
-                if tries[k] == 0 {
-                    counts.cells_solved += 1;
-                }
-                tries[k] += 1;
-                let base = self.world_from_base(lattice.centre(ni, nj), yaw_rad);
-                let mut rng = rng_for(ni, nj, u64::from(tries[k]));
-                match self.solve_at(
-                    env,
-                    target,
-                    &base,
-                    warm.as_deref(),
-                    effort.extra_random_attempts,
-                    effort.warm_iterations,
-                    &mut rng,
-                    &mut counts,
-                ) {
-                    Some(s) => {
-                        state[k] = 1;
-                        sol[k] = Some(s.q_rad);
-                        queue.push_back((ni, nj));
-                    }
-                    None => state[k] = 2,
-                }
-            }
-        }
-        let mut mask = CellMask::empty(*lattice);
-        let mut solutions = BTreeMap::new();
-        for j in j0..=j1 {
-            for i in i0..=i1 {
-                let k = at(i, j);
-                if state[k] == 1 {
-                    mask.insert(i, j);
-                    if let Some(q) = sol[k].take() {
-                        solutions.insert((i, j), q);
-                    }
-                }
-            }
-        }
-        counts.cells_feasible = mask.len();
-        RegionSample {
-            mask,
-            solutions,
-            counts,
-        }
+        self.sample_region_numeric(env, target, yaw_rad, lattice, effort, seed)
     }
 }

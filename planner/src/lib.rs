@@ -10,6 +10,7 @@ extern crate cbc_src;
 
 pub mod collision;
 pub mod error;
+pub mod fidelity;
 pub mod ik_sampling;
 pub mod overlap;
 pub mod plan;
@@ -24,7 +25,8 @@ pub mod tolerance_circle;
 pub mod travel;
 
 pub use error::Error;
-pub use plan::{Method, Plan, Stance, StanceSequence, plan, plan_with_model, region_iou};
+pub use fidelity::region_iou;
+pub use plan::{Method, Plan, Stance, StanceSequence, plan, plan_with_model};
 pub use settings::{PlannerSettings, TravelDistance};
 pub use stats::PlannerStats;
 pub use target::{PlanTarget, PlanningProblem, Pose2};

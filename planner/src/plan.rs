@@ -5,7 +5,7 @@ use crate::collision::ParryVehicle;
 use crate::error::Error;
 use crate::ik_sampling::{ArmModel, SamplingEffort};
 use crate::overlap::{Arrangement, Piece, Region};
-use crate::region::{CellMask, EdgePolygon, Lattice};
+use crate::region::{EdgePolygon, Lattice};
 use crate::selection::baseline::{NaiveCost, naive_cost};
 use crate::selection::mip::{Formulation, MipLimits};
 use crate::selection::{Selection, SelectionInstance, heuristic, mip};
@@ -175,7 +175,7 @@ const VERIFY_ATTEMPTS: usize = 30;
 /// Iterations per IK attempt during verification.
 const VERIFY_ITERATIONS: usize = 100;
 
-fn mix(seed: u64, a: u64, b: u64) -> u64 {
+pub(crate) fn mix(seed: u64, a: u64, b: u64) -> u64 {
     seed ^ a.wrapping_mul(0x9E37_79B9_7F4A_7C15)
         ^ b.wrapping_mul(0xD6E8_FEB8_6659_FD93)
         ^ 0x5851_F42D_4C95_7F2D
@@ -184,7 +184,11 @@ fn mix(seed: u64, a: u64, b: u64) -> u64 {
 /// The heading that faces a target: along its optical axis projected on the ground, or, for a
 /// target seen from above or below (axis within about 17 degrees of vertical), toward the
 /// vehicle's nearest side.
-fn facing_yaw(problem: &PlanningProblem, t: &crate::target::PlanTarget, travel: &TravelMap) -> f64 {
+pub(crate) fn facing_yaw(
+    problem: &PlanningProblem,
+    t: &crate::target::PlanTarget,
+    travel: &TravelMap,
+) -> f64 {
     let axis = t.scanner_pose_in_world.rotation * problem.optical_axis_in_scanner.into_inner();
     if axis.x.hypot(axis.y) < 0.3 * axis.norm() {
         let p = t.scanner_pose_in_world.translation.vector;
@@ -200,43 +204,10 @@ type RawCircle = (usize, f64, [f64; 2], f64, Vec<usize>, CandidateOrigin);
 
 /// Snaps a facing heading to the nearest side of the vehicle (multiples of 90 degrees from its
 /// principal axis): targets on one side share a heading.
-fn side_of(yaw: f64, axis: f64) -> (usize, f64) {
+pub(crate) fn side_of(yaw: f64, axis: f64) -> (usize, f64) {
     let k = ((yaw - axis) / FRAC_PI_2).round();
     let side = (k as i64).rem_euclid(4) as usize;
     (side, axis + k * FRAC_PI_2)
-}
-
-/// Cells of a region whose sampled solutions [`has_margin_cell`] checks, deepest first.
-const MARGIN_PROBE_CELLS: usize = 32;
-
-/// Whether a sampled region has a cell whose solution holds the arm's reach margin
-/// ([`ArmModel::holds_reach_margin`]), trying its `MARGIN_PROBE_CELLS` deepest cells (deepest
-/// first): a region's deep cells are the ones a tolerance circle's centre lands on. The checks
-/// are counted in the region's counters.
-fn has_margin_cell(
-    arm: &ArmModel,
-    target: &crate::target::PlanTarget,
-    yaw_rad: f64,
-    r: &mut crate::ik_sampling::RegionSample,
-    seed: u64,
-) -> bool {
-    let lattice = r.mask.lattice;
-    let poly = EdgePolygon::of_mask(&r.mask);
-    let mut cells: Vec<((i32, i32), f64)> = r
-        .mask
-        .cells()
-        .map(|(i, j)| ((i, j), poly.boundary_distance(lattice.centre(i, j))))
-        .collect();
-    cells.sort_by(|a, b| b.1.total_cmp(&a.1).then(a.0.cmp(&b.0)));
-    let (solutions, counts) = (&r.solutions, &mut r.counts);
-    cells.iter().take(MARGIN_PROBE_CELLS).any(|&((i, j), _)| {
-        let Some(q) = solutions.get(&(i, j)) else {
-            return false;
-        };
-        let base = arm.world_from_base(lattice.centre(i, j), yaw_rad);
-        let mut rng = ChaCha8Rng::seed_from_u64(mix(seed, i as i64 as u64, j as i64 as u64));
-        arm.holds_reach_margin(target, &base, q, &mut rng, counts)
-    })
 }
 
 /// Plans with a given robot model; `progress` receives a line when each stage starts.
@@ -301,7 +272,7 @@ pub fn plan_with_model(
                 tries.push((4 + t, y3 + off * std::f64::consts::FRAC_PI_6, &dense));
             }
             let holds = |r: &mut crate::ik_sampling::RegionSample, y: f64| {
-                !r.mask.is_empty() && has_margin_cell(&arm, target, y, r, seed)
+                !r.mask.is_empty() && arm.has_margin_cell(target, y, r, seed)
             };
             let mut first = sampler.sample_region(&env, target, yaw, &lattice, &effort, seed);
             if holds(&mut first, yaw) {
@@ -486,18 +457,24 @@ pub fn plan_with_model(
         .collect();
     let mut candidates: Vec<Candidate> = Vec::new();
     let mut naive_candidate: Vec<Option<usize>> = vec![None; n];
-    let mut seen: BTreeMap<(i64, i64, Vec<usize>), usize> = BTreeMap::new();
+    // One candidate per circle: the same circle found twice (a target's region circle and the
+    // circle of its piece that does not overlap, when the overlaps are far from its centre)
+    // comes out with centres within the poles' precision, and two copies of a stop would only
+    // let the MIP's relaxation split the visit between them.
+    let same_circle_m = 2.0 * precision;
+    let mut seen: BTreeMap<Vec<usize>, Vec<usize>> = BTreeMap::new();
     for ((g, yaw, c, r, label, origin), (ok, qs, dropped)) in raw.into_iter().zip(verified) {
         stats.claims_dropped += dropped;
         if ok.is_empty() {
             continue;
         }
-        let key = (
-            (c[0] * 1e4).round() as i64,
-            (c[1] * 1e4).round() as i64,
-            ok.clone(),
-        );
-        let idx = if let Some(&i) = seen.get(&key) {
+        let twin = seen.get(&ok).and_then(|ks| {
+            ks.iter().copied().find(|&k| {
+                let d = &candidates[k];
+                d.group == g && (d.centre_m[0] - c[0]).hypot(d.centre_m[1] - c[1]) <= same_circle_m
+            })
+        });
+        let idx = if let Some(i) = twin {
             i
         } else {
             let in_overlap = ok.len() >= 2;
@@ -511,7 +488,7 @@ pub fn plan_with_model(
                 in_overlap,
                 origin,
             });
-            seen.insert(key, candidates.len() - 1);
+            seen.entry(ok).or_default().push(candidates.len() - 1);
             candidates.len() - 1
         };
         if origin == CandidateOrigin::Region && candidates[idx].targets.contains(&label[0]) {
@@ -795,44 +772,4 @@ pub fn plan_with_model(
         grid_cell_m: s.grid_cell_m,
         stats,
     })
-}
-
-/// Region fidelity: area IoU of the working region of `target` against a reference sampled on a
-/// lattice `refinement` times finer (odd) with a much more thorough search.
-pub fn region_iou(
-    problem: &PlanningProblem,
-    model: &Model,
-    target: usize,
-    refinement: usize,
-) -> Result<(f64, CellMask, CellMask), Error> {
-    problem.validate()?;
-    let s = &problem.settings;
-    let arm = ArmModel::new(model, problem)?.with_tolerances(
-        SAMPLING_POSITION_TOLERANCE_M,
-        SAMPLING_ORIENTATION_TOLERANCE_RAD,
-    );
-    let env = ParryVehicle::new(&problem.vehicle)?;
-    let travel = TravelMap::new(&problem.vehicle, 0.0, TravelDistance::StraightLine);
-    let t = problem.targets.get(target).ok_or(Error::NoTargets)?;
-    let (_, yaw) = side_of(facing_yaw(problem, t, &travel), travel.principal_axis_rad());
-    let seed = mix(s.seed, target as u64, 1);
-    let coarse = arm.sample_region(
-        &env,
-        t,
-        yaw,
-        &Lattice::new(s.grid_cell_m),
-        &SamplingEffort::working(s.grid_cell_m),
-        seed,
-    );
-    let k = (refinement | 1) as f64;
-    let fine_cell = s.grid_cell_m / k;
-    let fine = arm.sample_region(
-        &env,
-        t,
-        yaw,
-        &Lattice::new(fine_cell),
-        &SamplingEffort::reference(fine_cell),
-        seed ^ 0xF1E2,
-    );
-    Ok((coarse.mask.iou_against(&fine.mask), coarse.mask, fine.mask))
 }

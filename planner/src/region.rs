@@ -234,12 +234,14 @@ impl EdgePolygon {
         inside
     }
 
-    /// Distance from `p` to the nearest boundary edge, m.
+    /// Distance from `p` to the nearest boundary edge, m (one square root for the nearest of
+    /// the squared distances).
     pub fn boundary_distance(&self, p: [f64; 2]) -> f64 {
         self.edges
             .iter()
-            .map(|s| segment_distance(p, s))
+            .map(|s| segment_distance_squared(p, s))
             .fold(f64::INFINITY, f64::min)
+            .sqrt()
     }
 
     /// Signed distance: positive inside, negative outside, m.
@@ -272,6 +274,17 @@ pub fn segment_parameter(p: [f64; 2], s: &Segment) -> f64 {
     } else {
         0.0
     }
+}
+
+/// Squared distance from point `p` to segment `s`, m^2.
+pub fn segment_distance_squared(p: [f64; 2], s: &Segment) -> f64 {
+    let [a, b] = *s;
+    let t = segment_parameter(p, s);
+    let (dx, dy) = (
+        p[0] - a[0] - t * (b[0] - a[0]),
+        p[1] - a[1] - t * (b[1] - a[1]),
+    );
+    dx * dx + dy * dy
 }
 
 /// Distance from point `p` to segment `s`, m.

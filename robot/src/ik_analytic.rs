@@ -271,6 +271,9 @@ impl AnalyticArm {
     /// the range that is (0 inside, where the angle is clamped onto the range against rounding).
     fn wrap(&self, k: usize, angle: f64) -> (f64, f64) {
         let (lo, hi) = (self.lower_rad[k], self.upper_rad[k]);
+        if angle >= lo && angle <= hi {
+            return (angle, 0.0);
+        }
         let mut best = (angle, f64::INFINITY);
         for a in [angle, angle - TAU, angle + TAU] {
             let excess = (lo - a).max(a - hi).max(0.0);
@@ -309,6 +312,37 @@ impl AnalyticArm {
         max_excess_rad: f64,
         visit: &mut dyn FnMut(&Branch),
     ) {
+        self.branches_of(root_from_tip, q_last_rad, max_excess_rad, None, visit);
+    }
+
+    /// The branch `id` of [`branches`](Self::branches) alone (however far outside the limits),
+    /// if it exists at this last angle.
+    pub fn branch(
+        &self,
+        root_from_tip: &Isometry3<f64>,
+        q_last_rad: f64,
+        id: u8,
+    ) -> Option<Branch> {
+        let mut out = None;
+        self.branches_of(
+            root_from_tip,
+            q_last_rad,
+            f64::INFINITY,
+            Some(id),
+            &mut |b| out = Some(*b),
+        );
+        out
+    }
+
+    fn branches_of(
+        &self,
+        root_from_tip: &Isometry3<f64>,
+        q_last_rad: f64,
+        max_excess_rad: f64,
+        only: Option<u8>,
+        visit: &mut dyn FnMut(&Branch),
+    ) {
+        let wanted = |id: u8, mask: u8| only.is_none_or(|o| o & mask == id & mask);
         let (q7, excess7) = self.wrap(6, q_last_rad);
         if excess7 > max_excess_rad {
             return;
@@ -331,6 +365,9 @@ impl AnalyticArm {
         let h = r_q(&self.x6_in_6);
         let a4 = self.axis[3];
         for (e4, t4) in q4s[..k4].iter().enumerate() {
+            if !wanted(4 * e4 as u8, 4) {
+                continue;
+            }
             let (q4, excess4) = self.wrap(3, t4.angle());
             if excess4 > max_excess_rad {
                 continue;
@@ -345,6 +382,9 @@ impl AnalyticArm {
                 self.wrist_cos - ne * ng,
             );
             for (ep, phi) in phis[..kp].iter().enumerate() {
+                if !wanted(2 * ep as u8, 2) {
+                    continue;
+                }
                 let shoulder = Shoulder { u0, n, phi: *phi };
                 // The wrist vectors seen from the elbow's child frame: (U f3.R R4 f4.R)^T x.
                 let back = |x: &Vector3<f64>| {
@@ -359,7 +399,15 @@ impl AnalyticArm {
                     id: (4 * e4 + 2 * ep) as u8,
                     excess_rad: excess7.max(excess4),
                 };
-                self.finish(&shoulder, &back(&g), &back(&h), base, max_excess_rad, visit);
+                let shoulder_branch = only.map(|o| o & 1);
+                self.finish(
+                    &shoulder,
+                    (&back(&g), &back(&h)),
+                    base,
+                    max_excess_rad,
+                    shoulder_branch,
+                    visit,
+                );
             }
         }
     }
@@ -370,10 +418,10 @@ impl AnalyticArm {
     fn finish(
         &self,
         u: &Shoulder,
-        m_a6: &Vector3<f64>,
-        m_x6: &Vector3<f64>,
+        (m_a6, m_x6): (&Vector3<f64>, &Vector3<f64>),
         mut base: Branch,
         max_excess_rad: f64,
+        only_shoulder: Option<u8>,
         visit: &mut dyn FnMut(&Branch),
     ) {
         let (a5, a6) = (self.axis[4], self.axis[5]);
@@ -415,6 +463,9 @@ impl AnalyticArm {
         for (b, gm) in [gamma, -gamma].into_iter().enumerate() {
             if b == 1 && gamma < 1e-12 {
                 break;
+            }
+            if only_shoulder.is_some_and(|o| o != b as u8) {
+                continue;
             }
             let c = w1 * alpha + w2 * beta + cross * gm;
             let (Some(t2), Some(t1)) = (turn_between(&w2, &p, &c), turn_between(&w1, &c, &q))
@@ -578,6 +629,34 @@ mod tests {
     #[test]
     fn every_solution_reaches_the_pose_and_the_generating_angles_are_among_them() {
         check_recovers_random_poses(&right_arm(), 11);
+    }
+
+    #[test]
+    fn one_branch_alone_is_that_branch_of_all() {
+        let chain = right_arm();
+        let arm = AnalyticArm::new(&chain).unwrap();
+        let mut rng = ChaCha8Rng::seed_from_u64(15);
+        let mut seen = 0;
+        for _ in 0..500 {
+            let pose = chain.forward(&random_q(&chain, &mut rng));
+            let q7 = rng.gen_range(-0.7..0.7);
+            let mut all = Vec::new();
+            arm.branches(&pose, q7, f64::INFINITY, &mut |b| all.push(*b));
+            for id in 0..8u8 {
+                let one = arm.branch(&pose, q7, id);
+                assert_eq!(one, all.iter().find(|b| b.id == id).copied());
+                seen += usize::from(one.is_some());
+            }
+            // Within the limits only, every branch's excess is zero.
+            let mut within = Vec::new();
+            arm.branches(&pose, q7, 0.0, &mut |b| within.push(*b));
+            assert!(within.iter().all(|b| b.excess_rad == 0.0));
+            assert_eq!(
+                within.len(),
+                all.iter().filter(|b| b.excess_rad == 0.0).count()
+            );
+        }
+        assert!(seen > 1000, "{seen} branches");
     }
 
     #[test]

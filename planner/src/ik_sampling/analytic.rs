@@ -32,16 +32,18 @@ fn dist2(a: &[f64; 7], b: &[f64]) -> f64 {
 
 /// A sweep's branches whose excess over the joint limits is below this are refined, rad.
 const REFINE_EXCESS_RAD: f64 = 0.3;
-/// How many of the least-violating branches a failed sweep refines.
-const REFINE_BRANCHES: usize = 4;
-/// Golden-section steps of one refinement (the bracket shrinks by 0.618 per step).
-const REFINE_STEPS: usize = 6;
+/// Every this many-th of a sweep's last-joint samples makes its coarse pass.
+const COARSE_STRIDE: usize = 4;
+/// A cell whose coarse pass has no branch within this excess of the joint limits is given up,
+/// rad: the excess changes with the last angle at a bounded rate, and a feasible interval of
+/// last angles between two coarse samples leaves a branch close to the limits at one of them.
+const COARSE_EXCESS_RAD: f64 = 0.6;
 
-/// The last joint's samples: `n` evenly over its range, from the middle outwards.
+/// The last joint's samples: `n` evenly over its range, ends included.
 fn last_joint_samples(analytic: &AnalyticArm, n: usize) -> Vec<f64> {
     let (lo, hi) = (analytic.last_lower_rad(), analytic.last_upper_rad());
     let n = n.max(1);
-    let mut out: Vec<f64> = (0..n)
+    (0..n)
         .map(|k| {
             if n == 1 {
                 0.5 * (lo + hi)
@@ -49,15 +51,7 @@ fn last_joint_samples(analytic: &AnalyticArm, n: usize) -> Vec<f64> {
                 lo + (hi - lo) * k as f64 / (n - 1) as f64
             }
         })
-        .collect();
-    let mid = 0.5 * (lo + hi);
-    out.sort_by(|a, b| {
-        (a - mid)
-            .abs()
-            .total_cmp(&(b - mid).abs())
-            .then(a.total_cmp(b))
-    });
-    out
+        .collect()
 }
 
 impl ArmModel {
@@ -85,7 +79,7 @@ impl ArmModel {
                 .min_by(|a, b| dist2(a, w).total_cmp(&dist2(b, w)))
             {
                 counts.collision_checks += 1;
-                if self.is_clear(env, world_from_base, best) {
+                if self.is_clear_given_body(env, world_from_base, best) {
                     return Some(best.to_vec());
                 }
             }
@@ -119,17 +113,41 @@ impl ArmModel {
         let mut feasible: Vec<[f64; 7]> = Vec::new();
         // Per branch: the least excess over the samples and its last angle.
         let mut closest: BTreeMap<u8, (f64, f64)> = BTreeMap::new();
-        for &q7 in &lasts {
+        let mut visit = |q7: f64, max_excess: f64, counts: &mut SamplingCounts| {
             counts.ik_attempts += 1;
-            analytic.branches(pose, q7, REFINE_EXCESS_RAD, &mut |b| {
+            let mut least = f64::INFINITY;
+            analytic.branches(pose, q7, max_excess, &mut |b| {
+                least = least.min(b.excess_rad);
                 if b.excess_rad == 0.0 {
                     feasible.push(b.q_rad);
                 }
-                let e = closest.entry(b.id).or_insert((f64::INFINITY, q7));
-                if b.excess_rad < e.0 {
-                    *e = (b.excess_rad, q7);
+                if b.excess_rad < REFINE_EXCESS_RAD {
+                    let e = closest.entry(b.id).or_insert((f64::INFINITY, q7));
+                    if b.excess_rad < e.0 {
+                        *e = (b.excess_rad, q7);
+                    }
                 }
             });
+            least
+        };
+        // The coarse pass; the rest of the samples only when it came close.
+        let mut least = f64::INFINITY;
+        for (_, &q7) in lasts
+            .iter()
+            .enumerate()
+            .filter(|(k, _)| k % COARSE_STRIDE == 0)
+        {
+            least = least.min(visit(q7, COARSE_EXCESS_RAD, counts));
+        }
+        if least >= COARSE_EXCESS_RAD {
+            return None;
+        }
+        for (_, &q7) in lasts
+            .iter()
+            .enumerate()
+            .filter(|(k, _)| k % COARSE_STRIDE != 0)
+        {
+            visit(q7, REFINE_EXCESS_RAD, counts);
         }
         let mut ranked: Vec<(f64, [f64; 7])> = feasible
             .into_iter()
@@ -138,7 +156,7 @@ impl ArmModel {
         ranked.sort_by(|a, b| b.0.total_cmp(&a.0));
         for (_, q) in &ranked {
             counts.collision_checks += 1;
-            if self.is_clear(env, world_from_base, q) {
+            if self.is_clear_given_body(env, world_from_base, q) {
                 return Some(q.to_vec());
             }
         }
@@ -149,20 +167,17 @@ impl ArmModel {
         near.sort_by(|a, b| a.1.0.total_cmp(&b.1.0).then(a.0.cmp(&b.0)));
         let (lo, hi) = (analytic.last_lower_rad(), analytic.last_upper_rad());
         let step7 = (hi - lo) / (lasts.len().max(2) - 1) as f64;
-        for (id, (_, q7)) in near.into_iter().take(REFINE_BRANCHES) {
+        for (id, (_, q7)) in near.into_iter().take(effort.refined_branches) {
             let excess = |q7: f64| {
                 counts.ik_attempts += 1;
-                let mut best: (f64, Option<[f64; 7]>) = (f64::INFINITY, None);
-                analytic.branches(pose, q7, f64::INFINITY, &mut |b| {
-                    if b.id == id {
-                        best = (b.excess_rad, Some(b.q_rad));
-                    }
-                });
-                best
+                analytic
+                    .branch(pose, q7, id)
+                    .map_or((f64::INFINITY, None), |b| (b.excess_rad, Some(b.q_rad)))
             };
-            if let Ok(q) = golden((q7 - step7).max(lo), (q7 + step7).min(hi), excess) {
+            let bracket = ((q7 - step7).max(lo), (q7 + step7).min(hi));
+            if let Ok(q) = golden(bracket, effort.refine_steps, excess) {
                 counts.collision_checks += 1;
-                if self.is_clear(env, world_from_base, &q) {
+                if self.is_clear_given_body(env, world_from_base, &q) {
                     return Some(q.to_vec());
                 }
             }
@@ -174,8 +189,8 @@ impl ArmModel {
 /// Golden-section search of `f`'s excess over `[a, b]`: the angles within the limits as soon as
 /// an evaluation has no excess, else the argument of the least excess found.
 fn golden(
-    mut a: f64,
-    mut b: f64,
+    (mut a, mut b): (f64, f64),
+    steps: usize,
     mut f: impl FnMut(f64) -> (f64, Option<[f64; 7]>),
 ) -> Result<[f64; 7], f64> {
     const INV_PHI: f64 = 0.618_033_988_749_894_8;
@@ -189,7 +204,7 @@ fn golden(
     if let (0.0, Some(q)) = (f2, q2) {
         return Ok(q);
     }
-    for _ in 0..REFINE_STEPS {
+    for _ in 0..steps {
         if f1 <= f2 {
             b = x2;
             x2 = x1;
@@ -274,7 +289,8 @@ impl ArmModel {
         let mut sol: Vec<Option<Vec<f64>>> = vec![None; nx * ny];
         let solve = |i: i32, j: i32, warm: Option<&[f64]>, counts: &mut SamplingCounts| {
             counts.cells_solved += 1;
-            let base = self.world_from_base(lattice.centre(i, j), yaw_rad);
+            let xy = lattice.centre(i, j);
+            let base = self.world_from_base(xy, yaw_rad);
             let base_from_flange = self.base_from_flange(target, &base);
             if !analytic.may_reach(&base_from_flange) || !self.body_is_clear(env, &base) {
                 return None;
@@ -348,5 +364,48 @@ impl ArmModel {
             solutions,
             counts,
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use crate::collision::ParryVehicle;
+    use crate::ik_sampling::ArmModel;
+    use crate::settings::PlannerSettings;
+    use crate::synthetic::box_car_problem;
+    use rand::{Rng, SeedableRng};
+
+    #[test]
+    fn the_arm_alone_decides_clearance_once_the_body_is_clear() {
+        let m = robot::kuavo_4pro().unwrap();
+        let problem = box_car_problem(4, 3, PlannerSettings::default());
+        let arm = ArmModel::new(&m, &problem).unwrap();
+        let env = ParryVehicle::new(&problem.vehicle).unwrap();
+        let chain = arm.chain().clone();
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(21);
+        let (mut body_clear, mut differ_in_arm) = (0, 0);
+        for _ in 0..3000 {
+            // Bases beside the car's long side, facing it, with random arm angles.
+            let xy = [rng.gen_range(-2.0..2.0), rng.gen_range(-1.9..-1.2)];
+            let base = arm.world_from_base(xy, std::f64::consts::FRAC_PI_2);
+            let q: Vec<f64> = (0..7)
+                .map(|k| rng.gen_range(chain.lower_rad[k]..=chain.upper_rad[k]))
+                .collect();
+            if !arm.body_is_clear(&env, &base) {
+                continue;
+            }
+            body_clear += 1;
+            let full = arm.is_clear(&env, &base, &q);
+            assert_eq!(
+                arm.is_clear_given_body(&env, &base, &q),
+                full,
+                "{xy:?} {q:?}"
+            );
+            differ_in_arm += usize::from(!full);
+        }
+        assert!(
+            body_clear > 500 && differ_in_arm > 50,
+            "{body_clear} {differ_in_arm}"
+        );
     }
 }

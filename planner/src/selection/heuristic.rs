@@ -4,6 +4,8 @@
 use super::{Selection, SelectionInstance};
 use crate::error::Error;
 
+mod local_search;
+
 fn insertion(inst: &SelectionInstance, route: &[usize], k: usize) -> (f64, usize) {
     let end = inst.m() + 1;
     let node = |p: usize| if p == 0 { 0 } else { route[p - 1] + 1 };
@@ -52,8 +54,17 @@ pub fn greedy(inst: &SelectionInstance) -> Vec<usize> {
     route
 }
 
-/// Local search from `route` until no move improves it.
-pub fn improve(inst: &SelectionInstance, mut route: Vec<usize>) -> Vec<usize> {
+/// Local search from `route` until no move improves it: drop a stop, 2-opt, move one stop, move
+/// a run of two or three stops (either way round), swap a stop for an unused candidate; each
+/// move's change of the objective is evaluated from the links it replaces.
+pub fn improve(inst: &SelectionInstance, route: Vec<usize>) -> Vec<usize> {
+    local_search::improve(inst, route)
+}
+
+/// [`improve`] evaluating the whole objective of every neighbour (the reference it is tested
+/// against).
+#[cfg(test)]
+fn improve_by_full_evaluation(inst: &SelectionInstance, mut route: Vec<usize>) -> Vec<usize> {
     let mut cost = inst.objective(&route);
     let better = |c: f64, cost: f64| c < cost - 1e-9;
     loop {
@@ -165,7 +176,7 @@ fn nearest_neighbour_order(inst: &SelectionInstance, stops: &[usize]) -> Vec<usi
         let (p, _) = left
             .iter()
             .enumerate()
-            .map(|(p, &k)| (p, inst.dist_m[at][k + 1]))
+            .map(|(p, &k)| (p, inst.travel_s(at, k + 1)))
             .min_by(|a, b| a.1.total_cmp(&b.1))
             .expect("non-empty");
         let k = left.remove(p);
@@ -173,6 +184,19 @@ fn nearest_neighbour_order(inst: &SelectionInstance, stops: &[usize]) -> Vec<usi
         at = k + 1;
     }
     out
+}
+
+/// A route through `stops` (each inserted where it costs least, in the given order), then
+/// improved by local search ([`improve`]), which may drop, add or swap stops.
+pub fn route_through(inst: &SelectionInstance, stops: &[usize]) -> Vec<usize> {
+    let mut route: Vec<usize> = Vec::with_capacity(stops.len());
+    for &k in stops {
+        if !route.contains(&k) {
+            let (_, pos) = insertion(inst, &route, k);
+            route.insert(pos, k);
+        }
+    }
+    improve(inst, route)
 }
 
 /// Greedy cover + local search, from the greedy insertion order and from the nearest-neighbour
@@ -204,6 +228,33 @@ pub fn solve(inst: &SelectionInstance) -> Result<Selection, Error> {
 mod tests {
     use super::*;
     use crate::selection::{brute_force, testing::random_instance};
+
+    #[test]
+    fn delta_evaluation_makes_the_moves_of_full_evaluation() {
+        let mut differ = 0;
+        for seed in 0..200 {
+            let mut inst = random_instance(14, 10, seed);
+            if seed % 2 == 1 {
+                // Direction-dependent travel: the 2-opt delta sums the reversed run both ways.
+                use rand::{Rng, SeedableRng};
+                let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
+                for d in inst.dist_m.iter_mut().flatten() {
+                    *d *= rng.gen_range(1.0..1.8);
+                }
+            }
+            let start = greedy(&inst);
+            let fast = improve(&inst, start.clone());
+            let full = improve_by_full_evaluation(&inst, start);
+            assert!(inst.covers_all(&fast));
+            if fast != full {
+                differ += 1;
+                // Only a tie broken the other way by rounding may part them.
+                let (a, b) = (inst.objective(&fast), inst.objective(&full));
+                assert!((a - b).abs() < 1e-6, "seed {seed}: {a} vs {b}");
+            }
+        }
+        assert!(differ <= 2, "{differ} of 200 routes differ");
+    }
 
     #[test]
     fn heuristic_is_feasible_and_never_below_the_optimum() {
