@@ -2,7 +2,7 @@
 //! the vehicle body ([`CollisionCheck`], implemented with parry3d-f64 by [`ParryVehicle`]).
 
 use crate::error::Error;
-use parry3d_f64::bounding_volume::Aabb;
+use parry3d_f64::bounding_volume::{Aabb, BoundingVolume};
 use parry3d_f64::math::{Pose, Rot3, Vec3};
 use parry3d_f64::query;
 use parry3d_f64::shape::SharedShape;
@@ -131,6 +131,8 @@ pub trait CollisionCheck: Sync {
 #[derive(Clone, Debug)]
 pub struct ParryVehicle {
     shapes: Vec<(ParryShape, Aabb)>,
+    /// The union of the shapes' boxes: a robot shape this far from it is far from each.
+    bounds: Option<Aabb>,
 }
 
 impl ParryVehicle {
@@ -143,7 +145,8 @@ impl ParryVehicle {
             let aabb = ps.shape.compute_aabb(&to_pose(&ps.pose));
             shapes.push((ps, aabb));
         }
-        Ok(Self { shapes })
+        let bounds = shapes.iter().map(|(_, b)| *b).reduce(|a, b| a.merged(&b));
+        Ok(Self { shapes, bounds })
     }
 
     /// Number of vehicle primitives.
@@ -166,8 +169,14 @@ fn point_aabb_distance(p: &Vector3<f64>, b: &Aabb) -> f64 {
 
 impl CollisionCheck for ParryVehicle {
     fn is_clear(&self, shapes_in_world: &[(Isometry3<f64>, &ParryShape)], margin_m: f64) -> bool {
+        let Some(bounds) = &self.bounds else {
+            return true;
+        };
         for (world_from_shape, s) in shapes_in_world {
             let centre = world_from_shape.translation.vector;
+            if point_aabb_distance(&centre, bounds) > s.bounding_radius_m + margin_m {
+                continue;
+            }
             let mut pose = None;
             for (v, aabb) in &self.shapes {
                 if point_aabb_distance(&centre, aabb) > s.bounding_radius_m + margin_m {

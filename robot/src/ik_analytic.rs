@@ -28,7 +28,7 @@ pub struct AnalyticArm {
     /// k + 1, `f[7]` joint 7 to the tip.
     f: [Isometry3<f64>; 8],
     /// The rotations of `f`.
-    fr: [Matrix3<f64>; 8],
+    fr: [FixedRotation; 8],
     /// Joint axes in their joint frames, the chain's sign folded in (unit).
     axis: [Vector3<f64>; 7],
     lower_rad: [f64; 7],
@@ -60,6 +60,39 @@ pub struct AnalyticArm {
     x6: Vector3<f64>,
     /// The range of the shoulder-to-wrist distance `|v(q4)|` over the elbow's limits, m.
     wrist_distance_m: (f64, f64),
+}
+
+/// A fixed rotation between two joints, kept apart when it is the identity (the Kuavo arm's
+/// joint frames are all parallel, and a product with the identity is only work).
+#[derive(Clone, Copy, Debug)]
+enum FixedRotation {
+    Identity,
+    Matrix(Matrix3<f64>),
+}
+
+impl FixedRotation {
+    fn of(x: &Isometry3<f64>) -> Self {
+        let m = x.rotation.to_rotation_matrix().into_inner();
+        if m == Matrix3::identity() {
+            Self::Identity
+        } else {
+            Self::Matrix(m)
+        }
+    }
+
+    fn apply(&self, v: &Vector3<f64>) -> Vector3<f64> {
+        match self {
+            Self::Identity => *v,
+            Self::Matrix(m) => m * v,
+        }
+    }
+
+    fn apply_inverse(&self, v: &Vector3<f64>) -> Vector3<f64> {
+        match self {
+            Self::Identity => *v,
+            Self::Matrix(m) => m.tr_mul(v),
+        }
+    }
 }
 
 /// An angle as its cosine and sine.
@@ -197,7 +230,7 @@ impl AnalyticArm {
         let (x3, x6) = (perpendicular(&axis[2]), perpendicular(&axis[5]));
         let r6t = r(6).transpose();
         Some(Self {
-            fr: f.map(|x| x.rotation.to_rotation_matrix().into_inner()),
+            fr: f.map(|x| FixedRotation::of(&x)),
             root_inv: f[0].inverse(),
             tip_inv: f[7].inverse(),
             w,
@@ -297,7 +330,8 @@ impl AnalyticArm {
         q_last_rad: f64,
         out: &mut Vec<[f64; 7]>,
     ) {
-        self.branches(root_from_tip, q_last_rad, 0.0, &mut |b| out.push(b.q_rad));
+        let tip = self.prepare(root_from_tip);
+        self.branches_of(&tip, q_last_rad, 0.0, None, &mut |b| out.push(b.q_rad));
     }
 
     /// Calls `visit` with every branch of the solution that puts the tip at `root_from_tip` with
@@ -312,7 +346,38 @@ impl AnalyticArm {
         max_excess_rad: f64,
         visit: &mut dyn FnMut(&Branch),
     ) {
-        self.branches_of(root_from_tip, q_last_rad, max_excess_rad, None, visit);
+        let tip = self.prepare(root_from_tip);
+        self.branches_of(&tip, q_last_rad, max_excess_rad, None, visit);
+    }
+
+    /// The tip pose made ready for many solves at different last angles (the last joint's
+    /// frame seen from the first joint's).
+    pub fn prepare(&self, root_from_tip: &Isometry3<f64>) -> PreparedTip {
+        let p = self.root_inv * root_from_tip * self.tip_inv;
+        PreparedTip {
+            position: p.translation.vector,
+            rotation: p.rotation.to_rotation_matrix().into_inner(),
+        }
+    }
+
+    /// [`branches`](Self::branches) for a prepared tip pose.
+    pub fn branches_prepared(
+        &self,
+        tip: &PreparedTip,
+        q_last_rad: f64,
+        max_excess_rad: f64,
+        visit: &mut dyn FnMut(&Branch),
+    ) {
+        self.branches_of(tip, q_last_rad, max_excess_rad, None, visit);
+    }
+
+    /// [`branch`](Self::branch) for a prepared tip pose.
+    pub fn branch_prepared(&self, tip: &PreparedTip, q_last_rad: f64, id: u8) -> Option<Branch> {
+        let mut out = None;
+        self.branches_of(tip, q_last_rad, f64::INFINITY, Some(id), &mut |b| {
+            out = Some(*b)
+        });
+        out
     }
 
     /// The branch `id` of [`branches`](Self::branches) alone (however far outside the limits),
@@ -323,20 +388,12 @@ impl AnalyticArm {
         q_last_rad: f64,
         id: u8,
     ) -> Option<Branch> {
-        let mut out = None;
-        self.branches_of(
-            root_from_tip,
-            q_last_rad,
-            f64::INFINITY,
-            Some(id),
-            &mut |b| out = Some(*b),
-        );
-        out
+        self.branch_prepared(&self.prepare(root_from_tip), q_last_rad, id)
     }
 
     fn branches_of(
         &self,
-        root_from_tip: &Isometry3<f64>,
+        tip: &PreparedTip,
         q_last_rad: f64,
         max_excess_rad: f64,
         only: Option<u8>,
@@ -351,10 +408,8 @@ impl AnalyticArm {
         let t7 = Turn { c: c7, s: s7 };
         // Joint 6's frame (before its rotation) seen from joint 1's frame: R_Q = R_tip R7^T f6.R^T,
         // applied to the vectors the solution needs.
-        let p_tip = self.root_inv * root_from_tip * self.tip_inv;
-        let r_tip = p_tip.rotation.to_rotation_matrix().into_inner();
-        let r_q = |x: &Vector3<f64>| r_tip * t7.apply_inverse(&self.axis[6], x);
-        let p = p_tip.translation.vector - r_q(&self.t6_in_6);
+        let r_q = |x: &Vector3<f64>| tip.rotation * t7.apply_inverse(&self.axis[6], x);
+        let p = tip.position - r_q(&self.t6_in_6);
         let pn = p.norm();
         if pn < 1e-9 {
             return;
@@ -372,9 +427,9 @@ impl AnalyticArm {
             if excess4 > max_excess_rad {
                 continue;
             }
-            let v = self.f[3].translation.vector + self.fr[3] * t4.apply(&a4, &self.w);
+            let v = self.f[3].translation.vector + self.fr[3].apply(&t4.apply(&a4, &self.w));
             let u0 = rotation_onto(&(v / v.norm()), &n);
-            let e = u0 * (self.fr[3] * t4.apply(&a4, &self.a5_in_4));
+            let e = u0 * self.fr[3].apply(&t4.apply(&a4, &self.a5_in_4));
             let (ne, ng) = (n.dot(&e), n.dot(&g));
             let (phis, kp) = cos_sin_roots(
                 g.dot(&e) - ne * ng,
@@ -387,13 +442,13 @@ impl AnalyticArm {
                 }
                 let shoulder = Shoulder { u0, n, phi: *phi };
                 // The wrist vectors seen from the elbow's child frame: (U f3.R R4 f4.R)^T x.
-                let back = |x: &Vector3<f64>| {
-                    self.fr[4].transpose()
-                        * t4.apply_inverse(
+                let back =
+                    |x: &Vector3<f64>| {
+                        self.fr[4].apply_inverse(&t4.apply_inverse(
                             &a4,
-                            &(self.fr[3].transpose() * shoulder.apply_inverse(x)),
-                        )
-                };
+                            &self.fr[3].apply_inverse(&shoulder.apply_inverse(x)),
+                        ))
+                    };
                 let base = Branch {
                     q_rad: [0.0, 0.0, 0.0, q4, 0.0, 0.0, q7],
                     id: (4 * e4 + 2 * ep) as u8,
@@ -433,7 +488,7 @@ impl AnalyticArm {
             return;
         }
         // R6 x6 = f5.R^T R5^T M x6.
-        let r6_x6 = self.fr[5].transpose() * t5.apply_inverse(&a5, m_x6);
+        let r6_x6 = self.fr[5].apply_inverse(&t5.apply_inverse(&a5, m_x6));
         let Some(t6) = turn_between(&a6, &self.x6, &r6_x6) else {
             return;
         };
@@ -479,11 +534,10 @@ impl AnalyticArm {
             }
             // R3 x3 = (R1 f1.R R2 f2.R)^T U x3.
             let a2 = self.axis[1];
-            let r3_x3 = self.fr[2].transpose()
-                * t2.apply_inverse(
-                    &a2,
-                    &(self.fr[1].transpose() * t1.apply_inverse(&w1, &u_x3)),
-                );
+            let r3_x3 = self.fr[2].apply_inverse(&t2.apply_inverse(
+                &a2,
+                &self.fr[1].apply_inverse(&t1.apply_inverse(&w1, &u_x3)),
+            ));
             let Some(t3) = turn_between(&self.axis[2], &self.x3, &r3_x3) else {
                 continue;
             };
@@ -517,6 +571,14 @@ impl Shoulder {
     fn apply_inverse(&self, x: &Vector3<f64>) -> Vector3<f64> {
         self.u0.transpose() * self.phi.apply_inverse(&self.n, x)
     }
+}
+
+/// A tip pose ready for [`AnalyticArm::branches_prepared`]: the frame after the last joint's
+/// rotation, seen from the first joint's frame.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PreparedTip {
+    position: Vector3<f64>,
+    rotation: Matrix3<f64>,
 }
 
 /// One branch of the closed-form solution ([`AnalyticArm::branches`]).

@@ -45,7 +45,7 @@ pub use ik::{
     IkChain, IkResult, IkSettings, IkTarget, LimitRetryResult, ON_LIMIT_TOLERANCE_RAD,
     OrientationTarget, sway_offsets,
 };
-pub use ik_analytic::AnalyticArm;
+pub use ik_analytic::{AnalyticArm, Branch, PreparedTip};
 pub use jacobian::{ReferenceFrame, frame_jacobian};
 pub use kinematics::forward_kinematics;
 pub use model::{Body, Collision, Frame, Geometry, Inertia, Joint, Model, PlacedShape};

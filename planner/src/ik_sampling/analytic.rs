@@ -9,8 +9,8 @@ use super::{ArmModel, RegionSample, SamplingCounts, SamplingEffort};
 use crate::collision::CollisionCheck;
 use crate::region::{CellMask, Lattice};
 use crate::target::PlanTarget;
-use robot::AnalyticArm;
 use robot::math::{Isometry3, UnitQuaternion, Vector3};
+use robot::{AnalyticArm, Branch};
 use std::collections::{BTreeMap, VecDeque};
 
 /// Joint-limit margin of `q`: the smallest distance of a joint from its nearer limit, as a
@@ -32,12 +32,6 @@ fn dist2(a: &[f64; 7], b: &[f64]) -> f64 {
 
 /// A sweep's branches whose excess over the joint limits is below this are refined, rad.
 const REFINE_EXCESS_RAD: f64 = 0.3;
-/// Every this many-th of a sweep's last-joint samples makes its coarse pass.
-const COARSE_STRIDE: usize = 4;
-/// A cell whose coarse pass has no branch within this excess of the joint limits is given up,
-/// rad: the excess changes with the last angle at a bounded rate, and a feasible interval of
-/// last angles between two coarse samples leaves a branch close to the limits at one of them.
-const COARSE_EXCESS_RAD: f64 = 0.6;
 
 /// The last joint's samples: `n` evenly over its range, ends included.
 fn last_joint_samples(analytic: &AnalyticArm, n: usize) -> Vec<f64> {
@@ -56,8 +50,10 @@ fn last_joint_samples(analytic: &AnalyticArm, n: usize) -> Vec<f64> {
 
 impl ArmModel {
     /// Solves one cell in closed form for the flange pose `base_from_flange`: with `warm` (a
-    /// neighbouring cell's angles), first the solution at the warm last-joint angle nearest to
-    /// it; failing that (or without `warm`), the sweep ([`Self::sweep_cell`]). Returns the
+    /// neighbouring cell's angles), first the solution within the limits at the warm last-joint
+    /// angle nearest to it, or (none within them) a golden-section search of the nearest
+    /// branch's last angle one sweep step either side; failing that (or without `warm`), the
+    /// sweep ([`Self::sweep_cell`]). Returns the
     /// clear solution found, if any. The caller has checked `body_is_clear`.
     #[allow(clippy::too_many_arguments)]
     fn solve_cell_analytic(
@@ -71,16 +67,42 @@ impl ArmModel {
         counts: &mut SamplingCounts,
     ) -> Option<Vec<f64>> {
         if let Some(w) = warm.filter(|w| w.len() == 7) {
+            let tip = analytic.prepare(base_from_flange);
             counts.ik_attempts += 1;
-            let mut sols: Vec<[f64; 7]> = Vec::with_capacity(8);
-            analytic.solve_with_last(base_from_flange, w[6], &mut sols);
-            if let Some(best) = sols
-                .iter()
-                .min_by(|a, b| dist2(a, w).total_cmp(&dist2(b, w)))
-            {
+            // At the warm last angle: the solution within the limits nearest to the warm angles,
+            // else the nearest branch, which a short search of the last angle may bring within
+            // them (a joint pressed onto its limit by the 2 cm step).
+            let (mut within, mut any): (Option<Branch>, Option<Branch>) = (None, None);
+            analytic.branches_prepared(&tip, w[6], f64::INFINITY, &mut |b| {
+                let nearer =
+                    |o: &Option<Branch>| o.is_none_or(|n| dist2(&b.q_rad, w) < dist2(&n.q_rad, w));
+                if b.excess_rad == 0.0 && nearer(&within) {
+                    within = Some(*b);
+                }
+                if nearer(&any) {
+                    any = Some(*b);
+                }
+            });
+            if let Some(b) = within {
                 counts.collision_checks += 1;
-                if self.is_clear_given_body(env, world_from_base, best) {
-                    return Some(best.to_vec());
+                if self.is_clear_given_body(env, world_from_base, &b.q_rad) {
+                    return Some(b.q_rad.to_vec());
+                }
+            } else if let Some(b) = any.filter(|b| b.excess_rad < REFINE_EXCESS_RAD) {
+                let (lo, hi) = (analytic.last_lower_rad(), analytic.last_upper_rad());
+                let step = (hi - lo) / (effort.last_joint_samples.max(2) - 1) as f64;
+                let bracket = ((w[6] - step).max(lo), (w[6] + step).min(hi));
+                let excess = |q7: f64| {
+                    counts.ik_attempts += 1;
+                    analytic
+                        .branch_prepared(&tip, q7, b.id)
+                        .map_or((f64::INFINITY, None), |b| (b.excess_rad, Some(b.q_rad)))
+                };
+                if let Ok(q) = golden(bracket, effort.refine_steps, excess) {
+                    counts.collision_checks += 1;
+                    if self.is_clear_given_body(env, world_from_base, &q) {
+                        return Some(q.to_vec());
+                    }
                 }
             }
         }
@@ -110,14 +132,13 @@ impl ArmModel {
         counts: &mut SamplingCounts,
     ) -> Option<Vec<f64>> {
         let lasts = last_joint_samples(analytic, effort.last_joint_samples);
+        let tip = analytic.prepare(pose);
         let mut feasible: Vec<[f64; 7]> = Vec::new();
         // Per branch: the least excess over the samples and its last angle.
         let mut closest: BTreeMap<u8, (f64, f64)> = BTreeMap::new();
-        let mut visit = |q7: f64, max_excess: f64, counts: &mut SamplingCounts| {
+        for &q7 in &lasts {
             counts.ik_attempts += 1;
-            let mut least = f64::INFINITY;
-            analytic.branches(pose, q7, max_excess, &mut |b| {
-                least = least.min(b.excess_rad);
+            analytic.branches_prepared(&tip, q7, REFINE_EXCESS_RAD, &mut |b| {
                 if b.excess_rad == 0.0 {
                     feasible.push(b.q_rad);
                 }
@@ -128,26 +149,6 @@ impl ArmModel {
                     }
                 }
             });
-            least
-        };
-        // The coarse pass; the rest of the samples only when it came close.
-        let mut least = f64::INFINITY;
-        for (_, &q7) in lasts
-            .iter()
-            .enumerate()
-            .filter(|(k, _)| k % COARSE_STRIDE == 0)
-        {
-            least = least.min(visit(q7, COARSE_EXCESS_RAD, counts));
-        }
-        if least >= COARSE_EXCESS_RAD {
-            return None;
-        }
-        for (_, &q7) in lasts
-            .iter()
-            .enumerate()
-            .filter(|(k, _)| k % COARSE_STRIDE != 0)
-        {
-            visit(q7, REFINE_EXCESS_RAD, counts);
         }
         let mut ranked: Vec<(f64, [f64; 7])> = feasible
             .into_iter()
@@ -171,7 +172,7 @@ impl ArmModel {
             let excess = |q7: f64| {
                 counts.ik_attempts += 1;
                 analytic
-                    .branch(pose, q7, id)
+                    .branch_prepared(&tip, q7, id)
                     .map_or((f64::INFINITY, None), |b| (b.excess_rad, Some(b.q_rad)))
             };
             let bracket = ((q7 - step7).max(lo), (q7 + step7).min(hi));
