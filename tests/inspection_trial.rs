@@ -3,8 +3,8 @@
 //!
 //! The small scenario is the sedan's body with two door-gap targets on its left side, written
 //! into a temporary directory by the test; it completes (both scanned, max scanner error about
-//! 0.3 mm) in about 42 s of simulated time. The sedan acceptance test at the bottom runs the
-//! whole 14-target MIP trial (about 300 s simulated, 60-120 s wall).
+//! 0.55 mm) in about 30 s of simulated time. The sedan acceptance test at the bottom runs the
+//! whole 14-target MIP trial (about 180 s simulated, 40-90 s wall).
 
 use inspect::inspection::{
     InspectionReport, InspectionTrialConfig, TrialPhase, TrialProgress, run_inspection_trial,
@@ -189,10 +189,10 @@ fn two_target_trial_runs_end_to_end() {
         assert!(st.reached && st.inside_tolerance, "{st:?}");
     }
     for t in &r.targets {
-        // The dwell starts once the scanner has held within 1 mm for 0.2 s: 0.34 and 0.27 mm
-        // with that, 0.69 and 0.52 mm when the dwell started right after the settle time.
+        // The dwell starts once the scanner has held within 1 mm for 0.2 s (0.55 mm at most
+        // with the arm's moves at 0.8 of the hardware velocity limits; 1 mm is the aim).
         assert!(
-            t.position_error_max_m <= 0.5e-3,
+            t.position_error_max_m <= 1.0e-3,
             "{}: scanner error {} m",
             t.id,
             t.position_error_max_m
@@ -302,15 +302,21 @@ fn compare_cli_runs_both_plans() {
     ]);
     let stdout = String::from_utf8_lossy(&o.stdout);
     assert_eq!(o.status.code(), Some(1), "{stdout}");
-    assert!(stdout.contains("task time, measured (s)"), "{stdout}");
-    assert!(stdout.contains("stances by single steps only"), "{stdout}");
+    assert!(stdout.contains("task time, pred./meas. (s)"), "{stdout}");
+    assert!(stdout.contains("prediction error"), "{stdout}");
     assert!(stdout.contains("n/a"), "{stdout}");
     let c: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(out.join("compare.json")).unwrap()).unwrap();
     assert!(c["task_time_reduction_percent"].is_null());
     assert_eq!(c["mip"]["targets"], 2);
     for m in ["mip", "naive"] {
-        for f in ["walking_s", "at_stances_s", "single_step_moves"] {
+        for f in [
+            "walking_s",
+            "at_stances_s",
+            "predicted_walking_s",
+            "predicted_task_time_s",
+            "route_deviation_max_m",
+        ] {
             assert!(
                 c[m][f].as_f64().is_some_and(|x| x >= 0.0),
                 "{m}.{f}: {}",
@@ -402,10 +408,12 @@ fn stance_facing_away_from_the_car_is_reached_without_contact() {
     );
 }
 
-/// The acceptance test: the sedan with the MIP plan, no fall, no body contact, every
-/// target scanned within 5 mm. About 300 s of simulated time (2-3 minutes in release).
+/// The acceptance test: the sedan with the MIP plan in at most 185 s (the paper's figure), no
+/// fall, no body contact, every target scanned within 2 mm, the base within 0.15 m of the route
+/// while walking, and the plan's predicted task time within 10 % of the measured one. About
+/// 180 s simulated (40-90 s wall in release).
 #[test]
-fn sedan_mip_trial_scans_every_target_within_5_mm() {
+fn sedan_mip_trial_meets_the_papers_time_and_its_own_prediction() {
     let (r, _) = trial(&sedan_dts14_path(), 0, 600.0);
     print(&r);
     assert!(r.fall.is_none(), "fell: {:?}", r.fall);
@@ -413,11 +421,24 @@ fn sedan_mip_trial_scans_every_target_within_5_mm() {
     for t in &r.targets {
         assert!(t.scanned, "{} not scanned: {:?}", t.id, t.reason);
         assert!(
-            t.position_error_max_m <= 5e-3,
+            t.position_error_max_m <= 2e-3,
             "{}: scanner error {} m",
             t.id,
             t.position_error_max_m
         );
     }
     assert!(r.completed);
+    assert!(r.task_time_s <= 185.0, "task time {} s", r.task_time_s);
+    let error = (r.predicted_task_time_s - r.task_time_s).abs() / r.task_time_s;
+    assert!(
+        error <= 0.10,
+        "predicted {} s, measured {} s",
+        r.predicted_task_time_s,
+        r.task_time_s
+    );
+    assert!(
+        r.route_deviation_max_m <= 0.15,
+        "{} m off the route",
+        r.route_deviation_max_m
+    );
 }

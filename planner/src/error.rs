@@ -30,6 +30,10 @@ pub enum Error {
         /// Target id.
         target: String,
     },
+    /// Targets no base position reaches, each with its diagnosis
+    /// ([`crate::reachability`]).
+    #[error("{}", unreachable_list(.0))]
+    Unreachable(Vec<crate::reachability::Unreachable>),
     /// A vehicle shape cannot be used for collision checking.
     #[error("vehicle shape {index}: {problem}")]
     BadVehicleShape {
@@ -38,10 +42,30 @@ pub enum Error {
         /// What is wrong with it.
         problem: String,
     },
+    /// The problem is larger than the planner's resource caps ([`crate::budget`]).
+    #[error("{field}: {problem}")]
+    TooLarge {
+        /// What is too large: `targets` or a [`crate::PlannerSettings`] field.
+        field: &'static str,
+        /// The estimate, the limit and how to fix it.
+        problem: String,
+    },
     /// The MIP solver failed to produce a solution.
     #[error("MIP solver: {0}")]
     Solver(String),
     /// The selection instance is malformed (sizes, an uncoverable target).
     #[error("selection instance: {0}")]
     Instance(String),
+}
+
+fn unreachable_list(targets: &[crate::reachability::Unreachable]) -> String {
+    let mut out = format!(
+        "no stance reaches {} target{}:",
+        targets.len(),
+        if targets.len() == 1 { "" } else { "s" }
+    );
+    for t in targets {
+        out += &format!("\n  {t}");
+    }
+    out
 }

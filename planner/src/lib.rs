@@ -8,13 +8,18 @@
 // Links the Cbc libraries built from source, so good_lp's `coin_cbc` needs no system library.
 extern crate cbc_src;
 
+pub mod budget;
+mod circle_stage;
 pub mod collision;
 pub mod error;
 pub mod fidelity;
 pub mod ik_sampling;
 pub mod overlap;
 pub mod plan;
+pub mod reachability;
 pub mod region;
+pub mod route;
+mod select_stage;
 pub mod selection;
 pub mod settings;
 pub mod stats;
@@ -27,6 +32,9 @@ pub mod travel;
 pub use error::Error;
 pub use fidelity::region_iou;
 pub use plan::{Method, Plan, Stance, StanceSequence, plan, plan_with_model};
-pub use settings::{PlannerSettings, TravelDistance};
+pub use reachability::{PlanOptions, plan_with_options};
+pub use route::trajectory::WalkingLimits;
+pub use route::{Route, RouteLeg, RouteStance};
+pub use settings::{CostModel, PlannerSettings, RouteSettings, TravelDistance};
 pub use stats::PlannerStats;
 pub use target::{PlanTarget, PlanningProblem, Pose2};

@@ -1,25 +1,25 @@
 //! The whole pipeline ([`plan`]): IK-sampled regions, overlaps, tolerance circles, travel costs,
 //! selection, and the [`Plan`] that `plan.json` holds.
 
+use crate::circle_stage::CircleInput;
 use crate::collision::ParryVehicle;
 use crate::error::Error;
 use crate::ik_sampling::{ArmModel, SamplingEffort};
 use crate::overlap::{Arrangement, Piece, Region};
+use crate::reachability::Sampled;
 use crate::region::{EdgePolygon, Lattice};
-use crate::selection::baseline::{NaiveCost, naive_cost};
-use crate::selection::mip::{Formulation, MipLimits};
-use crate::selection::{Selection, SelectionInstance, heuristic, mip};
-use crate::settings::TravelDistance;
+use crate::route::Route;
+use crate::select_stage::SelectInput;
+use crate::selection::baseline::NaiveCost;
+use crate::settings::{CostModel, TravelDistance};
 use crate::stats::PlannerStats;
 use crate::target::{PlanningProblem, Pose2};
-use crate::tolerance_circle::{Candidate, CandidateOrigin, pole_of_inaccessibility};
+use crate::tolerance_circle::Candidate;
 use crate::travel::TravelMap;
-use rand::SeedableRng;
-use rand_chacha::ChaCha8Rng;
 use rayon::prelude::*;
 use robot::Model;
+use robot::timing::MoveLimits;
 use serde::Serialize;
-use std::collections::BTreeMap;
 use std::f64::consts::FRAC_PI_2;
 use std::time::Instant;
 
@@ -110,10 +110,12 @@ pub struct InstanceOut {
     pub distance_m: Vec<Vec<f64>>,
     /// How distances were measured.
     pub travel_distance: TravelDistance,
-    /// `alpha`, s.
-    pub alpha_s: f64,
-    /// `v`, m/s.
-    pub v_mps: f64,
+    /// What the costs are.
+    pub cost_model: CostModel,
+    /// Travel time matrix, s (same nodes as `distance_m`).
+    pub travel_time_s: Vec<Vec<f64>>,
+    /// Cost of a stop at each candidate, s.
+    pub stop_time_s: Vec<f64>,
     /// `lambda`, s.
     pub lambda_s: f64,
 }
@@ -145,7 +147,10 @@ pub struct Plan {
     pub proven_optimal: bool,
     /// The naive baseline's cost on the same problem (for comparison).
     pub naive: NaiveCost,
-    /// The full walk as a polyline, m.
+    /// The route the trial walks: each leg's timed path, each stance's work, and the predicted
+    /// task time.
+    pub route: Route,
+    /// The full walk as a polyline (the route's legs), m.
     pub path_m: Vec<[f64; 2]>,
     /// Walked distance, m.
     pub path_length_m: f64,
@@ -157,6 +162,10 @@ pub struct Plan {
     pub grid_cell_m: f64,
     /// Timings and counters.
     pub stats: PlannerStats,
+    /// Targets left out because no base position reaches them (only with
+    /// [`crate::PlanOptions::skip_unreachable`]), each with its diagnosis; their indices are
+    /// those of the problem given, not of [`Plan::targets`].
+    pub skipped: Vec<crate::reachability::Unreachable>,
 }
 
 /// Plans with the shipped Kuavo 4Pro model.
@@ -169,11 +178,6 @@ pub fn plan(problem: &PlanningProblem, method: Method) -> Result<Plan, Error> {
 pub const SAMPLING_POSITION_TOLERANCE_M: f64 = 1e-3;
 /// IK orientation tolerance while sampling regions, rad (verified at 1 mrad).
 pub const SAMPLING_ORIENTATION_TOLERANCE_RAD: f64 = 1e-2;
-
-/// Random IK attempts at a circle centre during the exact verification.
-const VERIFY_ATTEMPTS: usize = 30;
-/// Iterations per IK attempt during verification.
-const VERIFY_ITERATIONS: usize = 100;
 
 pub(crate) fn mix(seed: u64, a: u64, b: u64) -> u64 {
     seed ^ a.wrapping_mul(0x9E37_79B9_7F4A_7C15)
@@ -199,9 +203,6 @@ pub(crate) fn facing_yaw(
     problem.facing_yaw_rad(t)
 }
 
-/// A circle before verification: (group, heading, centre, radius, label, origin).
-type RawCircle = (usize, f64, [f64; 2], f64, Vec<usize>, CandidateOrigin);
-
 /// Snaps a facing heading to the nearest side of the vehicle (multiples of 90 degrees from its
 /// principal axis): targets on one side share a heading.
 pub(crate) fn side_of(yaw: f64, axis: f64) -> (usize, f64) {
@@ -210,17 +211,30 @@ pub(crate) fn side_of(yaw: f64, axis: f64) -> (usize, f64) {
     (side, axis + k * FRAC_PI_2)
 }
 
-/// Plans with a given robot model; `progress` receives a line when each stage starts.
+/// Plans with a given robot model; `progress` receives a line when each stage starts. A target
+/// no base position reaches fails the plan with [`Error::Unreachable`], which explains it
+/// ([`crate::plan_with_options`] can plan the others instead).
 pub fn plan_with_model(
     problem: &PlanningProblem,
     model: &Model,
     method: Method,
     progress: &(dyn Fn(&str) + Sync),
 ) -> Result<Plan, Error> {
+    crate::reachability::plan_with_options(problem, model, method, &Default::default(), progress)
+}
+
+/// The setup (after the resource check of [`crate::budget`]) and stage 1: each target's
+/// IK-sampled region; a target no cell reaches gets an empty one.
+pub(crate) fn sample_stage(
+    problem: &PlanningProblem,
+    model: &Model,
+    progress: &(dyn Fn(&str) + Sync),
+) -> Result<Sampled, Error> {
     let t_all = Instant::now();
     problem.validate()?;
     let s = &problem.settings;
     let arm = ArmModel::new(model, problem)?;
+    crate::budget::check(s, problem.targets.len(), arm.reach_m())?;
     let sampler = arm.with_tolerances(
         SAMPLING_POSITION_TOLERANCE_M,
         SAMPLING_ORIENTATION_TOLERANCE_RAD,
@@ -304,11 +318,6 @@ pub fn plan_with_model(
         stats.sampling += r.counts;
         stats.targets_without_margin += usize::from(!margin_kept);
         holding.push(margin_kept);
-        if r.mask.is_empty() {
-            return Err(Error::NoFeasibleStance {
-                target: problem.targets[t].id.clone(),
-            });
-        }
         regions.push(Region {
             target: t,
             group,
@@ -318,397 +327,63 @@ pub fn plan_with_model(
         });
     }
     stats.ik_s = t_ik.elapsed().as_secs_f64();
+    Ok(Sampled {
+        t_all,
+        arm,
+        env,
+        travel,
+        lattice,
+        stats,
+        regions,
+        holding,
+    })
+}
 
-    // Stage 2: overlaps.
-    progress("overlap: arrangement of the regions");
-    let t_ov = Instant::now();
+/// Stage 2: the arrangement of each heading group's regions, and each region's polygon.
+fn overlap_stage(regions: &[Region]) -> (Vec<Arrangement>, Vec<EdgePolygon>) {
     let mut groups: Vec<usize> = regions.iter().map(|r| r.group).collect();
     groups.sort_unstable();
     groups.dedup();
-    let arrangements: Vec<Arrangement> = groups
+    let arrangements = groups
         .par_iter()
-        .map(|&g| Arrangement::new(&regions, g))
+        .map(|&g| Arrangement::new(regions, g))
         .collect();
-    let polygons: Vec<EdgePolygon> = regions
+    let polygons = regions
         .iter()
         .map(|r| EdgePolygon::of_mask(&r.mask))
         .collect();
-    stats.pieces = arrangements.iter().map(|a| a.pieces.len()).sum();
-    stats.overlap_s = t_ov.elapsed().as_secs_f64();
+    (arrangements, polygons)
+}
 
-    // Stage 3: tolerance circles.
-    progress(&format!(
-        "circles: inscribed circles of {} pieces",
-        stats.pieces
-    ));
-    let t_c = Instant::now();
-    let precision = 0.05 * s.grid_cell_m;
-    let r_min = s.min_tolerance_radius_m;
-    // The sampled boundary is known to half a cell: circles are shrunk by that much, so every
-    // point of a tolerance circle lies inside the true region (barring sub-cell holes).
-    let half_cell = 0.5 * s.grid_cell_m;
-    // Raw circles: (group, yaw, centre, radius, label, origin).
-    let mut raw: Vec<RawCircle> = Vec::new();
-    for a in &arrangements {
-        let yaw = regions
-            .iter()
-            .find(|r| r.group == a.group)
-            .map_or(0.0, |r| r.yaw_rad);
-        let mut labels: Vec<&Vec<usize>> = a.pieces.iter().map(|(p, _)| &p.targets).collect();
-        labels.sort();
-        labels.dedup();
-        let found: Vec<Vec<([f64; 2], f64)>> = labels
-            .par_iter()
-            .map(|label| {
-                let inter = a.intersection(label, lattice);
-                let min_cells = (std::f64::consts::PI * r_min * r_min
-                    / (s.grid_cell_m * s.grid_cell_m))
-                    .floor() as usize;
-                inter
-                    .components()
-                    .into_iter()
-                    .filter(|c| c.len() >= min_cells.max(1))
-                    .filter_map(|c| pole_of_inaccessibility(&EdgePolygon::of_mask(&c), precision))
-                    .filter(|(_, r)| *r - half_cell >= r_min)
-                    .collect()
-            })
-            .collect();
-        for (label, circles) in labels.iter().zip(found) {
-            for (c, r) in circles {
-                raw.push((a.group, yaw, c, r, (*label).clone(), CandidateOrigin::Piece));
-            }
-        }
-    }
-    // The naive baseline's circles: each target's whole region.
-    let mut naive_circles: Vec<([f64; 2], f64)> = regions
-        .par_iter()
-        .zip(polygons.par_iter())
-        .map(|(r, poly)| {
-            pole_of_inaccessibility(poly, precision).unwrap_or_else(|| {
-                let (i, j) = r.mask.cells().next().expect("non-empty region");
-                (lattice.centre(i, j), 0.0)
-            })
-        })
-        .collect();
-    for (t, &(c, r)) in naive_circles.iter().enumerate() {
-        raw.push((
-            regions[t].group,
-            regions[t].yaw_rad,
-            c,
-            r,
-            vec![t],
-            CandidateOrigin::Region,
-        ));
-    }
-    // Claims: every target of the group whose region contains the whole circle.
-    let claimed: Vec<Vec<usize>> = raw
-        .par_iter()
-        .map(|(g, _, c, r, label, _)| {
-            let mut out: Vec<usize> = regions
-                .iter()
-                .filter(|reg| reg.group == *g)
-                .filter(|reg| {
-                    let p = &polygons[reg.target];
-                    p.contains(*c) && p.boundary_distance(*c) >= *r - 1e-9
-                })
-                .map(|reg| reg.target)
-                .collect();
-            out.extend(label.iter().copied());
-            out.sort_unstable();
-            out.dedup();
-            out
-        })
-        .collect();
-    // Exact IK + collision at each centre for each claim.
-    let verified: Vec<(Vec<usize>, Vec<Vec<f64>>, usize)> = raw
-        .par_iter()
-        .zip(claimed.par_iter())
-        .enumerate()
-        .map(|(k, ((_, yaw, c, _, _, _), claims))| {
-            let base = arm.world_from_base(*c, *yaw);
-            let mut counts = Default::default();
-            let mut ok = Vec::new();
-            let mut qs = Vec::new();
-            let mut dropped = 0;
-            for &t in claims {
-                let cell = lattice.index_of(*c);
-                let warm = regions[t].solutions.get(&cell).map(|q| q.as_slice());
-                let mut rng = ChaCha8Rng::seed_from_u64(mix(s.seed, k as u64, 1000 + t as u64));
-                match arm.solve_at_with_margin(
-                    &env,
-                    &problem.targets[t],
-                    &base,
-                    warm,
-                    VERIFY_ATTEMPTS,
-                    VERIFY_ITERATIONS,
-                    holding[t],
-                    &mut rng,
-                    &mut counts,
-                ) {
-                    Some(sol) => {
-                        ok.push(t);
-                        qs.push(sol.q_rad);
-                    }
-                    None => dropped += 1,
-                }
-            }
-            (ok, qs, dropped)
-        })
-        .collect();
-    let mut candidates: Vec<Candidate> = Vec::new();
-    let mut naive_candidate: Vec<Option<usize>> = vec![None; n];
-    // One candidate per circle: the same circle found twice (a target's region circle and the
-    // circle of its piece that does not overlap, when the overlaps are far from its centre)
-    // comes out with centres within the poles' precision, and two copies of a stop would only
-    // let the MIP's relaxation split the visit between them.
-    let same_circle_m = 2.0 * precision;
-    let mut seen: BTreeMap<Vec<usize>, Vec<usize>> = BTreeMap::new();
-    for ((g, yaw, c, r, label, origin), (ok, qs, dropped)) in raw.into_iter().zip(verified) {
-        stats.claims_dropped += dropped;
-        if ok.is_empty() {
-            continue;
-        }
-        let twin = seen.get(&ok).and_then(|ks| {
-            ks.iter().copied().find(|&k| {
-                let d = &candidates[k];
-                d.group == g && (d.centre_m[0] - c[0]).hypot(d.centre_m[1] - c[1]) <= same_circle_m
-            })
-        });
-        let idx = if let Some(i) = twin {
-            i
-        } else {
-            let in_overlap = ok.len() >= 2;
-            candidates.push(Candidate {
-                centre_m: c,
-                yaw_rad: yaw,
-                radius_m: (r - half_cell).max(0.0),
-                group: g,
-                targets: ok.clone(),
-                arm_q_rad: qs,
-                in_overlap,
-                origin,
-            });
-            seen.entry(ok).or_default().push(candidates.len() - 1);
-            candidates.len() - 1
-        };
-        if origin == CandidateOrigin::Region && candidates[idx].targets.contains(&label[0]) {
-            naive_candidate[label[0]] = Some(idx);
-        }
-    }
-    // A target whose own circle failed the exact check falls back on its sampled cells, deepest
-    // first: each cell centre was solved while sampling, so one of them verifies.
-    for t in 0..n {
-        if naive_candidate[t].is_some() {
-            continue;
-        }
-        let poly = &polygons[t];
-        let mut cells: Vec<((i32, i32), f64)> = regions[t]
-            .mask
-            .cells()
-            .map(|(i, j)| ((i, j), poly.boundary_distance(lattice.centre(i, j))))
-            .collect();
-        cells.sort_by(|a, b| b.1.total_cmp(&a.1).then(a.0.cmp(&b.0)));
-        // With the reach margin first; a target none of whose deepest cells holds it takes one
-        // without (the margin is a preference here, a stance is not).
-        let modes: &[bool] = if holding[t] { &[true, false] } else { &[false] };
-        let tries = modes.iter().flat_map(|&m| {
-            cells
-                .iter()
-                .take(16)
-                .enumerate()
-                .map(move |(k, c)| (k, c, m))
-        });
-        for (k, &((i, j), d), margin) in tries {
-            let c = lattice.centre(i, j);
-            let base = arm.world_from_base(c, regions[t].yaw_rad);
-            let warm = regions[t].solutions.get(&(i, j)).map(|q| q.as_slice());
-            let mut rng = ChaCha8Rng::seed_from_u64(mix(s.seed, 77 + k as u64, t as u64));
-            let mut counts = Default::default();
-            if let Some(sol) = arm.solve_at_with_margin(
-                &env,
-                &problem.targets[t],
-                &base,
-                warm,
-                VERIFY_ATTEMPTS,
-                VERIFY_ITERATIONS,
-                margin,
-                &mut rng,
-                &mut counts,
-            ) {
-                candidates.push(Candidate {
-                    centre_m: c,
-                    yaw_rad: regions[t].yaw_rad,
-                    radius_m: (d - half_cell).max(0.0),
-                    group: regions[t].group,
-                    targets: vec![t],
-                    arm_q_rad: vec![sol.q_rad],
-                    in_overlap: false,
-                    origin: CandidateOrigin::Region,
-                });
-                naive_candidate[t] = Some(candidates.len() - 1);
-                naive_circles[t] = (c, d);
-                break;
-            }
-        }
-    }
-    stats.circles_s = t_c.elapsed().as_secs_f64();
-
-    // Stage 4: travel costs and selection.
-    progress(&format!("MIP: {} candidate stances", candidates.len()));
-    let t_m = Instant::now();
-    let mut in_instance: Vec<usize> = (0..candidates.len())
-        .filter(|&k| candidates[k].radius_m >= r_min)
-        .collect();
-    // A target no kept circle serves falls back on its own region's circle, however small.
-    for (t, naive_k) in naive_candidate.iter().enumerate() {
-        if !in_instance
-            .iter()
-            .any(|&k| candidates[k].targets.contains(&t))
-        {
-            match *naive_k {
-                Some(k) => in_instance.push(k),
-                None => {
-                    return Err(Error::NoFeasibleStance {
-                        target: problem.targets[t].id.clone(),
-                    });
-                }
-            }
-        }
-    }
-    in_instance.sort_unstable();
-    in_instance.dedup();
-    let mut points = vec![problem.start.xy()];
-    points.extend(in_instance.iter().map(|&k| candidates[k].centre_m));
-    points.push(problem.end.xy());
-    let dist_m: Vec<Vec<f64>> = points
-        .par_iter()
-        .map(|&a| points.iter().map(|&b| travel.distance_m(a, b)).collect())
-        .collect();
-    let inst = SelectionInstance {
-        n_targets: n,
-        cover: in_instance
-            .iter()
-            .map(|&k| candidates[k].targets.clone())
-            .collect(),
-        in_overlap: in_instance
-            .iter()
-            .map(|&k| candidates[k].in_overlap)
-            .collect(),
-        dist_m,
-        stop_cost_s: s.stop_cost_s,
-        walking_speed_mps: s.walking_speed_mps,
-        overlap_bonus_s: s.overlap_bonus_fraction * s.stop_cost_s,
-    };
-    stats.candidates = inst.m();
-    let limits = MipLimits {
-        time_limit_s: s.mip_time_limit_s,
-        relative_gap: s.mip_relative_gap,
-    };
-    // The naive baseline (always computed, for comparison).
-    let naive_points: Vec<[f64; 2]> = naive_circles.iter().map(|&(c, _)| c).collect();
-    let naive = naive_cost(
-        problem.start.xy(),
-        &naive_points,
-        problem.end.xy(),
-        s.stop_cost_s,
-        s.walking_speed_mps,
-        |a, b| travel.distance_m(a, b),
+/// The hardware limits of the scanner arm's moves, its carry pose and its via poses (mirrored
+/// for the left arm, within its limits), chain order, rad.
+fn arm_motion(
+    problem: &PlanningProblem,
+    model: &Model,
+    arm: &ArmModel,
+) -> (MoveLimits, Vec<f64>, Vec<Vec<f64>>) {
+    let moves = &problem.arm_moves;
+    let chain = arm.chain();
+    let limits = MoveLimits::hardware(
+        model,
+        &chain.joints,
+        moves.velocity_fraction,
+        moves.accel_radps2,
+        moves.min_move_s,
     );
-    let (stances, objective, bound, gap, proven, route_points) = match method {
-        Method::Naive => {
-            let h = heuristic::solve(&inst)?;
-            let best = mip::solve(&inst, Formulation::CutLoop, Some(&h.route), &limits)?;
-            stats.mip_solves = best.solves;
-            let stances: Vec<Stance> = (0..n)
-                .map(|t| {
-                    let (c, r) = naive_circles[t];
-                    let r = (r - half_cell).max(0.0);
-                    let q = naive_candidate[t]
-                        .and_then(|k| {
-                            let cand = &candidates[k];
-                            cand.targets
-                                .iter()
-                                .position(|&x| x == t)
-                                .map(|p| cand.arm_q_rad[p].clone())
-                        })
-                        .or_else(|| regions[t].solutions.get(&lattice.index_of(c)).cloned())
-                        .unwrap_or_default();
-                    Stance {
-                        centre_m: c,
-                        yaw_rad: regions[t].yaw_rad,
-                        tolerance_radius_m: r,
-                        targets: vec![t],
-                        target_ids: vec![problem.targets[t].id.clone()],
-                        arm_q_rad: vec![q],
-                    }
-                })
-                .collect();
-            let sel = Selection::new(Vec::new(), naive.objective, best.bound, false, "naive");
-            (
-                stances,
-                naive.objective,
-                sel.bound,
-                sel.gap,
-                false,
-                naive_points.clone(),
-            )
-        }
-        _ => {
-            let h = heuristic::solve(&inst)?;
-            let sel = match method {
-                Method::Heuristic => h,
-                Method::MipMtz => mip::solve(&inst, Formulation::Mtz, Some(&h.route), &limits)?,
-                _ => mip::solve(&inst, Formulation::CutLoop, Some(&h.route), &limits)?,
-            };
-            stats.mip_solves = sel.solves;
-            let stances: Vec<Stance> = sel
-                .route
-                .iter()
-                .map(|&r| {
-                    let c = &candidates[in_instance[r]];
-                    Stance {
-                        centre_m: c.centre_m,
-                        yaw_rad: c.yaw_rad,
-                        tolerance_radius_m: c.radius_m,
-                        targets: c.targets.clone(),
-                        target_ids: c
-                            .targets
-                            .iter()
-                            .map(|&t| problem.targets[t].id.clone())
-                            .collect(),
-                        arm_q_rad: c.arm_q_rad.clone(),
-                    }
-                })
-                .collect();
-            let pts = stances.iter().map(|s| s.centre_m).collect();
-            (
-                stances,
-                sel.objective,
-                sel.bound,
-                sel.gap,
-                sel.proven_optimal,
-                pts,
-            )
-        }
-    };
-    let mut path_m = vec![problem.start.xy()];
-    let mut prev = problem.start.xy();
-    for p in route_points
+    let mirror = problem.hand_frame.starts_with("zarm_l");
+    let via = robot::arm_poses::VIA_POSES_RAD
         .iter()
-        .copied()
-        .chain(std::iter::once(problem.end.xy()))
-    {
-        let seg = travel.path(prev, p);
-        path_m.extend(seg.into_iter().skip(1));
-        prev = p;
-    }
-    let path_length_m = path_m
-        .windows(2)
-        .map(|w| (w[1][0] - w[0][0]).hypot(w[1][1] - w[0][1]))
-        .sum();
-    stats.mip_s = t_m.elapsed().as_secs_f64();
-    stats.overall_s = t_all.elapsed().as_secs_f64();
+        .map(|v| robot::arm_poses::arm_pose(v, mirror, &chain.lower_rad, &chain.upper_rad))
+        .collect();
+    (limits, vec![0.0; chain.joints.len()], via)
+}
 
+/// The targets and regions as written to `plan.json`.
+fn targets_and_regions_out(
+    problem: &PlanningProblem,
+    regions: &[Region],
+) -> (Vec<TargetOut>, Vec<RegionOut>) {
     let targets = problem
         .targets
         .iter()
@@ -737,6 +412,85 @@ pub fn plan_with_model(
             rings: r.mask.rings(),
         })
         .collect();
+    (targets, regions_out)
+}
+
+/// Stages 2 to 4 on the regions of `sampled` (none empty), and the plan.
+pub(crate) fn select_stage(
+    problem: &PlanningProblem,
+    model: &Model,
+    sampled: Sampled,
+    method: Method,
+    progress: &(dyn Fn(&str) + Sync),
+) -> Result<Plan, Error> {
+    let Sampled {
+        t_all,
+        arm,
+        env,
+        travel,
+        lattice,
+        mut stats,
+        regions,
+        holding,
+    } = sampled;
+    let s = &problem.settings;
+
+    progress("overlap: arrangement of the regions");
+    let t_ov = Instant::now();
+    let (arrangements, polygons) = overlap_stage(&regions);
+    stats.pieces = arrangements.iter().map(|a| a.pieces.len()).sum();
+    stats.overlap_s = t_ov.elapsed().as_secs_f64();
+
+    progress(&format!(
+        "circles: inscribed circles of {} pieces",
+        stats.pieces
+    ));
+    let t_c = Instant::now();
+    let circles = CircleInput {
+        problem,
+        arm: &arm,
+        env: &env,
+        lattice,
+        regions: &regions,
+        holding: &holding,
+        arrangements: &arrangements,
+        polygons: &polygons,
+    }
+    .run();
+    stats.claims_dropped += circles.claims_dropped;
+    stats.circles_s = t_c.elapsed().as_secs_f64();
+
+    // Stage 4: travel costs, selection and the route.
+    progress(&format!(
+        "MIP: {} candidate stances",
+        circles.candidates.len()
+    ));
+    let t_m = Instant::now();
+    let in_instance = circles.instance_members(problem)?;
+    let (arm_moves, arm_carry_rad, via_poses_rad) = arm_motion(problem, model, &arm);
+    let selected = SelectInput {
+        problem,
+        travel: &travel,
+        candidates: &circles.candidates,
+        in_instance: in_instance.clone(),
+        naive: circles.naive_stances(&regions, lattice),
+        arm: &arm,
+        env: &env,
+        arm_carry_rad,
+        arm_moves,
+        via_poses_rad,
+        method,
+    }
+    .run()?;
+    stats.candidates = selected.inst.m();
+    stats.mip_solves = selected.mip_solves;
+    let inst = &selected.inst;
+    let path_m = selected.route.path_m();
+    let path_length_m = selected.route.length_m();
+    stats.mip_s = t_m.elapsed().as_secs_f64();
+    stats.overall_s = t_all.elapsed().as_secs_f64();
+
+    let (targets, regions_out) = targets_and_regions_out(problem, &regions);
     Ok(Plan {
         method,
         targets,
@@ -746,30 +500,33 @@ pub fn plan_with_model(
             .flat_map(|a| a.pieces.into_iter().map(|(p, _)| p))
             .collect(),
         instance: InstanceOut {
-            candidates: in_instance.clone(),
+            candidates: in_instance,
             coverage: inst.coverage_matrix(),
             distance_m: inst.dist_m.clone(),
             travel_distance: s.travel_distance,
-            alpha_s: inst.stop_cost_s,
-            v_mps: inst.walking_speed_mps,
+            cost_model: s.cost_model,
+            travel_time_s: inst.travel_time_s.clone(),
+            stop_time_s: inst.stop_time_s.clone(),
             lambda_s: inst.overlap_bonus_s,
         },
-        candidates,
+        candidates: circles.candidates,
         stances: StanceSequence {
             start: problem.start,
-            stances,
+            stances: selected.stances,
             end: problem.end,
         },
-        objective,
-        bound,
-        gap,
-        proven_optimal: proven,
-        naive,
+        objective: selected.objective,
+        bound: selected.bound,
+        gap: selected.gap,
+        proven_optimal: selected.proven_optimal,
+        naive: selected.naive,
+        route: selected.route,
         path_m,
         path_length_m,
         footprint_m: travel.footprint.clone(),
         inflated_footprint_m: travel.obstacle.clone(),
         grid_cell_m: s.grid_cell_m,
         stats,
+        skipped: Vec::new(),
     })
 }

@@ -16,6 +16,8 @@
 
 pub extern crate nalgebra as na;
 
+pub mod actuators;
+pub mod arm_poses;
 pub mod centroidal;
 pub mod com;
 pub mod command;
@@ -29,9 +31,12 @@ pub mod jacobian;
 pub mod kinematics;
 pub mod math;
 pub mod model;
+pub mod number;
+pub mod planar;
 pub mod rnea;
 pub mod spatial;
 pub mod standing;
+pub mod timing;
 mod urdf;
 
 pub use centroidal::{centroidal_momentum, centroidal_momentum_matrix};

@@ -43,19 +43,11 @@ impl ArmModel {
         let mut tries = vec![0u8; nx * ny];
         let mut sol: Vec<Option<Vec<f64>>> = vec![None; nx * ny];
         let mut queue = VecDeque::new();
-        let rng_for = |i: i32, j: i32, pass: u64| {
-            let h = (i as i64 as u64).wrapping_mul(0x9E37_79B9_7F4A_7C15)
-                ^ (j as i64 as u64).wrapping_mul(0xC2B2_AE3D_27D4_EB4F)
-                ^ pass.wrapping_mul(0x1656_67B1_9E37_79F9);
-            ChaCha8Rng::seed_from_u64(seed ^ h)
-        };
-        for j in j0..=j1 {
-            for i in i0..=i1 {
-                if in_reach(i, j) {
-                    counts.cells_in_reach += 1;
-                }
-            }
-        }
+        let rng_for = |i: i32, j: i32, pass: u64| cell_rng(seed, i, j, pass);
+        counts.cells_in_reach += (j0..=j1)
+            .flat_map(|j| (i0..=i1).map(move |i| (i, j)))
+            .filter(|&(i, j)| in_reach(i, j))
+            .count();
         let stride = ((effort.seed_spacing_m / lattice.cell_m).round() as i32).max(1);
         for j in (j0..=j1).filter(|j| j.rem_euclid(stride) == 0) {
             for i in (i0..=i1).filter(|i| i.rem_euclid(stride) == 0) {
@@ -124,16 +116,12 @@ impl ArmModel {
         }
         let mut mask = CellMask::empty(*lattice);
         let mut solutions = BTreeMap::new();
-        for j in j0..=j1 {
-            for i in i0..=i1 {
-                let k = at(i, j);
-                if state[k] == 1 {
-                    mask.insert(i, j);
-                    if let Some(q) = sol[k].take() {
-                        solutions.insert((i, j), q);
-                    }
-                }
-            }
+        for ((i, j), q) in (j0..=j1)
+            .flat_map(|j| (i0..=i1).map(move |i| (i, j)))
+            .filter_map(|(i, j)| sol[at(i, j)].take().map(|q| ((i, j), q)))
+        {
+            mask.insert(i, j);
+            solutions.insert((i, j), q);
         }
         counts.cells_feasible = mask.len();
         RegionSample {
@@ -142,4 +130,12 @@ impl ArmModel {
             counts,
         }
     }
+}
+
+/// The random stream of cell `(i, j)` on its `pass`-th try.
+fn cell_rng(seed: u64, i: i32, j: i32, pass: u64) -> ChaCha8Rng {
+    let h = (i as i64 as u64).wrapping_mul(0x9E37_79B9_7F4A_7C15)
+        ^ (j as i64 as u64).wrapping_mul(0xC2B2_AE3D_27D4_EB4F)
+        ^ pass.wrapping_mul(0x1656_67B1_9E37_79F9);
+    ChaCha8Rng::seed_from_u64(seed ^ h)
 }

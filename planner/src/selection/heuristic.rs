@@ -238,8 +238,11 @@ mod tests {
                 // Direction-dependent travel: the 2-opt delta sums the reversed run both ways.
                 use rand::{Rng, SeedableRng};
                 let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
-                for d in inst.dist_m.iter_mut().flatten() {
-                    *d *= rng.gen_range(1.0..1.8);
+                for t in inst.travel_time_s.iter_mut().flatten() {
+                    *t *= rng.gen_range(1.0..1.8);
+                }
+                for t in inst.stop_time_s.iter_mut() {
+                    *t = rng.gen_range(4.0..16.0);
                 }
             }
             let start = greedy(&inst);

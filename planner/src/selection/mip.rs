@@ -233,15 +233,17 @@ mod tests {
         }
     }
 
-    /// The instance with its travel made direction-dependent: each way between two candidates
-    /// lengthened by its own random factor (the cut loop then models arcs, not edges).
+    /// The instance with its travel times made direction-dependent (each way between two nodes
+    /// lengthened by its own random factor: the cut loop then models arcs, not edges) and a stop
+    /// time of its own at each candidate, as the route's time model gives them.
     fn asymmetric(mut inst: SelectionInstance, seed: u64) -> SelectionInstance {
         use rand::{Rng, SeedableRng};
         let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
-        for row in inst.dist_m.iter_mut() {
-            for d in row.iter_mut() {
-                *d *= rng.gen_range(1.0..1.8);
-            }
+        for t in inst.travel_time_s.iter_mut().flatten() {
+            *t *= rng.gen_range(1.0..1.8);
+        }
+        for t in inst.stop_time_s.iter_mut() {
+            *t = rng.gen_range(4.0..16.0);
         }
         inst
     }
