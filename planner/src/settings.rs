@@ -330,6 +330,18 @@ impl PlannerSettings {
             .into_iter()
             .filter_map(|(name, v, range, unit)| range.check(v, unit).map(|m| (name, m)))
             .collect();
+        // A scenario file holds TOML integers, which are signed 64-bit: a larger seed could be
+        // read but not written back.
+        if self.seed > i64::MAX as u64 {
+            out.push((
+                "seed",
+                format!(
+                    "must be at most {} (a TOML integer), got {}",
+                    i64::MAX,
+                    self.seed
+                ),
+            ));
+        }
         out.extend(self.route.validate());
         if let Err(e) = self.time_model.validate() {
             out.push(e);
@@ -341,6 +353,20 @@ impl PlannerSettings {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_seed_beyond_toml_integers_is_refused() {
+        let s = PlannerSettings {
+            seed: u64::MAX,
+            ..Default::default()
+        };
+        assert_eq!(s.validate().first().map(|p| p.0), Some("seed"));
+        let s = PlannerSettings {
+            seed: i64::MAX as u64,
+            ..Default::default()
+        };
+        assert!(s.validate().is_empty());
+    }
 
     #[test]
     fn defaults_pass_and_each_range_is_named_in_its_message() {
