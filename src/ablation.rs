@@ -26,12 +26,13 @@
 
 pub mod svg;
 
+use crate::results_log::Keyed;
 use crate::trial::{WalkTask, WalkTrialConfig, run_walk_trial};
 use controller::{ControllerSettings, PlanarPose};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rayon::prelude::*;
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 use std::sync::atomic::{AtomicUsize, Ordering};
 
 /// Errors of the ablation.
@@ -65,7 +66,7 @@ pub enum Error {
 pub type Result<T> = std::result::Result<T, Error>;
 
 /// One arm of the ablation.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Condition {
     /// Velocity mode, then the single-step planner near the goal (the paper's method).
@@ -208,7 +209,7 @@ pub fn draw_starts(cfg: &AblationConfig) -> Vec<PlanarPose> {
 }
 
 /// One walking trial of the ablation.
-#[derive(Clone, Debug, PartialEq, Serialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct AblationTrial {
     /// Index of the start pose, 0-based (the same index in both conditions is the same start).
     pub index: usize,
@@ -369,67 +370,165 @@ fn pose_array(p: &PlanarPose) -> [f64; 3] {
     [p.x_m, p.y_m, p.yaw_rad]
 }
 
-/// Runs the ablation: draws the starts ([`draw_starts`]), runs every (start, condition) trial in
-/// parallel and summarises each condition. `progress(done, total)` is called after each finished
-/// trial (from worker threads; `done` counts finished trials, `total = 2 trials`).
-///
-/// Errors: [`Error::InvalidSetting`] before any work, [`Error::Trial`] when a trial cannot run.
-pub fn run_ablation(
+/// The identity of an ablation trial: its start and its condition.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash)]
+pub struct AblationKey {
+    /// Index of the start pose, 0-based.
+    pub index: usize,
+    /// Condition.
+    pub condition: Condition,
+}
+
+impl std::fmt::Display for AblationKey {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "(start {}, {})", self.index, self.condition)
+    }
+}
+
+/// One line of an ablation's `results.jsonl`: a trial and its condition.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct AblationRecord {
+    /// Condition of the trial.
+    pub condition: Condition,
+    /// The trial.
+    #[serde(flatten)]
+    pub trial: AblationTrial,
+}
+
+impl Keyed for AblationRecord {
+    type Key = AblationKey;
+    fn key(&self) -> AblationKey {
+        AblationKey {
+            index: self.trial.index,
+            condition: self.condition,
+        }
+    }
+}
+
+impl AblationConfig {
+    /// Every trial in batch order: start index, then condition ([`Condition::ALL`] order).
+    pub fn trial_keys(&self) -> Vec<AblationKey> {
+        (0..self.trials)
+            .flat_map(|index| {
+                Condition::ALL
+                    .iter()
+                    .map(move |&condition| AblationKey { index, condition })
+            })
+            .collect()
+    }
+
+    /// The arguments that decide the results (the controller settings are the defaults), as
+    /// a results directory's manifest records them; [`AblationConfig::from_args`] reads them.
+    pub fn args(&self) -> serde_json::Value {
+        serde_json::json!({
+            "trials": self.trials,
+            "seed": self.seed,
+            "target": pose_array(&self.target),
+            "start_radius_m": self.start_radius_m,
+            "start_yaw_max_rad": self.start_yaw_max_rad,
+            "max_time_s": self.max_time_s,
+        })
+    }
+
+    /// The configuration whose [`AblationConfig::args`] are `args`; `None` when they are not.
+    pub fn from_args(args: &serde_json::Value) -> Option<Self> {
+        let f = |k: &str| args.get(k).and_then(serde_json::Value::as_f64);
+        let t = args.get("target")?.as_array()?;
+        let t: Vec<f64> = t.iter().filter_map(serde_json::Value::as_f64).collect();
+        let [x_m, y_m, yaw_rad] = <[f64; 3]>::try_from(t).ok()?;
+        Some(Self {
+            trials: usize::try_from(args.get("trials")?.as_u64()?).ok()?,
+            seed: args.get("seed")?.as_u64()?,
+            target: PlanarPose { x_m, y_m, yaw_rad },
+            start_radius_m: f("start_radius_m")?,
+            start_yaw_max_rad: f("start_yaw_max_rad")?,
+            max_time_s: f("max_time_s")?,
+            controller: ControllerSettings::default(),
+        })
+    }
+}
+
+/// Walks trial `key` from its start in `starts` (from [`draw_starts`]).
+pub fn run_ablation_trial(
     cfg: &AblationConfig,
-    progress: &(dyn Fn(usize, usize) + Sync),
-) -> Result<AblationReport> {
+    starts: &[PlanarPose],
+    key: AblationKey,
+) -> Result<AblationRecord> {
+    let AblationKey { index, condition } = key;
+    let mut walk = WalkTrialConfig::new(WalkTask::Goal(cfg.target));
+    walk.start = Some(starts[index]);
+    walk.max_time_s = cfg.max_time_s;
+    walk.controller = cfg.controller.clone();
+    walk.controller.single_step_enabled = condition.single_step_enabled();
+    let r = run_walk_trial(&walk).map_err(|source| Error::Trial {
+        index,
+        condition,
+        source,
+    })?;
+    Ok(AblationRecord {
+        condition,
+        trial: AblationTrial {
+            index,
+            start: r.start_base,
+            final_pose: r.final_base,
+            error_m: r.error_m,
+            error_yaw_rad: r.error_yaw_rad,
+            time_s: r.time_s,
+            reached: r.reached,
+            fell: r.fell,
+            steps: r.steps,
+        },
+    })
+}
+
+/// Runs the trials `keys` in parallel, calling `on_done` with each record as it finishes (from
+/// worker threads, in completion order); a trial starts only while `keep_going()` is true.
+///
+/// Errors: [`Error::InvalidSetting`] before any work, else the first [`Error::Trial`].
+pub fn run_ablation_trials(
+    cfg: &AblationConfig,
+    keys: &[AblationKey],
+    keep_going: &(dyn Fn() -> bool + Sync),
+    on_done: &(dyn Fn(AblationRecord) + Sync),
+) -> Result<()> {
     cfg.validate()?;
     let starts = draw_starts(cfg);
-    let total = starts.len() * Condition::ALL.len();
-    let done = AtomicUsize::new(0);
-    let results: Vec<AblationTrial> = (0..total)
-        .into_par_iter()
-        .map(|k| {
-            let index = k / Condition::ALL.len();
-            let condition = Condition::ALL[k % Condition::ALL.len()];
-            let mut walk = WalkTrialConfig::new(WalkTask::Goal(cfg.target));
-            walk.start = Some(starts[index]);
-            walk.max_time_s = cfg.max_time_s;
-            walk.controller = cfg.controller.clone();
-            walk.controller.single_step_enabled = condition.single_step_enabled();
-            let r = run_walk_trial(&walk).map_err(|source| Error::Trial {
-                index,
-                condition,
-                source,
-            })?;
-            progress(done.fetch_add(1, Ordering::Relaxed) + 1, total);
-            Ok(AblationTrial {
-                index,
-                start: r.start_base,
-                final_pose: r.final_base,
-                error_m: r.error_m,
-                error_yaw_rad: r.error_yaw_rad,
-                time_s: r.time_s,
-                reached: r.reached,
-                fell: r.fell,
-                steps: r.steps,
-            })
-        })
-        .collect::<Result<_>>()?;
+    keys.par_iter().with_max_len(1).try_for_each(|&key| {
+        if keep_going() {
+            on_done(run_ablation_trial(cfg, &starts, key)?);
+        }
+        Ok(())
+    })
+}
+
+/// The report of the ablation `cfg` from its records (any order; one per trial of
+/// [`AblationConfig::trial_keys`]). `None` when a trial is missing.
+pub fn report_from_records(
+    cfg: &AblationConfig,
+    records: &[AblationRecord],
+) -> Option<AblationReport> {
+    let by_key: std::collections::BTreeMap<AblationKey, &AblationTrial> =
+        records.iter().map(|r| (r.key(), &r.trial)).collect();
+    let starts = draw_starts(cfg);
     let conditions = Condition::ALL
         .iter()
-        .enumerate()
-        .map(|(c, &condition)| {
-            let trials: Vec<AblationTrial> = results
-                .iter()
-                .skip(c)
-                .step_by(Condition::ALL.len())
-                .cloned()
-                .collect();
-            ConditionReport {
+        .map(|&condition| {
+            let trials: Vec<AblationTrial> = (0..cfg.trials)
+                .map(|index| {
+                    by_key
+                        .get(&AblationKey { index, condition })
+                        .map(|t| (*t).clone())
+                })
+                .collect::<Option<_>>()?;
+            Some(ConditionReport {
                 condition,
                 single_step_enabled: condition.single_step_enabled(),
                 summary: ConditionSummary::of(&trials),
                 trials,
-            }
+            })
         })
-        .collect();
-    Ok(AblationReport {
+        .collect::<Option<Vec<_>>>()?;
+    Some(AblationReport {
         config: ConfigRecord {
             trials: cfg.trials,
             seed: cfg.seed,
@@ -442,6 +541,27 @@ pub fn run_ablation(
         starts: starts.iter().map(pose_array).collect(),
         conditions,
     })
+}
+
+/// Runs the ablation: draws the starts ([`draw_starts`]), runs every (start, condition) trial in
+/// parallel and summarises each condition. `progress(done, total)` is called after each finished
+/// trial (from worker threads; `done` counts finished trials, `total = 2 trials`).
+///
+/// Errors: [`Error::InvalidSetting`] before any work, [`Error::Trial`] when a trial cannot run.
+pub fn run_ablation(
+    cfg: &AblationConfig,
+    progress: &(dyn Fn(usize, usize) + Sync),
+) -> Result<AblationReport> {
+    cfg.validate()?;
+    let keys = cfg.trial_keys();
+    let done = AtomicUsize::new(0);
+    let records = std::sync::Mutex::new(Vec::with_capacity(keys.len()));
+    run_ablation_trials(cfg, &keys, &|| true, &|r| {
+        records.lock().unwrap_or_else(|p| p.into_inner()).push(r);
+        progress(done.fetch_add(1, Ordering::Relaxed) + 1, keys.len());
+    })?;
+    let records = records.into_inner().unwrap_or_else(|p| p.into_inner());
+    Ok(report_from_records(cfg, &records).expect("every trial ran"))
 }
 
 #[cfg(test)]

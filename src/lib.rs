@@ -6,5 +6,8 @@ pub mod ablation;
 pub mod calibration;
 pub mod inspection;
 pub mod planning;
+pub mod results_log;
 pub mod scenario;
+pub mod shard;
+pub mod study;
 pub mod trial;

@@ -31,6 +31,11 @@ enum Command {
     Compare(cmd::compare::Args),
     /// Single-step ablation: random starts walked with and without single-step control.
     Ablate(cmd::ablate::Args),
+    /// The paper's time-versus-targets study: random target sets of each size, planned and walked
+    /// with each plan; resumable and shardable (`--shard I/N`).
+    Study(cmd::study::Args),
+    /// Merge the results directories of a sharded study or ablation into one.
+    Merge(cmd::merge::Args),
     /// Fit the route's time model to measured trials and write it as `[planner.time_model]`.
     Calibrate(cmd::calibrate::Args),
 }
@@ -52,6 +57,8 @@ fn main() -> ExitCode {
         Command::Run(a) => cmd::run::run(a),
         Command::Compare(a) => cmd::compare::run(a),
         Command::Ablate(a) => cmd::ablate::run(a),
+        Command::Study(a) => cmd::study::run(a),
+        Command::Merge(a) => cmd::merge::run(a),
         Command::Calibrate(a) => cmd::calibrate::run(a),
     };
     match result {

@@ -80,7 +80,7 @@ impl BoxStats {
 }
 
 /// A "nice" step (1, 2 or 5 times a power of ten) close to `x > 0`.
-fn nice_step(x: f64) -> f64 {
+pub(crate) fn nice_step(x: f64) -> f64 {
     let p = 10f64.powf(x.log10().floor());
     let f = x / p;
     let m = if f < 1.5 {
@@ -96,7 +96,7 @@ fn nice_step(x: f64) -> f64 {
 }
 
 /// Formats a tick value without a trailing `.0` when it is whole.
-fn tick_label(v: f64) -> String {
+pub(crate) fn tick_label(v: f64) -> String {
     let r = (v * 1e6).round() / 1e6;
     if (r - r.round()).abs() < 1e-9 {
         format!("{}", r.round() as i64)

@@ -1,17 +1,30 @@
-//! `inspect ablate [--trials N] [--seed S] [--target X,Y[,YAW]] [--max-time S] --out DIR`: the
-//! paper's single-step ablation (section V.C.2). Walks `N` random starts to the target with and
-//! without the single-step planner, in parallel, and writes `DIR/ablation.json` and
-//! `DIR/ablation.svg` (scatter of final positions with the minimum tolerance circle, box plots of
-//! the final error). The summary table goes to stdout; progress, wall time and trial rate to stderr.
+//! `inspect ablate [--trials N] [--seed S] [--target X,Y[,YAW]] [--max-time S] [--shard I/N]
+//! --out DIR`: the paper's single-step ablation (section V.C.2). Walks `N` random starts to the
+//! target with and without the single-step planner, in parallel, appending each finished trial
+//! to `DIR/results.jsonl` (a rerun with the same arguments resumes), and writes
+//! `DIR/ablation.json` and `DIR/ablation.svg` (scatter of final positions with the minimum
+//! tolerance circle, box plots of the final error). The summary table goes to stdout; progress,
+//! wall time and trial rate to stderr. A shard (`--shard I/N`) writes only its results;
+//! `inspect merge` builds the report from the shards.
 
 use super::args::{MAX_ABLATION_TRIALS, check_simulated_time, parse_pose};
+use super::progress::BatchProgress;
+use super::run::write_files_atomically;
+use super::study::pretty;
 use anyhow::{Context, bail};
-use inspect::ablation::{AblationConfig, AblationReport, Condition, run_ablation, svg};
-use std::io::{IsTerminal, Write};
+use inspect::ablation::{
+    AblationConfig, AblationKey, AblationRecord, AblationReport, Condition, report_from_records,
+    run_ablation_trials, svg,
+};
+use inspect::results_log::{Keyed, LogError, Manifest, ResultsLog, read_results};
+use inspect::shard::Shard;
+use std::collections::BTreeSet;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 use std::sync::Mutex;
-use std::time::Instant;
+
+/// The batch kind recorded in the manifest.
+pub const KIND: &str = "ablate";
 
 /// Arguments of `inspect ablate`.
 #[derive(clap::Args)]
@@ -40,80 +53,12 @@ pub struct Args {
     /// Simulated time limit of one trial, s.
     #[arg(long, default_value_t = 20.0)]
     pub max_time: f64,
+    /// Run only shard I of N (0 <= I < N): every N-th trial, starting at the I-th.
+    #[arg(long, value_name = "I/N", default_value = "0/1")]
+    pub shard: Shard,
     /// Output directory (created if missing).
     #[arg(long)]
     pub out: PathBuf,
-}
-
-/// A progress bar on stderr: redrawn in place on a terminal, a line every 10 % otherwise.
-struct Progress {
-    start: Instant,
-    tty: bool,
-    /// Highest `done` shown, and the last decile printed (non-terminal mode).
-    state: Mutex<(usize, usize)>,
-}
-
-impl Progress {
-    fn new() -> Self {
-        Self {
-            start: Instant::now(),
-            tty: std::io::stderr().is_terminal(),
-            state: Mutex::new((0, 0)),
-        }
-    }
-
-    fn update(&self, done: usize, total: usize) {
-        let Ok(mut st) = self.state.lock() else {
-            return;
-        };
-        // Workers finish out of order: never step back.
-        if done <= st.0 {
-            return;
-        }
-        st.0 = done;
-        let decile = done * 10 / total.max(1);
-        if !self.tty && decile == st.1 && done != total {
-            return;
-        }
-        st.1 = decile;
-        let elapsed_s = self.start.elapsed().as_secs_f64();
-        let eta_s = elapsed_s / done as f64 * (total - done) as f64;
-        let width = 30;
-        let filled = done * width / total.max(1);
-        let bar = format!("{}{}", "#".repeat(filled), ".".repeat(width - filled));
-        let line = format!(
-            "[{bar}] {done}/{total} trials  elapsed {}  ETA {}",
-            clock(elapsed_s),
-            clock(eta_s)
-        );
-        let mut err = std::io::stderr().lock();
-        if self.tty {
-            let _ = write!(err, "\r{line}");
-            if done == total {
-                let _ = writeln!(err);
-            }
-        } else {
-            let _ = writeln!(err, "{line}");
-        }
-        let _ = err.flush();
-    }
-}
-
-fn clock(s: f64) -> String {
-    let s = s.max(0.0).round() as u64;
-    format!("{}:{:02}", s / 60, s % 60)
-}
-
-/// Writes `bytes` to `path` through a temporary file in the same directory and a rename.
-fn write_atomic(path: &Path, bytes: &[u8]) -> anyhow::Result<()> {
-    let name = path
-        .file_name()
-        .context("output path has no file name")?
-        .to_string_lossy();
-    let tmp = path.with_file_name(format!(".{name}.tmp"));
-    std::fs::write(&tmp, bytes).with_context(|| format!("writing {}", tmp.display()))?;
-    std::fs::rename(&tmp, path).with_context(|| format!("renaming to {}", path.display()))?;
-    Ok(())
 }
 
 fn print_table(report: &AblationReport) {
@@ -183,9 +128,21 @@ fn print_table(report: &AblationReport) {
     }
 }
 
-/// Runs `inspect ablate`. Exit code 0 when no trial fell, 1 when any did (the files are written
-/// either way).
-pub fn run(args: Args) -> anyhow::Result<ExitCode> {
+/// Writes `ablation.json` and `ablation.svg` of `report` into `dir` and prints the table.
+pub fn write_outputs(dir: &Path, report: &AblationReport) -> anyhow::Result<()> {
+    let tol_m = planner::PlannerSettings::default().min_tolerance_radius_m;
+    write_files_atomically(
+        dir,
+        &[
+            ("ablation.json", pretty(report)?),
+            ("ablation.svg", svg::render(report, tol_m)),
+        ],
+    )?;
+    print_table(report);
+    Ok(())
+}
+
+fn config(args: &Args) -> anyhow::Result<AblationConfig> {
     if args.trials > MAX_ABLATION_TRIALS {
         bail!(
             "--trials {} is more than the limit of {MAX_ABLATION_TRIALS} starts (each walked twice): use fewer",
@@ -203,31 +160,81 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         ..AblationConfig::default()
     };
     cfg.validate()?;
-    std::fs::create_dir_all(&args.out)
-        .with_context(|| format!("creating {}", args.out.display()))?;
-    let total = 2 * cfg.trials;
+    Ok(cfg)
+}
+
+/// Runs `inspect ablate`. Exit code 0 when no trial fell, 1 when any did (the files are written
+/// either way).
+pub fn run(args: Args) -> anyhow::Result<ExitCode> {
+    let cfg = config(&args)?;
+    let batch: Vec<AblationKey> = args.shard.select(&cfg.trial_keys());
+    let keys: BTreeSet<AblationKey> = batch.iter().copied().collect();
+    let manifest = Manifest::new(KIND, cfg.args(), args.shard);
+    let (log, done) = ResultsLog::open::<AblationRecord>(&args.out, &manifest, &keys)?;
+    let done: BTreeSet<AblationKey> = done.iter().map(Keyed::key).collect();
+    let todo: Vec<AblationKey> = batch
+        .iter()
+        .filter(|k| !done.contains(k))
+        .copied()
+        .collect();
     eprintln!(
-        "ablation: {} starts x 2 conditions = {total} trials, {} threads, up to {} s simulated each",
+        "ablation: {} starts x 2 conditions = {} trials; shard {}: {} trials, {} already done, {} to run on {} threads, up to {} s simulated each",
         cfg.trials,
+        2 * cfg.trials,
+        args.shard,
+        batch.len(),
+        done.len(),
+        todo.len(),
         rayon::current_num_threads(),
         cfg.max_time_s
     );
-    let progress = Progress::new();
-    let report = run_ablation(&cfg, &|done, total| progress.update(done, total))?;
-    let wall_s = progress.start.elapsed().as_secs_f64();
-    let tol_m = planner::PlannerSettings::default().min_tolerance_radius_m;
-    let mut json = serde_json::to_string_pretty(&report)?;
-    json.push('\n');
-    let json_path = args.out.join("ablation.json");
-    let svg_path = args.out.join("ablation.svg");
-    write_atomic(&json_path, json.as_bytes())?;
-    write_atomic(&svg_path, svg::render(&report, tol_m).as_bytes())?;
-    print_table(&report);
+    let progress = BatchProgress::new(todo.len());
+    let write_error: Mutex<Option<LogError>> = Mutex::new(None);
+    let keep_going = || write_error.lock().is_ok_and(|e| e.is_none());
+    let ran = run_ablation_trials(&cfg, &todo, &keep_going, &|rec| {
+        if let Err(e) = log.append(&rec)
+            && let Ok(mut slot) = write_error.lock()
+        {
+            slot.get_or_insert(e);
+        }
+        let line = format!(
+            "{}: error {:.1} mm{}",
+            rec.key(),
+            rec.trial.error_m * 1e3,
+            if rec.trial.fell { ", fell" } else { "" }
+        );
+        progress.trial_done(rec.trial.fell, &line);
+    });
+    let (n_ran, _, wall_s) = progress.finish();
+    ran?;
+    if let Some(e) = write_error.into_inner().unwrap_or_else(|p| p.into_inner()) {
+        return Err(e).context(
+            "recording a finished trial (the trials recorded before are kept; rerun to go on)",
+        );
+    }
     eprintln!(
-        "wall {wall_s:.1} s, {:.3} trials/s; wrote {} and {}",
-        total as f64 / wall_s.max(1e-9),
-        json_path.display(),
-        svg_path.display()
+        "wall {wall_s:.1} s, {:.3} trials/s",
+        n_ran as f64 / wall_s.max(1e-9)
+    );
+    let (_, records) = read_results::<AblationRecord>(&args.out)?;
+    drop(log);
+    if !args.shard.is_all() {
+        println!(
+            "shard {}: {} of its {} trials in {}; once every shard has finished: inspect merge DIR... --out OUT",
+            args.shard,
+            records.len(),
+            batch.len(),
+            args.out.display()
+        );
+        return Ok(ExitCode::SUCCESS);
+    }
+    let report =
+        report_from_records(&cfg, &records).context("a trial is missing from results.jsonl")?;
+    write_outputs(&args.out, &report)?;
+    eprintln!(
+        "wrote {} and {}",
+        args.out.join("ablation.json").display(),
+        args.out.join("ablation.svg").display()
     );
     let falls: usize = report.conditions.iter().map(|c| c.summary.falls).sum();
     Ok(if falls == 0 {

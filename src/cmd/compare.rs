@@ -86,12 +86,10 @@ impl Column {
             planned_objective_s: r.plan.objective_s,
             predicted_task_time_s: r.predicted_task_time_s,
             task_time_s: r.task_time_s,
-            predicted_walking_s: r.stances.iter().map(|s| s.predicted_walking_s).sum::<f64>()
-                + r.end.as_ref().map_or(0.0, |e| e.predicted_walking_s),
-            walking_s: r.stances.iter().map(|s| s.walking_s).sum::<f64>()
-                + r.end.as_ref().map_or(0.0, |e| e.walking_s),
-            predicted_at_stances_s: r.stances.iter().map(|s| s.predicted_standing_s).sum(),
-            at_stances_s: r.stances.iter().map(|s| s.standing_s).sum(),
+            predicted_walking_s: r.predicted_walking_s(),
+            walking_s: r.walking_s(),
+            predicted_at_stances_s: r.predicted_at_stances_s(),
+            at_stances_s: r.at_stances_s(),
             route_deviation_max_m: r.route_deviation_max_m,
             completed: r.completed,
             falls: usize::from(r.fell),

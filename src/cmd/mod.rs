@@ -4,11 +4,14 @@ pub mod ablate;
 pub mod args;
 pub mod calibrate;
 pub mod compare;
+pub mod merge;
 pub mod plan;
+pub mod progress;
 pub mod robot;
 pub mod run;
 pub mod scenario;
 pub mod sim;
+pub mod study;
 pub mod walk;
 
 /// The error and its causes on one line, each said once: a cause whose text the message already

@@ -579,6 +579,47 @@ fn plan_summary(plan: &Plan, start: [f64; 3], planning_s: f64) -> PlanSummary {
     }
 }
 
+/// A trial's plan, made before the robot moves: the robot model, the planning problem, the plan
+/// (with its stage times in `plan.stats`) and the planning wall time, s.
+pub struct TrialPlan {
+    /// The robot model read from the scenario's URDF.
+    pub model: robot::Model,
+    /// The scenario's planning problem.
+    pub problem: planner::PlanningProblem,
+    /// The plan the trial walks.
+    pub plan: Plan,
+    /// Wall time of the planner, s.
+    pub planning_s: f64,
+}
+
+fn check_config(cfg: &InspectionTrialConfig) -> InspectionResult<()> {
+    cfg.settings.validate()?;
+    if !(cfg.max_time_s.is_finite() && cfg.max_time_s > 0.0) {
+        return Err(InspectionError::Settings {
+            field: "max_time_s",
+            problem: format!("must be a positive number, got {:e}", cfg.max_time_s),
+        });
+    }
+    Ok(())
+}
+
+/// Stage 1 of a trial: checks the settings, loads the robot and plans the scenario with
+/// `cfg.method`.
+pub fn plan_trial(cfg: &InspectionTrialConfig) -> InspectionResult<TrialPlan> {
+    check_config(cfg)?;
+    let sc = &cfg.scenario;
+    let model = robot::Model::from_urdf_file(&sc.robot.urdf_path)?;
+    let problem = planning_problem(sc);
+    let t_plan = Instant::now();
+    let plan: Plan = planner::plan_with_model(&problem, &model, cfg.method, &|_| {})?;
+    Ok(TrialPlan {
+        model,
+        problem,
+        plan,
+        planning_s: t_plan.elapsed().as_secs_f64(),
+    })
+}
+
 /// Runs one inspection trial: plan, walk, scan, walk to the end. `progress` receives the stance,
 /// phase and simulated time on every phase change and every simulated second (the library never
 /// prints). A fall or the time limit ends the trial early; the report says so.
@@ -587,38 +628,42 @@ pub fn run_inspection_trial(
     progress: &dyn Fn(TrialProgress),
 ) -> InspectionResult<InspectionReport> {
     let wall = Instant::now();
-    cfg.settings.validate()?;
-    if !(cfg.max_time_s.is_finite() && cfg.max_time_s > 0.0) {
-        return Err(InspectionError::Settings {
-            field: "max_time_s",
-            problem: format!("must be a positive number, got {:e}", cfg.max_time_s),
-        });
-    }
-    let sc = &cfg.scenario;
+    check_config(cfg)?;
     progress(TrialProgress {
         stance: 0,
         n_stances: 0,
         phase: TrialPhase::Planning,
         t_s: 0.0,
     });
-    let model = robot::Model::from_urdf_file(&sc.robot.urdf_path)?;
-    let problem = planning_problem(sc);
-    let t_plan = Instant::now();
-    let plan: Plan = planner::plan_with_model(&problem, &model, cfg.method, &|_| {})?;
-    let planning_s = t_plan.elapsed().as_secs_f64();
+    let planned = plan_trial(cfg)?;
+    execute_trial(cfg, &planned, progress, wall)
+}
+
+/// Stage 2 of a trial: walks and scans `planned` (made by [`plan_trial`] from the same `cfg`).
+/// `wall` is when the trial started (the report's `wall_s` counts from it).
+pub fn execute_trial(
+    cfg: &InspectionTrialConfig,
+    planned: &TrialPlan,
+    progress: &dyn Fn(TrialProgress),
+    wall: Instant,
+) -> InspectionResult<InspectionReport> {
+    check_config(cfg)?;
+    let sc = &cfg.scenario;
+    let (model, problem, plan) = (&planned.model, &planned.problem, &planned.plan);
+    let planning_s = planned.planning_s;
     let n_stances = plan.stances.stances.len();
-    let mut r = rig(cfg, progress, &model, &problem, n_stances)?;
+    let mut r = rig(cfg, progress, model, problem, n_stances)?;
     let loop_wall = Instant::now();
 
     let mut visits = Visits::default();
     for k in 0..n_stances {
-        visit_stance(&mut r, &plan, k, &mut visits)?;
+        visit_stance(&mut r, plan, k, &mut visits)?;
         if visits.stop.is_some() {
             break;
         }
     }
     let end = if visits.stop.is_none() {
-        Some(walk_to_end(&mut r, &plan, &mut visits)?)
+        Some(walk_to_end(&mut r, plan, &mut visits)?)
     } else {
         None
     };
@@ -659,7 +704,7 @@ pub fn run_inspection_trial(
     Ok(InspectionReport {
         vehicle: sc.vehicle.name.clone(),
         seed: cfg.seed,
-        plan: plan_summary(&plan, [start.x_m, start.y_m, start.yaw_rad], planning_s),
+        plan: plan_summary(plan, [start.x_m, start.y_m, start.yaw_rad], planning_s),
         completed,
         task_time_s: r.est.t_s,
         predicted_task_time_s: plan.route.predicted_task_time_s,

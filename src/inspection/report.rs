@@ -281,6 +281,31 @@ impl InspectionReport {
         }
     }
 
+    /// Measured time walking: to every stance and to the end pose, s.
+    pub fn walking_s(&self) -> f64 {
+        self.stances.iter().map(|s| s.walking_s).sum::<f64>()
+            + self.end.as_ref().map_or(0.0, |e| e.walking_s)
+    }
+
+    /// Predicted time walking: every leg of the route walked, s.
+    pub fn predicted_walking_s(&self) -> f64 {
+        self.stances
+            .iter()
+            .map(|s| s.predicted_walking_s)
+            .sum::<f64>()
+            + self.end.as_ref().map_or(0.0, |e| e.predicted_walking_s)
+    }
+
+    /// Measured time at the stances (settling and scanning), s.
+    pub fn at_stances_s(&self) -> f64 {
+        self.stances.iter().map(|s| s.standing_s).sum()
+    }
+
+    /// Predicted time at the stances visited, s.
+    pub fn predicted_at_stances_s(&self) -> f64 {
+        self.stances.iter().map(|s| s.predicted_standing_s).sum()
+    }
+
     /// Largest hold position error over scanned targets, m (0 when none).
     pub fn max_position_error_m(&self) -> f64 {
         self.targets
