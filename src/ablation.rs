@@ -248,11 +248,7 @@ pub struct Summary {
 impl Summary {
     /// Summary of `values`; `None` when empty or not all finite.
     pub fn of(values: &[f64]) -> Option<Self> {
-        if values.is_empty() || values.iter().any(|v| !v.is_finite()) {
-            return None;
-        }
-        let mut s = values.to_vec();
-        s.sort_by(f64::total_cmp);
+        let s = sorted_finite(values)?;
         Some(Self {
             mean: s.iter().sum::<f64>() / s.len() as f64,
             median: quantile_sorted(&s, 0.5),
@@ -260,6 +256,16 @@ impl Summary {
             max: s[s.len() - 1],
         })
     }
+}
+
+/// `values` in ascending order; `None` when empty or not all finite.
+pub fn sorted_finite(values: &[f64]) -> Option<Vec<f64>> {
+    if values.is_empty() || values.iter().any(|v| !v.is_finite()) {
+        return None;
+    }
+    let mut s = values.to_vec();
+    s.sort_by(f64::total_cmp);
+    Some(s)
 }
 
 /// The `p` quantile of an ascending, non-empty sample, interpolating linearly between order

@@ -28,7 +28,7 @@ fn text(o: &Output) -> String {
     )
 }
 
-/// The small study: 2 and 3 targets, 2 seeds, MIP and naive: 8 trials of at most 12 s simulated.
+/// The small study: 2 and 3 targets, 2 seeds, MIP and naive: 8 trials of at most 6 s simulated.
 fn study(out: &Path, extra: &[&str]) -> Output {
     let out = out.to_str().unwrap();
     let mut args = vec![
@@ -38,7 +38,7 @@ fn study(out: &Path, extra: &[&str]) -> Output {
         "--seeds",
         "2",
         "--max-time",
-        "12",
+        "6",
         "--out",
         out,
     ];

@@ -9,8 +9,10 @@
 use super::{AblationReport, Condition};
 use std::fmt::Write;
 
-const WIDTH: f64 = 960.0;
-const HEIGHT: f64 = 470.0;
+/// Figure size, px (the study's figures share it).
+pub(crate) const WIDTH: f64 = 960.0;
+/// Figure height, px.
+pub(crate) const HEIGHT: f64 = 470.0;
 /// Left panel: square plot area.
 const SC_X0: f64 = 70.0;
 const SC_Y0: f64 = 60.0;
@@ -49,11 +51,7 @@ pub struct BoxStats {
 impl BoxStats {
     /// Statistics of `values`; `None` when empty or not all finite.
     pub fn of(values: &[f64]) -> Option<Self> {
-        if values.is_empty() || values.iter().any(|v| !v.is_finite()) {
-            return None;
-        }
-        let mut s = values.to_vec();
-        s.sort_by(f64::total_cmp);
+        let s = super::sorted_finite(values)?;
         let q1 = super::quantile_sorted(&s, 0.25);
         let median = super::quantile_sorted(&s, 0.5);
         let q3 = super::quantile_sorted(&s, 0.75);
@@ -105,10 +103,8 @@ pub(crate) fn tick_label(v: f64) -> String {
     }
 }
 
-/// Renders the figure. `min_tolerance_radius_m` is the planner's smallest tolerance circle (the
-/// black circle of the paper's figure).
-pub fn render(report: &AblationReport, min_tolerance_radius_m: f64) -> String {
-    let mut s = String::new();
+/// Opens a figure of `WIDTH` x `HEIGHT` on white with `title` centred at the top.
+pub(crate) fn header(s: &mut String, title: &str) {
     let _ = writeln!(
         s,
         r#"<svg xmlns="http://www.w3.org/2000/svg" width="{WIDTH}" height="{HEIGHT}" viewBox="0 0 {WIDTH} {HEIGHT}" font-family="sans-serif" font-size="12">"#
@@ -117,14 +113,24 @@ pub fn render(report: &AblationReport, min_tolerance_radius_m: f64) -> String {
         s,
         r#"<rect x="0" y="0" width="{WIDTH}" height="{HEIGHT}" fill="white"/>"#
     );
-    let n_starts = report.starts.len();
     let _ = writeln!(
         s,
-        r#"<text x="{}" y="22" text-anchor="middle" font-size="15">Single-step ablation: {n_starts} random starts, target ({:.2} m, {:.2} m), seed {}</text>"#,
-        WIDTH / 2.0,
-        report.config.target[0],
-        report.config.target[1],
-        report.config.seed
+        r#"<text x="{}" y="22" text-anchor="middle" font-size="15">{title}</text>"#,
+        WIDTH / 2.0
+    );
+}
+
+/// Renders the figure. `min_tolerance_radius_m` is the planner's smallest tolerance circle (the
+/// black circle of the paper's figure).
+pub fn render(report: &AblationReport, min_tolerance_radius_m: f64) -> String {
+    let mut s = String::new();
+    let n_starts = report.starts.len();
+    header(
+        &mut s,
+        &format!(
+            "Single-step ablation: {n_starts} random starts, target ({:.2} m, {:.2} m), seed {}",
+            report.config.target[0], report.config.target[1], report.config.seed
+        ),
     );
     scatter(&mut s, report, min_tolerance_radius_m);
     boxes(&mut s, report, min_tolerance_radius_m);

@@ -8,7 +8,7 @@
 //! `inspect merge` builds the report from the shards.
 
 use super::args::{MAX_ABLATION_TRIALS, check_simulated_time, parse_pose};
-use super::progress::BatchProgress;
+use super::progress::{RunTrials, run_batch};
 use super::run::write_files_atomically;
 use super::study::pretty;
 use anyhow::{Context, bail};
@@ -16,12 +16,10 @@ use inspect::ablation::{
     AblationConfig, AblationKey, AblationRecord, AblationReport, Condition, report_from_records,
     run_ablation_trials, svg,
 };
-use inspect::results_log::{Keyed, LogError, Manifest, ResultsLog, read_results};
+use inspect::results_log::{Keyed, Manifest};
 use inspect::shard::Shard;
-use std::collections::BTreeSet;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
-use std::sync::Mutex;
 
 /// The batch kind recorded in the manifest.
 pub const KIND: &str = "ablate";
@@ -168,64 +166,33 @@ fn config(args: &Args) -> anyhow::Result<AblationConfig> {
 pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     let cfg = config(&args)?;
     let batch: Vec<AblationKey> = args.shard.select(&cfg.trial_keys());
-    let keys: BTreeSet<AblationKey> = batch.iter().copied().collect();
     let manifest = Manifest::new(KIND, cfg.args(), args.shard);
-    let (log, done) = ResultsLog::open::<AblationRecord>(&args.out, &manifest, &keys)?;
-    let done: BTreeSet<AblationKey> = done.iter().map(Keyed::key).collect();
-    let todo: Vec<AblationKey> = batch
-        .iter()
-        .filter(|k| !done.contains(k))
-        .copied()
-        .collect();
-    eprintln!(
-        "ablation: {} starts x 2 conditions = {} trials; shard {}: {} trials, {} already done, {} to run on {} threads, up to {} s simulated each",
+    let label = format!(
+        "ablation: {} starts x 2 conditions = {} trials, up to {} s simulated each",
         cfg.trials,
         2 * cfg.trials,
-        args.shard,
-        batch.len(),
-        done.len(),
-        todo.len(),
-        rayon::current_num_threads(),
         cfg.max_time_s
     );
-    let progress = BatchProgress::new(todo.len());
-    let write_error: Mutex<Option<LogError>> = Mutex::new(None);
-    let keep_going = || write_error.lock().is_ok_and(|e| e.is_none());
-    let ran = run_ablation_trials(&cfg, &todo, &keep_going, &|rec| {
-        if let Err(e) = log.append(&rec)
-            && let Ok(mut slot) = write_error.lock()
-        {
-            slot.get_or_insert(e);
-        }
-        let line = format!(
+    let run: RunTrials<'_, AblationRecord, AblationKey> =
+        &|todo, keep_going, on_done| Ok(run_ablation_trials(&cfg, todo, keep_going, on_done)?);
+    let describe = |r: &AblationRecord| {
+        format!(
             "{}: error {:.1} mm{}",
-            rec.key(),
-            rec.trial.error_m * 1e3,
-            if rec.trial.fell { ", fell" } else { "" }
-        );
-        progress.trial_done(rec.trial.fell, &line);
-    });
-    let (n_ran, _, wall_s) = progress.finish();
-    ran?;
-    if let Some(e) = write_error.into_inner().unwrap_or_else(|p| p.into_inner()) {
-        return Err(e).context(
-            "recording a finished trial (the trials recorded before are kept; rerun to go on)",
-        );
-    }
-    eprintln!(
-        "wall {wall_s:.1} s, {:.3} trials/s",
-        n_ran as f64 / wall_s.max(1e-9)
-    );
-    let (_, records) = read_results::<AblationRecord>(&args.out)?;
-    drop(log);
+            r.key(),
+            r.trial.error_m * 1e3,
+            if r.trial.fell { ", fell" } else { "" }
+        )
+    };
+    let records = run_batch(
+        &args.out,
+        &manifest,
+        &batch,
+        &label,
+        run,
+        &|r: &AblationRecord| r.trial.fell,
+        &describe,
+    )?;
     if !args.shard.is_all() {
-        println!(
-            "shard {}: {} of its {} trials in {}; once every shard has finished: inspect merge DIR... --out OUT",
-            args.shard,
-            records.len(),
-            batch.len(),
-            args.out.display()
-        );
         return Ok(ExitCode::SUCCESS);
     }
     let report =

@@ -1,9 +1,17 @@
-//! Progress of a batch of trials (`study`, `ablate`): a bar on stderr with the trials done,
-//! the trials failed, the elapsed time and the ETA, drawn while stdout is a terminal. Otherwise
-//! (a batch engine's log, a pipe) there is no bar, and each finished trial is one line on stderr.
+//! A resumable batch of trials (`study`, `ablate`): [`run_batch`] runs the trials a results
+//! directory lacks and records each as it finishes, with a progress bar on stderr (trials done,
+//! trials failed, elapsed time, ETA) drawn while stdout is a terminal. Otherwise (a batch
+//! engine's log, a pipe) there is no bar, and each finished trial is one line on stderr.
 
+use anyhow::Context;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+use inspect::results_log::{Keyed, LogError, Manifest, ResultsLog, read_results};
+use serde::Serialize;
+use serde::de::DeserializeOwned;
+use std::collections::BTreeSet;
 use std::io::IsTerminal;
+use std::path::Path;
+use std::sync::Mutex;
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::time::Instant;
 
@@ -70,4 +78,79 @@ impl BatchProgress {
             self.start.elapsed().as_secs_f64(),
         )
     }
+}
+
+/// How a batch's trials run: `run(todo, keep_going, on_done)` runs the trials `todo`, starting
+/// one only while `keep_going()`, and calls `on_done` with each record as it finishes.
+pub type RunTrials<'a, R, K> =
+    &'a dyn Fn(&[K], &(dyn Fn() -> bool + Sync), &(dyn Fn(R) + Sync)) -> anyhow::Result<()>;
+
+/// Runs the resumable batch `batch` (this run's shard of it, in batch order) into the results
+/// directory `out` described by `manifest`: opens it ([`ResultsLog::open`]: the trials already
+/// there are skipped), runs the rest with `run` and a progress bar (`failed` and `describe` say
+/// how each record counts and reads), appends each record as it finishes, and returns every
+/// record of the directory as read back from it. `label` heads the first line on stderr.
+pub fn run_batch<R>(
+    out: &Path,
+    manifest: &Manifest,
+    batch: &[R::Key],
+    label: &str,
+    run: RunTrials<'_, R, R::Key>,
+    failed: &(dyn Fn(&R) -> bool + Sync),
+    describe: &(dyn Fn(&R) -> String + Sync),
+) -> anyhow::Result<Vec<R>>
+where
+    R: Keyed + Serialize + DeserializeOwned,
+{
+    let keys: BTreeSet<R::Key> = batch.iter().cloned().collect();
+    let (log, done) = ResultsLog::open::<R>(out, manifest, &keys)?;
+    let done: BTreeSet<R::Key> = done.iter().map(Keyed::key).collect();
+    let todo: Vec<R::Key> = batch
+        .iter()
+        .filter(|k| !done.contains(k))
+        .cloned()
+        .collect();
+    eprintln!(
+        "{label}; shard {}: {} trials, {} already in {}, {} to run on {} threads",
+        manifest.shard,
+        batch.len(),
+        done.len(),
+        out.display(),
+        todo.len(),
+        rayon::current_num_threads()
+    );
+    let progress = BatchProgress::new(todo.len());
+    let write_error: Mutex<Option<LogError>> = Mutex::new(None);
+    let keep_going = || write_error.lock().is_ok_and(|e| e.is_none());
+    let ran = run(&todo, &keep_going, &|rec| {
+        if let Err(e) = log.append(&rec)
+            && let Ok(mut slot) = write_error.lock()
+        {
+            slot.get_or_insert(e);
+        }
+        progress.trial_done(failed(&rec), &describe(&rec));
+    });
+    let (n_ran, n_failed, wall_s) = progress.finish();
+    ran?;
+    if let Some(e) = write_error.into_inner().unwrap_or_else(|p| p.into_inner()) {
+        return Err(e).context(
+            "recording a finished trial (the trials recorded before are kept; rerun to go on)",
+        );
+    }
+    eprintln!(
+        "ran {n_ran} trials ({n_failed} failed) in {wall_s:.1} s wall, {:.3} trials/s",
+        n_ran as f64 / wall_s.max(1e-9)
+    );
+    let (_, records) = read_results::<R>(out)?;
+    drop(log);
+    if !manifest.shard.is_all() {
+        println!(
+            "shard {}: {} of its {} trials in {}; once every shard has finished: inspect merge DIR... --out OUT",
+            manifest.shard,
+            records.len(),
+            batch.len(),
+            out.display()
+        );
+    }
+    Ok(records)
 }

@@ -11,17 +11,15 @@
 //! result, counted in the summary), 2 on an error.
 
 use super::args::check_simulated_time;
-use super::progress::BatchProgress;
+use super::progress::{RunTrials, run_batch};
 use super::run::{PlanArg, load_scenario, write_files_atomically};
 use anyhow::Context;
-use inspect::results_log::{Keyed, LogError, Manifest, ResultsLog, read_results};
+use inspect::results_log::{Keyed, Manifest};
 use inspect::shard::Shard;
 use inspect::study::summary::{execution_table, summarise, table_i, timing};
 use inspect::study::{StudyConfig, TrialKey, TrialRecord, fnv1a_hex, run_trials, svg};
-use std::collections::BTreeSet;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
-use std::sync::Mutex;
 
 /// The batch kind recorded in the manifest.
 pub const KIND: &str = "study";
@@ -129,62 +127,30 @@ fn config(args: &Args) -> anyhow::Result<StudyConfig> {
 pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     let cfg = config(&args)?;
     let batch = args.shard.select(&cfg.trials());
-    let keys: BTreeSet<TrialKey> = batch.iter().cloned().collect();
     let manifest = Manifest::new(KIND, cfg.args(), args.shard);
-    let (log, done) = ResultsLog::open::<TrialRecord>(&args.out, &manifest, &keys)?;
-    let done: BTreeSet<TrialKey> = done.iter().map(Keyed::key).collect();
-    let todo: Vec<TrialKey> = batch
-        .iter()
-        .filter(|k| !done.contains(k))
-        .cloned()
-        .collect();
-    eprintln!(
-        "study: {} sizes x {} seeds x {} plans = {} trials; shard {}: {} trials, {} already in {}, {} to run on {} threads, up to {} s simulated each",
+    let label = format!(
+        "study: {} sizes x {} seeds x {} plans = {} trials, up to {} s simulated each",
         cfg.sizes.len(),
         cfg.seeds,
         cfg.plans.len(),
         cfg.total_trials(),
-        args.shard,
-        batch.len(),
-        done.len(),
-        args.out.display(),
-        todo.len(),
-        rayon::current_num_threads(),
         cfg.max_time_s
     );
-    let progress = BatchProgress::new(todo.len());
-    let write_error: Mutex<Option<LogError>> = Mutex::new(None);
-    let keep_going = || write_error.lock().is_ok_and(|e| e.is_none());
-    run_trials(&cfg, &todo, &keep_going, &|rec| {
-        if let Err(e) = log.append(&rec)
-            && let Ok(mut slot) = write_error.lock()
-        {
-            slot.get_or_insert(e);
-        }
-        progress.trial_done(!rec.completed(), &describe(&rec));
-    });
-    let (ran, failed, wall_s) = progress.finish();
-    if let Some(e) = write_error.into_inner().unwrap_or_else(|p| p.into_inner()) {
-        return Err(e).context(
-            "recording a finished trial (the trials recorded before are kept; rerun to go on)",
-        );
-    }
-    eprintln!(
-        "ran {ran} trials ({failed} did not complete) in {wall_s:.1} s wall, {:.1} trials/h",
-        ran as f64 / wall_s.max(1e-9) * 3600.0
-    );
-    let (_, records) = read_results::<TrialRecord>(&args.out)?;
-    drop(log);
+    let run: RunTrials<'_, TrialRecord, TrialKey> = &|todo, keep_going, on_done| {
+        run_trials(&cfg, todo, keep_going, on_done);
+        Ok(())
+    };
+    let records = run_batch(
+        &args.out,
+        &manifest,
+        &batch,
+        &label,
+        run,
+        &|r: &TrialRecord| !r.completed(),
+        &describe,
+    )?;
     if args.shard.is_all() {
         write_outputs(&args.out, &manifest.args, &records)?;
-    } else {
-        println!(
-            "shard {}: {} of its {} trials in {}; once every shard has finished: inspect merge DIR... --out OUT",
-            args.shard,
-            records.len(),
-            batch.len(),
-            args.out.display()
-        );
     }
     Ok(ExitCode::SUCCESS)
 }

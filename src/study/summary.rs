@@ -4,7 +4,7 @@
 //! (`timing.json`: the planner's stage times per size, the paper's Table I beside them).
 
 use super::{StageTimes, TrialKey, TrialRecord};
-use crate::ablation::quantile_sorted;
+use crate::ablation::{quantile_sorted, sorted_finite};
 use serde::Serialize;
 use std::fmt::Write;
 
@@ -41,11 +41,7 @@ pub struct Spread {
 impl Spread {
     /// Spread of `values` (quartiles interpolated linearly); `None` when empty or not all finite.
     pub fn of(values: &[f64]) -> Option<Self> {
-        if values.is_empty() || values.iter().any(|v| !v.is_finite()) {
-            return None;
-        }
-        let mut s = values.to_vec();
-        s.sort_by(f64::total_cmp);
+        let s = sorted_finite(values)?;
         Some(Self {
             min: s[0],
             q1: quantile_sorted(&s, 0.25),

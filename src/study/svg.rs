@@ -11,11 +11,9 @@
 //! count them.
 
 use super::summary::{PAPER_TABLE_I, Spread, StudySummary, TimingSummary};
-use crate::ablation::svg::{nice_step, tick_label};
+use crate::ablation::svg::{header, nice_step, tick_label};
 use std::fmt::Write;
 
-const WIDTH: f64 = 960.0;
-const HEIGHT: f64 = 470.0;
 const PANEL_W: f64 = 360.0;
 const PANEL_H: f64 = 340.0;
 const PANEL_Y0: f64 = 60.0;
@@ -49,22 +47,6 @@ fn plan_colour(plan: &str) -> &'static str {
         "heuristic" => "#1f77b4",
         _ => "#2ca02c",
     }
-}
-
-fn header(s: &mut String, title: &str) {
-    let _ = writeln!(
-        s,
-        r#"<svg xmlns="http://www.w3.org/2000/svg" width="{WIDTH}" height="{HEIGHT}" viewBox="0 0 {WIDTH} {HEIGHT}" font-family="sans-serif" font-size="12">"#
-    );
-    let _ = writeln!(
-        s,
-        r#"<rect x="0" y="0" width="{WIDTH}" height="{HEIGHT}" fill="white"/>"#
-    );
-    let _ = writeln!(
-        s,
-        r#"<text x="{}" y="22" text-anchor="middle" font-size="15">{title}</text>"#,
-        WIDTH / 2.0
-    );
 }
 
 impl Panel<'_> {
@@ -347,12 +329,12 @@ pub fn render_timing(t: &TimingSummary) -> String {
     };
     let mut series: Vec<Series> = stages
         .iter()
-        .map(|(label, class, colour, f)| Series {
+        .map(|&(label, class, colour, f)| Series {
             label: label.to_string(),
             class: class.to_string(),
-            colour: *colour,
+            colour,
             dashed: false,
-            points: pick("mip", *f),
+            points: pick("mip", f),
         })
         .collect();
     series.push(Series {
