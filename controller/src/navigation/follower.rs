@@ -3,9 +3,13 @@
 //! At reference time `tau`, with the reference pose `(p_r, psi_r)` and velocity `(v_r, omega_r)`:
 //! `v_world = v_r(tau + lead) + k_p (p_r - p)`, `omega = omega_r(tau + lead) + k_psi wrap(psi_r -
 //! psi)` (the feed-forward taken `lead` ahead, since the gait follows the command late); `v_world` is
-//! turned into the heading frame (`vx = cos psi v_x + sin psi v_y`, `vy = -sin psi v_x + cos psi
-//! v_y`), and each axis and `omega` is clipped to its limit on its own, so that an axis at its
-//! limit (walking sideways at full speed) leaves the correction on the other intact. `tau` advances by `r dt` with `r = 1` while `|p_r - p| <= e_slow`,
+//! turned into the heading frame the robot will have when the gait walks the command, `psi' = psi +
+//! wrap(psi_r(tau + lead) - psi_r(tau))` (`vx = cos psi' v_x + sin psi' v_y`, `vy = -sin psi' v_x +
+//! cos psi' v_y`); the feed-forward is scaled down as far as needed for feed-forward plus correction to
+//! fit each axis's limit (a correction that does not fit alone is clipped per axis), so the
+//! correction keeps its direction on a diagonal leg with both axes near their limits, and an axis
+//! at its limit (walking sideways at full speed) leaves the correction on the other intact; `omega`
+//! is clipped to its limit. `tau` advances by `r dt` with `r = 1` while `|p_r - p| <= e_slow`,
 //! `r = 0` from `e_stop` on, linear between.
 
 use super::{NavigationSettings, TimedPose};
@@ -111,13 +115,22 @@ impl RouteFollower {
         let ff = self.sample_at(self.clock_s + s.feedforward_lead_s);
         let (ex, ey) = (r.x_m - base.x_m, r.y_m - base.y_m);
         let e_yaw = wrap_angle_rad(r.yaw_rad - base.yaw_rad);
-        let vwx = ff.vx_mps + s.position_gain_per_s * ex;
-        let vwy = ff.vy_mps + s.position_gain_per_s * ey;
-        let (sn, cs) = base.yaw_rad.sin_cos();
-        let mut vx = cs * vwx + sn * vwy;
-        let mut vy = -sn * vwx + cs * vwy;
-        vx = vx.clamp(-limits.backward_mps, limits.forward_mps);
-        vy = vy.clamp(-limits.sideways_mps, limits.sideways_mps);
+        // The gait runs a command about `lead` late, by when the robot has turned as the
+        // reference does over the lead: a command turned into today's heading frame would be
+        // walked in a frame turned by that much (toward the inside of a turn, cutting the
+        // corner), so it is turned into the heading the robot will have then.
+        let frame_yaw_rad = base.yaw_rad + wrap_angle_rad(ff.yaw_rad - r.yaw_rad);
+        let (sn, cs) = frame_yaw_rad.sin_cos();
+        let to_heading = |wx: f64, wy: f64| [cs * wx + sn * wy, -sn * wx + cs * wy];
+        let feedforward = to_heading(ff.vx_mps, ff.vy_mps);
+        let correction = to_heading(s.position_gain_per_s * ex, s.position_gain_per_s * ey);
+        let bounds = [
+            (-limits.backward_mps, limits.forward_mps),
+            (-limits.sideways_mps, limits.sideways_mps),
+        ];
+        let share = feedforward_share(feedforward, correction, bounds);
+        let [vx, vy] = [0, 1]
+            .map(|k| (share * feedforward[k] + correction[k]).clamp(bounds[k].0, bounds[k].1));
         let w = (ff.yaw_rate_radps + s.heading_gain_per_s * e_yaw)
             .clamp(-limits.yaw_rate_radps, limits.yaw_rate_radps);
         let err = ex.hypot(ey);
@@ -129,6 +142,27 @@ impl RouteFollower {
             yaw_rate_radps: w,
         }
     }
+}
+
+/// The largest share in [0, 1] of the feed-forward `ff` that, added to the correction `fb`, keeps
+/// each axis within its `(lo, hi)` bounds (0 when the correction alone does not fit). On a diagonal
+/// leg both axes run near their limits, and clipping each axis on its own cut the correction
+/// toward the outside of the sideways axis to its few cm/s of headroom, so the base stayed off the
+/// path through a turn; walking slower along the path instead keeps the correction whole.
+fn feedforward_share(ff: [f64; 2], fb: [f64; 2], bounds: [(f64, f64); 2]) -> f64 {
+    let mut share: f64 = 1.0;
+    for k in 0..2 {
+        let (lo, hi) = bounds[k];
+        if fb[k] < lo || fb[k] > hi {
+            return 0.0;
+        }
+        if ff[k] > 0.0 {
+            share = share.min((hi - fb[k]) / ff[k]);
+        } else if ff[k] < 0.0 {
+            share = share.min((lo - fb[k]) / ff[k]);
+        }
+    }
+    share.max(0.0)
 }
 
 #[cfg(test)]
@@ -221,6 +255,47 @@ mod tests {
             &limits(),
         );
         assert_eq!(c.yaw_rate_radps, -0.4);
+    }
+
+    #[test]
+    fn on_a_diagonal_at_the_limits_the_correction_keeps_its_direction() {
+        let bounds = [(-0.2, 0.4), (-0.2, 0.2)];
+        // Feed-forward at the forward limit and 0.8 of the sideways one; a correction to the left.
+        let (ff, fb) = ([0.4, 0.16], [-0.05, 0.12]);
+        let share = feedforward_share(ff, fb, bounds);
+        let cmd = [0, 1].map(|k| share * ff[k] + fb[k]);
+        assert!((cmd[1] - 0.2).abs() < 1e-12, "{cmd:?}");
+        assert!(cmd[0] <= 0.4 && share < 1.0, "{cmd:?}");
+        // Inside the limits the feed-forward is whole; a correction past them alone gets none.
+        assert_eq!(feedforward_share([0.2, 0.0], [0.1, 0.0], bounds), 1.0);
+        assert_eq!(feedforward_share([0.2, 0.1], [0.0, 0.3], bounds), 0.0);
+    }
+
+    #[test]
+    fn while_turning_the_command_is_in_the_heading_the_robot_will_have_a_lead_later() {
+        let w = 0.3;
+        let path: Vec<TimedPose> = line(0.0)
+            .into_iter()
+            .map(|p| TimedPose {
+                yaw_rad: w * p.t_s,
+                yaw_rate_radps: w,
+                ..p
+            })
+            .collect();
+        let settings = NavigationSettings::default();
+        let lead_yaw = w * settings.feedforward_lead_s;
+        let mut f = RouteFollower::new(path, settings).expect("valid");
+        let c = f.command(
+            &PlanarPose {
+                x_m: 0.0,
+                y_m: 0.0,
+                yaw_rad: 0.0,
+            },
+            0.02,
+            &limits(),
+        );
+        assert!((c.vx_mps - 0.3 * lead_yaw.cos()).abs() < 1e-12, "{c:?}");
+        assert!((c.vy_mps + 0.3 * lead_yaw.sin()).abs() < 1e-12, "{c:?}");
     }
 
     #[test]
