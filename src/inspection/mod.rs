@@ -300,7 +300,12 @@ fn rig<'a>(
     let payload_offset = hand_from_tool.translation.vector;
     let mass = sc.robot.scanner_mass_kg;
     let loaded = with_payload(model, hand, mass, payload_offset)?;
-    let mut world = SimWorld::new(model, &s.sim)?;
+    // The simulator reports the scanner's hand, so the errors are measured on the arm that scans.
+    let sim_settings = SimSettings {
+        end_effector_frame: hand.to_string(),
+        ..s.sim.clone()
+    };
+    let mut world = SimWorld::new(model, &sim_settings)?;
     world.add_vehicle(&sc.vehicle_body())?;
     if mass > 0.0 {
         world.attach_payload(hand, mass, payload_offset)?;
