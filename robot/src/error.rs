@@ -14,15 +14,14 @@ pub enum Error {
         /// Underlying I/O error.
         source: std::io::Error,
     },
-    /// The URDF text is malformed or describes an invalid robot; `line`/`column` are 1-based.
-    #[error("{path}:{line}:{column}: {msg}")]
+    /// The URDF text is malformed or describes an invalid robot. The message names the link or
+    /// joint it is about.
+    #[error("{}: {msg}", located(path, position))]
     Urdf {
         /// File (or `<string>`) the text came from.
         path: String,
-        /// 1-based line of the offending element.
-        line: u32,
-        /// 1-based column of the offending element.
-        column: u32,
+        /// 1-based line and column of the offending element, where it could be found.
+        position: Option<(u32, u32)>,
         /// What is wrong.
         msg: String,
     },
@@ -45,4 +44,12 @@ pub enum Error {
     /// The standing posture could not be built (leg IK failed, no foot boxes, bad height).
     #[error("standing pose: {0}")]
     Standing(String),
+}
+
+/// `path:line:column`, or `path` alone when the position is unknown.
+fn located(path: &str, position: &Option<(u32, u32)>) -> String {
+    match position {
+        Some((line, column)) => format!("{path}:{line}:{column}"),
+        None => path.to_string(),
+    }
 }

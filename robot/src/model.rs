@@ -183,7 +183,8 @@ pub struct Model {
 }
 
 impl Model {
-    /// Loads a model from a URDF file. Errors carry the file, line and column of what is wrong.
+    /// Loads a model from a URDF file. Errors name the file, the link or joint (with its line and column where it can be found) and
+    /// what is wrong.
     pub fn from_urdf_file(path: impl AsRef<Path>) -> Result<Model, Error> {
         let path = path.as_ref();
         let text = std::fs::read_to_string(path).map_err(|source| Error::Io {

@@ -2,7 +2,7 @@
 //! so users can cross-check their own models against ours.
 
 use anyhow::{Context, Result, bail};
-use inspect::scenario::files::{MAX_URDF_FILE_BYTES, check_regular, read_bounded};
+use inspect::scenario::files::{MAX_URDF_FILE_BYTES, read_bounded};
 use robot::math::{DVector, Isometry3, Translation3, UnitQuaternion};
 use robot::{Data, Model};
 use serde::{Deserialize, Serialize};
@@ -55,10 +55,12 @@ pub fn run(args: Args) -> Result<ExitCode> {
 fn load(urdf: Option<&Path>) -> Result<Model> {
     Ok(match urdf {
         Some(p) => {
-            // Refuse a device or a huge file before the URDF reader reads it whole.
-            check_regular(p, MAX_URDF_FILE_BYTES)
+            // A device, a FIFO or a huge file is refused before anything is read.
+            let bytes = read_bounded(p, MAX_URDF_FILE_BYTES)
                 .map_err(|e| anyhow::anyhow!("URDF file {} {e}", p.display()))?;
-            Model::from_urdf_file(p)?
+            let text = String::from_utf8(bytes)
+                .map_err(|e| anyhow::anyhow!("URDF file {} is not UTF-8: {e}", p.display()))?;
+            Model::from_urdf_str(&text, &p.display().to_string())?
         }
         None => robot::kuavo_4pro().context("loading the shipped Kuavo 4Pro URDF")?,
     })

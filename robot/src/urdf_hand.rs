@@ -1,4 +1,4 @@
-//! URDF reader: builds a [`Model`] from URDF text, merging fixed-joint links into their parents.
+//! The hand-written URDF reader, kept only to check that the urdf-rs reader builds the same model.
 //!
 //! Supported: `revolute` and `continuous` joints (actuated), `fixed` joints (merged, kept as frames),
 //! `box`, `sphere`, `cylinder` and `capsule` collision primitives. Everything else is reported as an
@@ -20,8 +20,7 @@ impl Ctx<'_> {
         let pos = self.doc.text_pos_at(node.range().start);
         Error::Urdf {
             path: self.origin.to_string(),
-            line: pos.row,
-            column: pos.col,
+            position: Some((pos.row, pos.col)),
             msg: msg.into(),
         }
     }
@@ -118,8 +117,7 @@ pub(crate) fn parse(text: &str, origin: &str) -> Result<Model, Error> {
         let pos = e.pos();
         Error::Urdf {
             path: origin.to_string(),
-            line: pos.row,
-            column: pos.col,
+            position: Some((pos.row, pos.col)),
             msg: format!("malformed XML: {e}"),
         }
     })?;
@@ -550,94 +548,4 @@ fn parse_joint<'a>(ctx: &Ctx, node: Node<'a, 'a>) -> Result<JointData<'a>, Error
         axis,
         limits,
     })
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    const GOOD: &str = r#"<robot name="r">
-  <link name="a"><inertial><mass value="1"/><inertia ixx="0.1" ixy="0" ixz="0" iyy="0.1" iyz="0" izz="0.1"/></inertial></link>
-  <link name="b"><inertial><mass value="2"/><inertia ixx="0.1" ixy="0" ixz="0" iyy="0.1" iyz="0" izz="0.1"/></inertial></link>
-  <link name="tip"/>
-  <joint name="j" type="revolute"><parent link="a"/><child link="b"/><axis xyz="0 0 1"/>
-    <limit lower="-1" upper="1" effort="10" velocity="2"/></joint>
-  <joint name="f" type="fixed"><origin xyz="0 0 0.5"/><parent link="b"/><child link="tip"/></joint>
-</robot>"#;
-
-    fn err_of(text: &str) -> (u32, String) {
-        match parse(text, "t.urdf") {
-            Err(Error::Urdf { line, msg, .. }) => (line, msg),
-            other => panic!("expected a URDF error, got {other:?}"),
-        }
-    }
-
-    #[test]
-    fn a_good_file_parses_and_merges_fixed_links() {
-        let m = parse(GOOD, "t.urdf").unwrap();
-        assert_eq!(m.n_joints(), 1);
-        assert_eq!(m.bodies.len(), 2);
-        assert_eq!(m.frames.len(), 3);
-        assert!((m.total_mass_kg() - 3.0).abs() < 1e-12);
-    }
-
-    #[test]
-    fn bad_files_name_the_line_and_the_problem() {
-        let cases: [(&str, &str, u32, &str); 9] = [
-            ("<robot", "", 1, "malformed XML"),
-            ("<robot name=\"x\"></robot>", "", 1, "no <link>"),
-            (
-                "<link name=\"a\"><inertial><mass value=\"1\"/>",
-                "<link name=\"a\"><inertial><mass value=\"-1\"/>",
-                2,
-                "negative",
-            ),
-            ("axis xyz=\"0 0 1\"", "axis xyz=\"0 0 0\"", 5, "zero axis"),
-            (
-                "lower=\"-1\" upper=\"1\"",
-                "lower=\"1\" upper=\"-1\"",
-                6,
-                "exceeds upper",
-            ),
-            (
-                "<child link=\"tip\"/>",
-                "<child link=\"nope\"/>",
-                7,
-                "unknown link `nope`",
-            ),
-            ("type=\"fixed\"", "type=\"prismatic\"", 7, "only revolute"),
-            ("effort=\"10\"", "effort=\"ten\"", 6, "not a number"),
-            (
-                "ixx=\"0.1\" ixy=\"0\"",
-                "ixx=\"-0.1\" ixy=\"0\"",
-                2,
-                "positive semi-definite",
-            ),
-        ];
-        for (from, to, line, needle) in cases {
-            let text = if to.is_empty() {
-                from.to_string()
-            } else {
-                GOOD.replacen(from, to, 1)
-            };
-            assert_ne!(text, GOOD, "case {needle} must change the file");
-            let (l, msg) = err_of(&text);
-            assert_eq!(l, line, "{needle}: {msg}");
-            assert!(msg.contains(needle), "expected `{needle}` in `{msg}`");
-        }
-    }
-
-    #[test]
-    fn two_roots_and_two_parents_are_rejected() {
-        let two_roots = GOOD.replace(
-            "<link name=\"tip\"/>",
-            "<link name=\"tip\"/><link name=\"loose\"/>",
-        );
-        assert!(err_of(&two_roots).1.contains("one root"));
-        let two_parents = GOOD.replace(
-            "</robot>",
-            "<joint name=\"g\" type=\"fixed\"><parent link=\"a\"/><child link=\"tip\"/></joint></robot>",
-        );
-        assert!(err_of(&two_parents).1.contains("two parent joints"));
-    }
 }
