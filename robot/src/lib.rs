@@ -38,8 +38,6 @@ pub mod spatial;
 pub mod standing;
 pub mod timing;
 mod urdf;
-#[cfg(test)]
-mod urdf_hand;
 
 pub use centroidal::{centroidal_momentum, centroidal_momentum_matrix};
 pub use com::{center_of_mass, com_jacobian};
