@@ -136,6 +136,16 @@ pub struct WalkingController {
     com_in_base_m: Vector2<f64>,
 }
 
+/// One tick's joint-space references for the low level ([`WalkingController::step`]).
+struct LegReferences {
+    q_ref: Vec<f64>,
+    qd_ref: Vec<f64>,
+    a_ref: Vec<f64>,
+    any_accel: bool,
+    stance: [Option<(robot::math::Matrix6xX<f64>, Vector6<f64>)>; 2],
+    swing_flags: [bool; 2],
+}
+
 /// What the controller sees of the robot at one tick (after forward kinematics).
 struct Kinematics {
     world_from_base: Isometry3<f64>,
@@ -404,30 +414,7 @@ impl WalkingController {
         let t = est.t_s;
         let kin = self.kinematics(est)?;
         if self.stats.ticks == 0 {
-            let (s, c) = kin.yaw.sin_cos();
-            let base = kin.world_from_base.translation.vector;
-            let in_heading = |p: &Vector3<f64>| {
-                let d = p - base;
-                Vector2::new(c * d.x + s * d.y, -s * d.x + c * d.y)
-            };
-            let feet = StandingFeet {
-                sole_in_base_m: [0, 1].map(|i| in_heading(&kin.soles[i].translation.vector)),
-            };
-            self.com_in_base_m = in_heading(&kin.com);
-            self.single_step = Some(SingleStepPlanner::new(
-                SingleStepSettings {
-                    max_dx_m: self.settings.single_step_max_dx_m,
-                    max_dy_m: self.settings.single_step_max_dy_m,
-                    max_dyaw_rad: self.settings.single_step_max_dyaw_rad,
-                    ..SingleStepSettings::default()
-                },
-                feet,
-            ));
-            for foot in Foot::BOTH {
-                for k in 0..6 {
-                    self.leg_q_ref[foot.index()][k] = est.q[self.leg_ik.idx_q[foot.index()][k]];
-                }
-            }
+            self.capture_standing(est, &kin);
         }
         let dt_mpc = 1.0 / self.settings.mpc_rate_hz;
         let due = match self.last_mpc_t_s {
@@ -440,15 +427,77 @@ impl WalkingController {
         let q = est.q.as_slice();
         let v = est.v.as_slice();
         let h = robot::nonlinear_effects(&self.model, &mut self.data, q, v)?.clone();
-        // Swing bookkeeping.
         let contact = self.gait.contact_at(t);
+        self.track_swings(t, &kin, due);
+        let LegReferences {
+            q_ref,
+            qd_ref,
+            a_ref,
+            any_accel,
+            stance,
+            swing_flags,
+        } = self.leg_references(t, &kin, v, contact)?;
+        let h = if any_accel {
+            robot::rnea(&self.model, &mut self.data, q, v, &a_ref)?.clone()
+        } else {
+            h
+        };
+        let input = LowLevelInput {
+            nonlinear_effects: h,
+            stance,
+            swing: swing_flags,
+            q_ref_rad: q_ref,
+            qd_ref_radps: qd_ref,
+        };
+        let (cmds, report): (Vec<JointCommand>, TorqueReport) =
+            joint_commands(&self.model, &input, &self.gains, q, v);
+        self.stats.ticks += 1;
+        if report.clamped_ff > 0 {
+            self.stats.ticks_ff_clamped += 1;
+        }
+        self.stats.max_effort_ratio = self.stats.max_effort_ratio.max(report.max_effort_ratio);
+        Ok(cmds)
+    }
+
+    /// On the first tick: the standing feet and CoM offset the single steps and the MPC's
+    /// standing reference keep, and the legs' joint references from the measured angles.
+    fn capture_standing(&mut self, est: &StateEstimate, kin: &Kinematics) {
+        let (s, c) = kin.yaw.sin_cos();
+        let base = kin.world_from_base.translation.vector;
+        let in_heading = |p: &Vector3<f64>| {
+            let d = p - base;
+            Vector2::new(c * d.x + s * d.y, -s * d.x + c * d.y)
+        };
+        let feet = StandingFeet {
+            sole_in_base_m: [0, 1].map(|i| in_heading(&kin.soles[i].translation.vector)),
+        };
+        self.com_in_base_m = in_heading(&kin.com);
+        self.single_step = Some(SingleStepPlanner::new(
+            SingleStepSettings {
+                max_dx_m: self.settings.single_step_max_dx_m,
+                max_dy_m: self.settings.single_step_max_dy_m,
+                max_dyaw_rad: self.settings.single_step_max_dyaw_rad,
+                ..SingleStepSettings::default()
+            },
+            feet,
+        ));
+        for foot in Foot::BOTH {
+            for k in 0..6 {
+                self.leg_q_ref[foot.index()][k] = est.q[self.leg_ik.idx_q[foot.index()][k]];
+            }
+        }
+    }
+
+    /// Starts, retargets and ends the swing trajectories at `t_s` (retargets only on an MPC tick,
+    /// `due`), and counts the finished steps.
+    fn track_swings(&mut self, t: f64, kin: &Kinematics, due: bool) {
         let current = self.gait.swing_at(t);
         for foot in Foot::BOTH {
             let i = foot.index();
             match current {
                 Some(s) if s.foot == foot => {
                     let fresh = self.swing[i].as_ref().is_none_or(|a| a.phase != s);
-                    let (target, target_yaw) = self.foothold_for(&s, t, &kin, true);
+                    let (target, target_yaw) = self.foothold_for(&s, t, kin, true);
                     if fresh {
                         let sole = &kin.soles[i];
                         let start_yaw = yaw_of(&sole.rotation);
@@ -492,7 +541,18 @@ impl WalkingController {
                 }
             }
         }
-        // References.
+    }
+
+    /// The legs' joint references (inverse kinematics of each sole's target: the swing
+    /// trajectory, where it landed, or flat under the desired base), their rates and the swing
+    /// legs' accelerations, each stance foot's Jacobian and MPC wrench, and the arms' references.
+    fn leg_references(
+        &mut self,
+        t: f64,
+        kin: &Kinematics,
+        v: &[f64],
+        contact: [bool; 2],
+    ) -> crate::Result<LegReferences> {
         let nj = self.model.joints.len();
         let mut q_ref = vec![0.0; nj];
         let mut qd_ref = vec![0.0; nj];
@@ -529,44 +589,9 @@ impl WalkingController {
                 jl.set_column(c, &jac.column(iv));
             }
             let jb = jac.fixed_columns::<6>(0).into_owned();
-            let mut foot_acc_world = Vector6::zeros();
-            let (base_from_sole, foot_vel_world) = if let Some(a) = &self.swing[i]
-                && let Some(landed) = &a.landed
-            {
-                swing_flags[i] = true;
-                (kin.world_from_base.inverse() * landed, Vector6::zeros())
-            } else if let Some(a) = &self.swing[i] {
-                swing_flags[i] = true;
-                let smp = a.traj.sample(t - a.phase.liftoff_s);
-                let world_sole = Isometry3::from_parts(
-                    Translation3::from(smp.position_m),
-                    UnitQuaternion::from_euler_angles(0.0, 0.0, smp.yaw_rad),
-                );
-                let vel = Vector6::new(
-                    smp.velocity_mps.x,
-                    smp.velocity_mps.y,
-                    smp.velocity_mps.z,
-                    0.0,
-                    0.0,
-                    smp.yaw_rate_radps,
-                );
-                foot_acc_world = Vector6::new(
-                    smp.acceleration_mps2.x,
-                    smp.acceleration_mps2.y,
-                    smp.acceleration_mps2.z,
-                    0.0,
-                    0.0,
-                    smp.yaw_accel_radps2,
-                );
-                (kin.world_from_base.inverse() * world_sole, vel)
-            } else {
-                let sole = &kin.soles[i];
-                let flat = Isometry3::from_parts(
-                    Translation3::new(sole.translation.x, sole.translation.y, 0.0),
-                    UnitQuaternion::from_euler_angles(0.0, 0.0, yaw_of(&sole.rotation)),
-                );
-                (base_des.inverse() * flat, Vector6::zeros())
-            };
+            let (base_from_sole, foot_vel_world, foot_acc_world, swinging) =
+                self.sole_target(i, t, kin, &base_des);
+            swing_flags[i] = swinging;
             let ql = self.leg_ik.solve(foot, &base_from_sole, &self.leg_q_ref[i]);
             self.leg_q_ref[i] = ql;
             // Joint rates that realise the foot velocity given the base's velocity (linear and
@@ -607,25 +632,70 @@ impl WalkingController {
         for (k, j) in (12..nj).enumerate() {
             q_ref[j] = self.arm_q_ref.get(k).copied().unwrap_or(0.0);
         }
-        let h = if any_accel {
-            robot::rnea(&self.model, &mut self.data, q, v, &a_ref)?.clone()
-        } else {
-            h
-        };
-        let input = LowLevelInput {
-            nonlinear_effects: h,
+        Ok(LegReferences {
+            q_ref,
+            qd_ref,
+            a_ref,
+            any_accel,
             stance,
-            swing: swing_flags,
-            q_ref_rad: q_ref,
-            qd_ref_radps: qd_ref,
-        };
-        let (cmds, report): (Vec<JointCommand>, TorqueReport) =
-            joint_commands(&self.model, &input, &self.gains, q, v);
-        self.stats.ticks += 1;
-        if report.clamped_ff > 0 {
-            self.stats.ticks_ff_clamped += 1;
+            swing_flags,
+        })
+    }
+
+    /// Foot `i`'s sole target in the base frame at `t_s`, with its world velocity and
+    /// acceleration and whether it swings: on its swing trajectory, held where it landed early,
+    /// or (in stance) flat on the ground under the desired base `base_des`.
+    fn sole_target(
+        &self,
+        i: usize,
+        t: f64,
+        kin: &Kinematics,
+        base_des: &Isometry3<f64>,
+    ) -> (Isometry3<f64>, Vector6<f64>, Vector6<f64>, bool) {
+        if let Some(a) = &self.swing[i]
+            && let Some(landed) = &a.landed
+        {
+            (
+                kin.world_from_base.inverse() * landed,
+                Vector6::zeros(),
+                Vector6::zeros(),
+                true,
+            )
+        } else if let Some(a) = &self.swing[i] {
+            let smp = a.traj.sample(t - a.phase.liftoff_s);
+            let world_sole = Isometry3::from_parts(
+                Translation3::from(smp.position_m),
+                UnitQuaternion::from_euler_angles(0.0, 0.0, smp.yaw_rad),
+            );
+            let vel = Vector6::new(
+                smp.velocity_mps.x,
+                smp.velocity_mps.y,
+                smp.velocity_mps.z,
+                0.0,
+                0.0,
+                smp.yaw_rate_radps,
+            );
+            let acc = Vector6::new(
+                smp.acceleration_mps2.x,
+                smp.acceleration_mps2.y,
+                smp.acceleration_mps2.z,
+                0.0,
+                0.0,
+                smp.yaw_accel_radps2,
+            );
+            (kin.world_from_base.inverse() * world_sole, vel, acc, true)
+        } else {
+            let sole = &kin.soles[i];
+            let flat = Isometry3::from_parts(
+                Translation3::new(sole.translation.x, sole.translation.y, 0.0),
+                UnitQuaternion::from_euler_angles(0.0, 0.0, yaw_of(&sole.rotation)),
+            );
+            (
+                base_des.inverse() * flat,
+                Vector6::zeros(),
+                Vector6::zeros(),
+                false,
+            )
         }
-        self.stats.max_effort_ratio = self.stats.max_effort_ratio.max(report.max_effort_ratio);
-        Ok(cmds)
     }
 }
