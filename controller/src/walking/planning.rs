@@ -3,6 +3,31 @@
 
 use super::*;
 
+/// The MPC's state `x[0]`: orientation (roll, pitch, the unwrapped heading `yaw_state_rad`),
+/// CoM position, the rigid body's angular momentum `h_body`, CoM velocity.
+fn initial_state(kin: &Kinematics, yaw_state_rad: f64, h_body: &Vector3<f64>) -> [f64; NX] {
+    let mut x0 = [0.0; NX];
+    x0[layout::THETA] = kin.roll;
+    x0[layout::THETA + 1] = kin.pitch;
+    x0[layout::THETA + 2] = yaw_state_rad;
+    for i in 0..3 {
+        x0[layout::POS + i] = kin.com[i];
+        x0[layout::H + i] = h_body[i];
+        x0[layout::VEL + i] = kin.com_vel[i];
+    }
+    x0
+}
+
+/// What every MPC node's reference starts from ([`WalkingController::mpc_nodes`]).
+struct NodeReference {
+    com_z_ref_m: f64,
+    yaw_ref_rad: f64,
+    yaw_state_rad: f64,
+    stepping: bool,
+    com_in_base_m: Vector2<f64>,
+    inertia_world: robot::math::Matrix3<f64>,
+}
+
 impl WalkingController {
     /// Foothold for the swing `s` given the state at `t_s`.
     pub(super) fn foothold_for(
@@ -266,18 +291,7 @@ impl WalkingController {
         // which the rigid-body model would read as a torso rotation and fight with the feet.
         // (`hg[3..6]`, the true one, is not used.)
         let h_body = inertia_world * kin.omega_world;
-        let mut x0 = [0.0; NX];
-        x0[layout::THETA] = kin.roll;
-        x0[layout::THETA + 1] = kin.pitch;
-        x0[layout::THETA + 2] = yaw_state;
-        for i in 0..3 {
-            x0[layout::POS + i] = kin.com[i];
-            x0[layout::H + i] = h_body[i];
-            x0[layout::VEL + i] = kin.com_vel[i];
-        }
-        let n = self.mpc_settings.horizon_nodes;
-        let dt = self.mpc_settings.dt_s;
-        let mut nodes = Vec::with_capacity(n);
+        let x0 = initial_state(kin, yaw_state, &h_body);
         // While the gait still walks out its last steps after the switch, the reference brakes
         // as in velocity mode: taken from the footholds, which the measured velocity still puts
         // ahead of the body, it ran ahead with them and the robot crept on for seconds.
@@ -288,7 +302,6 @@ impl WalkingController {
             && self.settings.single_step_enabled
             && !settling_walk
             && !matches!(self.mode, GoalMode::Velocity | GoalMode::Following);
-        let mut first_node_yaw = None;
         // The CoM's offset from the base: the standing one captured at the start while steps are
         // planned or taken (a swinging leg moves the CoM), the measured one once the robot stands
         // still, so the base itself (not the CoM) settles on the pose the feet imply. With the
@@ -302,8 +315,61 @@ impl WalkingController {
         } else {
             self.com_in_base_m
         };
-        let mut pos = Vector3::new(kin.com.x, kin.com.y, com_z_ref);
-        let mut yaw = yaw_ref;
+        let (nodes, first_node_yaw) = self.mpc_nodes(
+            t,
+            kin,
+            &NodeReference {
+                com_z_ref_m: com_z_ref,
+                yaw_ref_rad: yaw_ref,
+                yaw_state_rad: yaw_state,
+                stepping: stepping_ref,
+                com_in_base_m: com_in_base,
+                inertia_world,
+            },
+        );
+        let problem = CentroidalProblem {
+            mass_kg: m,
+            inertia_in_heading,
+            x0,
+            nodes,
+            gravity_mps2: self.model.gravity,
+        };
+        // Single steps start from rest, so nothing but the position error moves the CoM onto the
+        // next support: track the feet-derived position harder than the walk does.
+        let mut w = self.mpc_settings.weights.clone();
+        if stepping_ref {
+            w.position[0] *= self.single_step_position_gain;
+            w.position[1] *= self.single_step_position_gain;
+        }
+        self.mpc.set_weights(w);
+        if let Some(y) = first_node_yaw {
+            // The torso's heading reference follows the feet in single-step mode.
+            self.yaw_ref_rad = Some(y);
+        }
+        let sol = self.mpc.solve(&problem)?;
+        self.last_problem = Some(problem);
+        self.solution = Some(sol);
+        self.last_mpc_t_s = Some(t);
+        Ok(())
+    }
+
+    /// The MPC's nodes over the horizon from `t_s`: each node's contacts, footholds (the swing in
+    /// progress or the next one placed from the measured state, later ones along the reference)
+    /// and reference state (the velocity ramp from the measurement toward the command, the sway
+    /// toward the support, or in single-step mode the standing pose the footholds imply); and the
+    /// first node's heading reference in single-step mode.
+    fn mpc_nodes(
+        &self,
+        t: f64,
+        kin: &Kinematics,
+        r: &NodeReference,
+    ) -> (Vec<MpcNode>, Option<f64>) {
+        let n = self.mpc_settings.horizon_nodes;
+        let dt = self.mpc_settings.dt_s;
+        let mut nodes = Vec::with_capacity(n);
+        let mut first_node_yaw = None;
+        let mut pos = Vector3::new(kin.com.x, kin.com.y, r.com_z_ref_m);
+        let mut yaw = r.yaw_ref_rad;
         // Only the swing in progress (or the next one) is placed from the measured state; later
         // footholds follow the reference path.
         let next_swings: Vec<SwingPhase> = self
@@ -367,9 +433,11 @@ impl WalkingController {
             }
             // Near the goal the feet decide the pose: the CoM goes where standing on this node's
             // footholds puts it (swaying toward the support like the walk), at zero velocity.
-            if stepping_ref
-                && let Some((c, y)) = self
-                    .standing_com_ref([0, 1].map(|i| (foot_m[i].xy(), foot_yaw[i])), &com_in_base)
+            if r.stepping
+                && let Some((c, y)) = self.standing_com_ref(
+                    [0, 1].map(|i| (foot_m[i].xy(), foot_yaw[i])),
+                    &r.com_in_base_m,
+                )
             {
                 let d = support_sway(&contact, &foot_m, &Vector3::new(c.x, c.y, 0.0), y)
                     * self.lateral_support_tracking;
@@ -377,12 +445,12 @@ impl WalkingController {
                 x_ref[layout::POS + 1] = c.y + d.y;
                 x_ref[layout::VEL] = 0.0;
                 x_ref[layout::VEL + 1] = 0.0;
-                x_ref[layout::THETA + 2] = yaw_state + wrap_angle_rad(y - yaw_state);
+                x_ref[layout::THETA + 2] = r.yaw_state_rad + wrap_angle_rad(y - r.yaw_state_rad);
                 if k == 0 {
                     first_node_yaw = Some(x_ref[layout::THETA + 2]);
                 }
             }
-            let wz = inertia_world * Vector3::new(0.0, 0.0, self.cmd.yaw_rate_radps);
+            let wz = r.inertia_world * Vector3::new(0.0, 0.0, self.cmd.yaw_rate_radps);
             for i in 0..3 {
                 x_ref[layout::H + i] = wz[i];
             }
@@ -393,29 +461,6 @@ impl WalkingController {
                 x_ref,
             });
         }
-        let problem = CentroidalProblem {
-            mass_kg: m,
-            inertia_in_heading,
-            x0,
-            nodes,
-            gravity_mps2: self.model.gravity,
-        };
-        // Single steps start from rest, so nothing but the position error moves the CoM onto the
-        // next support: track the feet-derived position harder than the walk does.
-        let mut w = self.mpc_settings.weights.clone();
-        if stepping_ref {
-            w.position[0] *= self.single_step_position_gain;
-            w.position[1] *= self.single_step_position_gain;
-        }
-        self.mpc.set_weights(w);
-        if let Some(y) = first_node_yaw {
-            // The torso's heading reference follows the feet in single-step mode.
-            self.yaw_ref_rad = Some(y);
-        }
-        let sol = self.mpc.solve(&problem)?;
-        self.last_problem = Some(problem);
-        self.solution = Some(sol);
-        self.last_mpc_t_s = Some(t);
-        Ok(())
+        (nodes, first_node_yaw)
     }
 }
