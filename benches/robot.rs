@@ -1,12 +1,14 @@
-//! Rigid-body algorithms on the Kuavo 4Pro: FK, frame Jacobian, RNEA, CRBA, CMM and one IK solve.
+//! Rigid-body algorithms on the Kuavo 4Pro: reading its URDF, FK, frame Jacobian, RNEA, CRBA, CMM and
+//! one IK solve.
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use robot::math::{DVector, Isometry3};
 use robot::{
-    AnalyticArm, Data, IkChain, IkSettings, IkTarget, ReferenceFrame, centroidal_momentum_matrix,
-    crba, forward_kinematics, frame_jacobian, kuavo_4pro, random_configuration, rnea,
+    AnalyticArm, Data, IkChain, IkSettings, IkTarget, Model, ReferenceFrame,
+    centroidal_momentum_matrix, crba, forward_kinematics, frame_jacobian, kuavo_4pro,
+    kuavo_urdf_path, random_configuration, rnea,
 };
 use std::hint::black_box;
 
@@ -18,6 +20,11 @@ fn bench(c: &mut Criterion) {
     let v = DVector::from_fn(m.nv, |_, _| rng.gen_range(-1.0..1.0));
     let a = DVector::from_fn(m.nv, |_, _| rng.gen_range(-1.0..1.0));
     let hand = m.frame_id("zarm_r7_end_effector").unwrap();
+
+    let urdf = std::fs::read_to_string(kuavo_urdf_path()).unwrap();
+    c.bench_function("Model::from_urdf_str (Kuavo 4Pro, 26 kB)", |b| {
+        b.iter(|| Model::from_urdf_str(black_box(&urdf), "kuavo_4pro.urdf").unwrap())
+    });
 
     c.bench_function("forward_kinematics (27 bodies, 48 frames)", |b| {
         b.iter(|| forward_kinematics(&m, &mut d, black_box(q.as_slice())).unwrap())
