@@ -232,11 +232,14 @@ fn trace_sample(est: &StateEstimate, st: &sim::SimState, ctl: &WalkingController
     }
 }
 
-/// Runs one walking trial from the standing start.
-pub fn run_walk_trial(cfg: &WalkTrialConfig) -> anyhow::Result<WalkTrialReport> {
-    let model = robot::kuavo_4pro().context("loading the Kuavo model")?;
-    let mut world = SimWorld::new(&model, &cfg.sim).context("building the simulator")?;
-    let mut q = sim::standing_configuration(&model, cfg.controller.base_height_m)
+/// The walking trial's rig: the simulator with the robot standing at the start (the explicit
+/// pose, or the seeded jitter around the origin) and the controller given its task.
+fn walk_rig(
+    cfg: &WalkTrialConfig,
+    model: &robot::Model,
+) -> anyhow::Result<(SimWorld, WalkingController, DVector<f64>)> {
+    let mut world = SimWorld::new(model, &cfg.sim).context("building the simulator")?;
+    let mut q = sim::standing_configuration(model, cfg.controller.base_height_m)
         .context("standing configuration")?;
     let (dx, dy, dyaw) = match cfg.start {
         Some(p) => (p.x_m, p.y_m, p.yaw_rad),
@@ -258,12 +261,20 @@ pub fn run_walk_trial(cfg: &WalkTrialConfig) -> anyhow::Result<WalkTrialReport> 
     world
         .set_configuration(q.as_slice(), v.as_slice())
         .context("setting the start state")?;
-    let mut ctl = WalkingController::new(&model, cfg.controller.clone())
-        .context("building the controller")?;
+    let mut ctl =
+        WalkingController::new(model, cfg.controller.clone()).context("building the controller")?;
     match &cfg.task {
         WalkTask::Goal(g) => ctl.set_goal(*g),
         WalkTask::Velocity(c) => ctl.set_velocity_command(*c),
     }
+    Ok((world, ctl, q))
+}
+
+/// Runs one walking trial from the standing start.
+pub fn run_walk_trial(cfg: &WalkTrialConfig) -> anyhow::Result<WalkTrialReport> {
+    let model = robot::kuavo_4pro().context("loading the Kuavo model")?;
+    let (mut world, mut ctl, q) = walk_rig(cfg, &model)?;
+    let v = DVector::zeros(model.nv);
     let start_base = planar(&q);
     let dt = cfg.sim.dt_s;
     let mut est = StateEstimate {

@@ -106,30 +106,27 @@ fn frame_with_x_along(axis: &Vector3<f64>) -> UnitQuaternion<f64> {
     })
 }
 
-/// Inserts the robot of `model` into the sets, posed at `q` (size `nq`).
-pub(crate) fn build_robot(
+/// The pose of body `i`'s rigid body in the body's frame: the root's rigid body sits at the
+/// base's centre of mass (`base_from_root_rb`), the others at their body frames.
+fn rb_from_body(i: usize, base_from_root_rb: &Isometry3<f64>) -> Isometry3<f64> {
+    if i == 0 {
+        base_from_root_rb.inverse()
+    } else {
+        Isometry3::identity()
+    }
+}
+
+/// Inserts each body of `model` as a rigid body posed by `data`'s forward kinematics, with its
+/// mass properties and its collision shapes; returns the body handles and each body's colliders.
+fn insert_links(
     model: &Model,
     settings: &SimSettings,
-    q: &[f64],
+    data: &Data,
+    base_from_root_rb: &Isometry3<f64>,
     bodies: &mut RigidBodySet,
     colliders: &mut ColliderSet,
-    multibodies: &mut MultibodyJointSet,
-) -> Result<RobotHandles, Error> {
-    let mut data = Data::new(model);
-    robot::forward_kinematics(model, &mut data, q)?;
-    // Rapier integrates the free root joint's translation with the velocity its dynamics treat as
-    // the root's centre-of-mass velocity, so a root whose frame origin is not its centre of mass
-    // does not conserve momentum while turning. The root rigid body's frame is therefore the
-    // model base frame moved to the base's centre of mass (axes unchanged).
-    let root_com = model.bodies[0].inertia.com_in_body;
-    let base_from_root_rb = Isometry3::translation(root_com.x, root_com.y, root_com.z);
-    let rb_from_body = |i: usize| {
-        if i == 0 {
-            base_from_root_rb.inverse()
-        } else {
-            Isometry3::identity()
-        }
-    };
+) -> Result<(Vec<RigidBodyHandle>, Vec<Vec<ColliderHandle>>), Error> {
+    let rb_from_body = |i: usize| rb_from_body(i, base_from_root_rb);
     let mut body_handles = Vec::with_capacity(model.bodies.len());
     let mut collider_handles = Vec::with_capacity(model.bodies.len());
     for (i, b) in model.bodies.iter().enumerate() {
@@ -170,6 +167,18 @@ pub(crate) fn build_robot(
         body_handles.push(h);
         collider_handles.push(hs);
     }
+    Ok((body_handles, collider_handles))
+}
+
+/// Joins the rigid bodies by each joint of `model` as a revolute multibody joint (limits from the
+/// model, no motor until the first command); returns the joint handles in the model's order.
+fn insert_joints(
+    model: &Model,
+    base_from_root_rb: &Isometry3<f64>,
+    body_handles: &[RigidBodyHandle],
+    multibodies: &mut MultibodyJointSet,
+) -> Result<Vec<MultibodyJointHandle>, Error> {
+    let rb_from_body = |i: usize| rb_from_body(i, base_from_root_rb);
     let mut joint_handles = Vec::with_capacity(model.joints.len());
     for j in &model.joints {
         let child = &model.bodies[j.body];
@@ -195,6 +204,35 @@ pub(crate) fn build_robot(
             .ok_or_else(|| Error::Multibody(j.name.clone()))?;
         joint_handles.push(h);
     }
+    Ok(joint_handles)
+}
+
+/// Inserts the robot of `model` into the sets, posed at `q` (size `nq`).
+pub(crate) fn build_robot(
+    model: &Model,
+    settings: &SimSettings,
+    q: &[f64],
+    bodies: &mut RigidBodySet,
+    colliders: &mut ColliderSet,
+    multibodies: &mut MultibodyJointSet,
+) -> Result<RobotHandles, Error> {
+    let mut data = Data::new(model);
+    robot::forward_kinematics(model, &mut data, q)?;
+    // Rapier integrates the free root joint's translation with the velocity its dynamics treat as
+    // the root's centre-of-mass velocity, so a root whose frame origin is not its centre of mass
+    // does not conserve momentum while turning. The root rigid body's frame is therefore the
+    // model base frame moved to the base's centre of mass (axes unchanged).
+    let root_com = model.bodies[0].inertia.com_in_body;
+    let base_from_root_rb = Isometry3::translation(root_com.x, root_com.y, root_com.z);
+    let (body_handles, collider_handles) = insert_links(
+        model,
+        settings,
+        &data,
+        &base_from_root_rb,
+        bodies,
+        colliders,
+    )?;
+    let joint_handles = insert_joints(model, &base_from_root_rb, &body_handles, multibodies)?;
     // DoF layout, damping, armature, self-contacts.
     let root = *multibodies
         .rigid_body_link(body_handles[0])
