@@ -29,6 +29,7 @@ use std::collections::BTreeMap;
 
 mod analytic;
 mod numeric;
+mod window;
 
 /// Root frame of the virtual arm chain.
 pub const CHAIN_ROOT: &str = "base_link";

@@ -5,6 +5,7 @@
 //! no clear solution is infeasible up to the sampling of the last angle, whatever the warm
 //! start: there are no random restarts, and no cell is solved twice.
 
+use super::window::ReachWindow;
 use super::{ArmModel, RegionSample, SamplingCounts, SamplingEffort};
 use crate::collision::CollisionCheck;
 use crate::region::{CellMask, Lattice};
@@ -272,19 +273,18 @@ impl ArmModel {
                 counts,
             };
         };
-        let (i0, j0) = lattice.index_of([centre[0] - radius, centre[1] - radius]);
-        let (i1, j1) = lattice.index_of([centre[0] + radius, centre[1] + radius]);
-        let nx = (i1 - i0 + 1) as usize;
-        let ny = (j1 - j0 + 1) as usize;
-        let at = |i: i32, j: i32| ((j - j0) as usize) * nx + (i - i0) as usize;
-        let in_reach = |i: i32, j: i32| {
-            let p = lattice.centre(i, j);
-            i >= i0
-                && i <= i1
-                && j >= j0
-                && j <= j1
-                && (p[0] - centre[0]).hypot(p[1] - centre[1]) <= radius
-        };
+        let window = ReachWindow::new(lattice, centre, radius);
+        let ReachWindow {
+            i0,
+            j0,
+            i1,
+            j1,
+            nx,
+            ny,
+            ..
+        } = window;
+        let at = |i: i32, j: i32| window.at(i, j);
+        let in_reach = |i: i32, j: i32| window.contains(i, j);
         // 0 undecided, 1 feasible, 2 infeasible.
         let mut state = vec![0u8; nx * ny];
         let mut sol: Vec<Option<Vec<f64>>> = vec![None; nx * ny];
