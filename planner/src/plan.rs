@@ -23,9 +23,10 @@ use serde::Serialize;
 use std::f64::consts::FRAC_PI_2;
 use std::time::Instant;
 
-/// How stances are selected and ordered.
+/// How stances are selected and ordered. One spelling everywhere (files, reports, the command
+/// line): [`Method::name`], which `Display` and serde give too.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
-#[serde(rename_all = "snake_case")]
+#[serde(rename_all = "kebab-case")]
 pub enum Method {
     /// MIP with 2-cycle cuts and a sub-tour cut loop (exact, the default).
     Mip,
@@ -35,6 +36,32 @@ pub enum Method {
     Heuristic,
     /// One stance per target at its own region's circle, in target order (paper V.C.1).
     Naive,
+}
+
+impl Method {
+    /// Every method, in the order the command line lists them.
+    pub const ALL: [Method; 4] = [
+        Method::Mip,
+        Method::MipMtz,
+        Method::Heuristic,
+        Method::Naive,
+    ];
+
+    /// The method's name: `mip`, `mip-mtz`, `heuristic`, `naive`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Method::Mip => "mip",
+            Method::MipMtz => "mip-mtz",
+            Method::Heuristic => "heuristic",
+            Method::Naive => "naive",
+        }
+    }
+}
+
+impl std::fmt::Display for Method {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
 }
 
 /// A stance in the sequence the controller and trial runner consume.

@@ -11,7 +11,7 @@ use super::run::{
 };
 use anyhow::Context;
 use inspect::calibration::{TimeSamples, fit, predicted_task_time_s, time_model_toml};
-use inspect::inspection::{InspectionTrialConfig, method_name, run_inspection_trial};
+use inspect::inspection::{InspectionTrialConfig, run_inspection_trial};
 use planner::Method;
 use rayon::prelude::*;
 use std::path::PathBuf;
@@ -72,7 +72,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
                 let mut cfg = InspectionTrialConfig::new(scenarios[k].1.clone(), method);
                 cfg.seed = args.seed;
                 cfg.max_time_s = args.max_time;
-                let name = format!("{}-{}", stem(&scenarios[k].0), method_name(method));
+                let name = format!("{}-{}", stem(&scenarios[k].0), method.name());
                 eprintln!("[{name}] running");
                 run_inspection_trial(&cfg, &|_| {})
                     .with_context(|| format!("trial {name}"))
@@ -87,15 +87,11 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         names.push(format!(
             "{} ({}, seed {})",
             scenarios[*k].0.display(),
-            method_name(*method),
+            method.name(),
             args.seed
         ));
         if let Some(dir) = &args.trials {
-            let d = dir.join(format!(
-                "{}-{}",
-                stem(&scenarios[*k].0),
-                method_name(*method)
-            ));
+            let d = dir.join(format!("{}-{}", stem(&scenarios[*k].0), method.name()));
             prepare_out_dir(&d)?;
             write_report(&d, r)?;
         }
@@ -129,7 +125,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         let refit = predicted_task_time_s(r, &fitted.model);
         println!(
             "{:<40} {:>10.1} {:>10.1} {:>10.1} {:>+7.1}%{}",
-            format!("{} {}", stem(&scenarios[*k].0), method_name(*method)),
+            format!("{} {}", stem(&scenarios[*k].0), method.name()),
             r.predicted_task_time_s,
             refit,
             r.task_time_s,

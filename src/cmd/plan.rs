@@ -5,24 +5,12 @@
 //! (exit 2); with `--skip-unreachable` the others are planned, the skipped ones listed on stdout
 //! and in `plan.json` (`skipped`), and the exit code is 1.
 
+use super::run::PlanArg;
 use anyhow::Context;
 use inspect::scenario::Scenario;
-use planner::{Method, PlanOptions, TravelDistance};
+use planner::{PlanOptions, TravelDistance};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
-
-/// Selection method on the command line.
-#[derive(Clone, Copy, Debug, clap::ValueEnum)]
-pub enum MethodArg {
-    /// MIP with sub-tour cut loop (exact).
-    Mip,
-    /// The paper's MIP with MTZ constraints (exact).
-    MipMtz,
-    /// Greedy cover + local search.
-    Heuristic,
-    /// One stance per target, in target order.
-    Naive,
-}
 
 /// Arguments of `inspect plan`.
 #[derive(clap::Args)]
@@ -31,7 +19,7 @@ pub struct Args {
     pub scenario: PathBuf,
     /// Stance selection method.
     #[arg(long, value_enum, default_value = "mip")]
-    pub method: MethodArg,
+    pub method: PlanArg,
     /// Measure travel as the straight line (the paper's d_ij) instead of around the car.
     #[arg(long)]
     pub straight_line: bool,
@@ -72,12 +60,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     if args.straight_line {
         problem.settings.travel_distance = TravelDistance::StraightLine;
     }
-    let method = match args.method {
-        MethodArg::Mip => Method::Mip,
-        MethodArg::MipMtz => Method::MipMtz,
-        MethodArg::Heuristic => Method::Heuristic,
-        MethodArg::Naive => Method::Naive,
-    };
+    let method = args.method.method();
     let model = robot::Model::from_urdf_file(&scenario.robot.urdf_path)
         .with_context(|| format!("loading {}", scenario.robot.urdf_path.display()))?;
     let t0 = std::time::Instant::now();

@@ -8,7 +8,7 @@
 use anyhow::Context;
 use inspect::inspection::{
     InspectionError, InspectionReport, InspectionTrialConfig, TrialPhase, TrialProgress,
-    method_name, run_inspection_trial,
+    run_inspection_trial,
 };
 use inspect::scenario::Scenario;
 use planner::Method;
@@ -171,7 +171,7 @@ pub fn summary(r: &InspectionReport) -> String {
     let p = &r.plan;
     s += &format!(
         "plan            {}: {} stances, planned walk {:.2} m, objective {:.1} s (planned in {:.2} s)\n",
-        method_name(p.method),
+        p.method.name(),
         p.stances.len(),
         p.path_length_m,
         p.objective_s,

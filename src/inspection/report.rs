@@ -407,7 +407,7 @@ impl InspectionReport {
         let _ = writeln!(
             s,
             r##"<text x="6" y="14">{} plan, {} stances; task time {:.1} s (predicted {:.1} s); route deviation max {:.2} m; {}/{} targets scanned{}</text>"##,
-            method_name(p.method),
+            p.method.name(),
             p.stances.len(),
             self.task_time_s,
             self.predicted_task_time_s,
@@ -418,15 +418,5 @@ impl InspectionReport {
         );
         s.push_str("</svg>\n");
         s
-    }
-}
-
-/// Short name of a method (`mip`, `mip-mtz`, `heuristic`, `naive`).
-pub fn method_name(m: Method) -> &'static str {
-    match m {
-        Method::Mip => "mip",
-        Method::MipMtz => "mip-mtz",
-        Method::Heuristic => "heuristic",
-        Method::Naive => "naive",
     }
 }

@@ -26,7 +26,7 @@
 pub mod summary;
 pub mod svg;
 
-use crate::inspection::{InspectionTrialConfig, execute_trial, method_name, plan_trial};
+use crate::inspection::{InspectionTrialConfig, execute_trial, plan_trial};
 use crate::results_log::Keyed;
 use crate::scenario::{Scenario, random};
 use planner::Method;
@@ -142,7 +142,7 @@ impl StudyConfig {
         }
         for (i, p) in self.plans.iter().enumerate() {
             if self.plans[..i].contains(p) {
-                return bad("plans", format!("{} is given twice", method_name(*p)));
+                return bad("plans", format!("{} is given twice", p.name()));
             }
         }
         let total = self.total_trials();
@@ -173,11 +173,7 @@ impl StudyConfig {
 
     /// Every trial of the study in batch order: size (as given), seed, plan (as given).
     pub fn trials(&self) -> Vec<TrialKey> {
-        let plans: Vec<String> = self
-            .plans
-            .iter()
-            .map(|m| method_name(*m).to_string())
-            .collect();
+        let plans: Vec<String> = self.plans.iter().map(|m| m.name().to_string()).collect();
         batch_keys(&self.sizes, self.seeds, &plans)
     }
 
@@ -186,7 +182,7 @@ impl StudyConfig {
         serde_json::json!({
             "targets": self.sizes,
             "seeds": self.seeds,
-            "plans": self.plans.iter().map(|m| method_name(*m)).collect::<Vec<_>>(),
+            "plans": self.plans.iter().map(|m| m.name()).collect::<Vec<_>>(),
             "vehicle": self.template.vehicle.name,
             "vehicle_fnv1a": self.vehicle_fnv1a,
             "max_time_s": self.max_time_s,
@@ -194,7 +190,7 @@ impl StudyConfig {
     }
 
     fn method(&self, name: &str) -> Option<Method> {
-        self.plans.iter().copied().find(|m| method_name(*m) == name)
+        self.plans.iter().copied().find(|m| m.name() == name)
     }
 }
 

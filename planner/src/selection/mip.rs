@@ -194,7 +194,7 @@ fn solve_mtz(
         ));
     }
     let objective = inst.objective(&route);
-    let mut s = Selection::new(route, objective, bound, proven, "mip_mtz");
+    let mut s = Selection::new(route, objective, bound, proven, "mip-mtz");
     s.solves = 1;
     Ok(s)
 }
