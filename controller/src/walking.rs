@@ -429,25 +429,18 @@ impl WalkingController {
         let h = robot::nonlinear_effects(&self.model, &mut self.data, q, v)?.clone();
         let contact = self.gait.contact_at(t);
         self.track_swings(t, &kin, due);
-        let LegReferences {
-            q_ref,
-            qd_ref,
-            a_ref,
-            any_accel,
-            stance,
-            swing_flags,
-        } = self.leg_references(t, &kin, v, contact)?;
-        let h = if any_accel {
-            robot::rnea(&self.model, &mut self.data, q, v, &a_ref)?.clone()
+        let refs = self.leg_references(t, &kin, v, contact)?;
+        let h = if refs.any_accel {
+            robot::rnea(&self.model, &mut self.data, q, v, &refs.a_ref)?.clone()
         } else {
             h
         };
         let input = LowLevelInput {
             nonlinear_effects: h,
-            stance,
-            swing: swing_flags,
-            q_ref_rad: q_ref,
-            qd_ref_radps: qd_ref,
+            stance: refs.stance,
+            swing: refs.swing_flags,
+            q_ref_rad: refs.q_ref,
+            qd_ref_radps: refs.qd_ref,
         };
         let (cmds, report): (Vec<JointCommand>, TorqueReport) =
             joint_commands(&self.model, &input, &self.gains, q, v);

@@ -121,6 +121,17 @@ pub struct RegionSample {
     pub counts: SamplingCounts,
 }
 
+impl RegionSample {
+    /// No feasible cell (the target is out of reach at this heading), with the work `counts`.
+    pub(crate) fn empty(lattice: Lattice, counts: SamplingCounts) -> Self {
+        Self {
+            mask: CellMask::empty(lattice),
+            solutions: BTreeMap::new(),
+            counts,
+        }
+    }
+}
+
 /// Counters of one sampling run.
 #[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize)]
 pub struct SamplingCounts {

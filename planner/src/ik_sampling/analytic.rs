@@ -267,22 +267,11 @@ impl ArmModel {
     ) -> RegionSample {
         let mut counts = SamplingCounts::default();
         let Some((centre, radius)) = self.last_joint_reach_disk(analytic, target, yaw_rad) else {
-            return RegionSample {
-                mask: CellMask::empty(*lattice),
-                solutions: BTreeMap::new(),
-                counts,
-            };
+            return RegionSample::empty(*lattice, counts);
         };
         let window = ReachWindow::new(lattice, centre, radius);
-        let ReachWindow {
-            i0,
-            j0,
-            i1,
-            j1,
-            nx,
-            ny,
-            ..
-        } = window;
+        let (i0, j0, i1, j1) = window.bounds();
+        let (nx, ny) = (window.nx, window.ny);
         let at = |i: i32, j: i32| window.at(i, j);
         let in_reach = |i: i32, j: i32| window.contains(i, j);
         // 0 undecided, 1 feasible, 2 infeasible.

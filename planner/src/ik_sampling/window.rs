@@ -38,6 +38,11 @@ impl ReachWindow {
         }
     }
 
+    /// The bounding box's index bounds `(i0, j0, i1, j1)`.
+    pub(super) fn bounds(&self) -> (i32, i32, i32, i32) {
+        (self.i0, self.j0, self.i1, self.j1)
+    }
+
     /// Dense index of cell `(i, j)` of the bounding box, row-major in `j`.
     pub(super) fn at(&self, i: i32, j: i32) -> usize {
         ((j - self.j0) as usize) * self.nx + (i - self.i0) as usize
