@@ -9,5 +9,8 @@ pub mod observer;
 pub mod planning;
 #[cfg(feature = "rerun")]
 pub mod recording;
+pub mod results_log;
 pub mod scenario;
+pub mod shard;
+pub mod study;
 pub mod trial;

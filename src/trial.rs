@@ -233,12 +233,13 @@ fn trace_sample(est: &StateEstimate, st: &sim::SimState, ctl: &WalkingController
     }
 }
 
-/// The standing configuration at the trial's start pose (explicit, or the origin with the seeded
-/// jitter).
-fn start_configuration(
+/// The walking trial's rig: the simulator with the robot standing at the start (the explicit
+/// pose, or the seeded jitter around the origin) and the controller given its task.
+fn walk_rig(
     cfg: &WalkTrialConfig,
     model: &robot::Model,
-) -> anyhow::Result<DVector<f64>> {
+) -> anyhow::Result<(SimWorld, WalkingController, DVector<f64>)> {
+    let mut world = SimWorld::new(model, &cfg.sim).context("building the simulator")?;
     let mut q = sim::standing_configuration(model, cfg.controller.base_height_m)
         .context("standing configuration")?;
     let (dx, dy, dyaw) = match cfg.start {
@@ -257,7 +258,17 @@ fn start_configuration(
         UnitQuaternion::from_euler_angles(0.0, 0.0, dyaw),
     );
     robot::configuration::set_base_pose(q.as_mut_slice(), &(jitter * base));
-    Ok(q)
+    let v = DVector::zeros(model.nv);
+    world
+        .set_configuration(q.as_slice(), v.as_slice())
+        .context("setting the start state")?;
+    let mut ctl =
+        WalkingController::new(model, cfg.controller.clone()).context("building the controller")?;
+    match &cfg.task {
+        WalkTask::Goal(g) => ctl.set_goal(*g),
+        WalkTask::Velocity(c) => ctl.set_velocity_command(*c),
+    }
+    Ok((world, ctl, q))
 }
 
 /// Runs one walking trial from the standing start.
@@ -272,18 +283,8 @@ pub fn run_observed_walk_trial(
     observer: Option<&mut dyn TrialObserver>,
 ) -> anyhow::Result<WalkTrialReport> {
     let model = robot::kuavo_4pro().context("loading the Kuavo model")?;
-    let mut world = SimWorld::new(&model, &cfg.sim).context("building the simulator")?;
-    let q = start_configuration(cfg, &model)?;
+    let (mut world, mut ctl, q) = walk_rig(cfg, &model)?;
     let v = DVector::zeros(model.nv);
-    world
-        .set_configuration(q.as_slice(), v.as_slice())
-        .context("setting the start state")?;
-    let mut ctl = WalkingController::new(&model, cfg.controller.clone())
-        .context("building the controller")?;
-    match &cfg.task {
-        WalkTask::Goal(g) => ctl.set_goal(*g),
-        WalkTask::Velocity(c) => ctl.set_velocity_command(*c),
-    }
     let start_base = planar(&q);
     let dt = cfg.sim.dt_s;
     let mut est = StateEstimate {

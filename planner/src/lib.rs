@@ -9,8 +9,10 @@
 extern crate cbc_src;
 
 pub mod budget;
+mod circle_stage;
 pub mod collision;
 pub mod error;
+pub mod fidelity;
 pub mod ik_sampling;
 pub mod overlap;
 pub mod plan;
@@ -28,7 +30,8 @@ pub mod tolerance_circle;
 pub mod travel;
 
 pub use error::Error;
-pub use plan::{Method, Plan, Stance, StanceSequence, plan, plan_with_model, region_iou};
+pub use fidelity::region_iou;
+pub use plan::{Method, Plan, Stance, StanceSequence, plan, plan_with_model};
 pub use reachability::{PlanOptions, plan_with_options};
 pub use route::trajectory::WalkingLimits;
 pub use route::{Route, RouteLeg, RouteStance};

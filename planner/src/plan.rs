@@ -1,33 +1,32 @@
 //! The whole pipeline ([`plan`]): IK-sampled regions, overlaps, tolerance circles, travel costs,
 //! selection, and the [`Plan`] that `plan.json` holds.
 
+use crate::circle_stage::CircleInput;
 use crate::collision::ParryVehicle;
 use crate::error::Error;
 use crate::ik_sampling::{ArmModel, SamplingEffort};
 use crate::overlap::{Arrangement, Piece, Region};
 use crate::reachability::Sampled;
-use crate::region::{CellMask, EdgePolygon, Lattice};
+use crate::region::{EdgePolygon, Lattice};
 use crate::route::Route;
-use crate::select_stage::{NaiveStance, SelectInput};
+use crate::select_stage::SelectInput;
 use crate::selection::baseline::NaiveCost;
 use crate::settings::{CostModel, TravelDistance};
 use crate::stats::PlannerStats;
 use crate::target::{PlanningProblem, Pose2};
-use crate::tolerance_circle::{Candidate, CandidateOrigin, pole_of_inaccessibility};
+use crate::tolerance_circle::Candidate;
 use crate::travel::TravelMap;
-use rand::SeedableRng;
-use rand_chacha::ChaCha8Rng;
 use rayon::prelude::*;
 use robot::Model;
 use robot::timing::MoveLimits;
 use serde::Serialize;
-use std::collections::BTreeMap;
 use std::f64::consts::FRAC_PI_2;
 use std::time::Instant;
 
-/// How stances are selected and ordered.
+/// How stances are selected and ordered. One spelling everywhere (files, reports, the command
+/// line): [`Method::name`], which `Display` and serde give too.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
-#[serde(rename_all = "snake_case")]
+#[serde(rename_all = "kebab-case")]
 pub enum Method {
     /// MIP with 2-cycle cuts and a sub-tour cut loop (exact, the default).
     Mip,
@@ -37,6 +36,32 @@ pub enum Method {
     Heuristic,
     /// One stance per target at its own region's circle, in target order (paper V.C.1).
     Naive,
+}
+
+impl Method {
+    /// Every method, in the order the command line lists them.
+    pub const ALL: [Method; 4] = [
+        Method::Mip,
+        Method::MipMtz,
+        Method::Heuristic,
+        Method::Naive,
+    ];
+
+    /// The method's name: `mip`, `mip-mtz`, `heuristic`, `naive`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Method::Mip => "mip",
+            Method::MipMtz => "mip-mtz",
+            Method::Heuristic => "heuristic",
+            Method::Naive => "naive",
+        }
+    }
+}
+
+impl std::fmt::Display for Method {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
 }
 
 /// A stance in the sequence the controller and trial runner consume.
@@ -181,12 +206,7 @@ pub const SAMPLING_POSITION_TOLERANCE_M: f64 = 1e-3;
 /// IK orientation tolerance while sampling regions, rad (verified at 1 mrad).
 pub const SAMPLING_ORIENTATION_TOLERANCE_RAD: f64 = 1e-2;
 
-/// Random IK attempts at a circle centre during the exact verification.
-const VERIFY_ATTEMPTS: usize = 30;
-/// Iterations per IK attempt during verification.
-const VERIFY_ITERATIONS: usize = 100;
-
-fn mix(seed: u64, a: u64, b: u64) -> u64 {
+pub(crate) fn mix(seed: u64, a: u64, b: u64) -> u64 {
     seed ^ a.wrapping_mul(0x9E37_79B9_7F4A_7C15)
         ^ b.wrapping_mul(0xD6E8_FEB8_6659_FD93)
         ^ 0x5851_F42D_4C95_7F2D
@@ -195,7 +215,11 @@ fn mix(seed: u64, a: u64, b: u64) -> u64 {
 /// The heading that faces a target: along its optical axis projected on the ground, or, for a
 /// target seen from above or below (axis within about 17 degrees of vertical), toward the
 /// vehicle's nearest side.
-fn facing_yaw(problem: &PlanningProblem, t: &crate::target::PlanTarget, travel: &TravelMap) -> f64 {
+pub(crate) fn facing_yaw(
+    problem: &PlanningProblem,
+    t: &crate::target::PlanTarget,
+    travel: &TravelMap,
+) -> f64 {
     let axis = t.scanner_pose_in_world.rotation * problem.optical_axis_in_scanner.into_inner();
     if axis.x.hypot(axis.y) < 0.3 * axis.norm() {
         let p = t.scanner_pose_in_world.translation.vector;
@@ -206,48 +230,12 @@ fn facing_yaw(problem: &PlanningProblem, t: &crate::target::PlanTarget, travel: 
     problem.facing_yaw_rad(t)
 }
 
-/// A circle before verification: (group, heading, centre, radius, label, origin).
-type RawCircle = (usize, f64, [f64; 2], f64, Vec<usize>, CandidateOrigin);
-
 /// Snaps a facing heading to the nearest side of the vehicle (multiples of 90 degrees from its
 /// principal axis): targets on one side share a heading.
-fn side_of(yaw: f64, axis: f64) -> (usize, f64) {
+pub(crate) fn side_of(yaw: f64, axis: f64) -> (usize, f64) {
     let k = ((yaw - axis) / FRAC_PI_2).round();
     let side = (k as i64).rem_euclid(4) as usize;
     (side, axis + k * FRAC_PI_2)
-}
-
-/// Cells of a region whose sampled solutions [`has_margin_cell`] checks, deepest first.
-const MARGIN_PROBE_CELLS: usize = 32;
-
-/// Whether a sampled region has a cell whose solution holds the arm's reach margin
-/// ([`ArmModel::holds_reach_margin`]), trying its `MARGIN_PROBE_CELLS` deepest cells (deepest
-/// first): a region's deep cells are the ones a tolerance circle's centre lands on. The checks
-/// are counted in the region's counters.
-fn has_margin_cell(
-    arm: &ArmModel,
-    target: &crate::target::PlanTarget,
-    yaw_rad: f64,
-    r: &mut crate::ik_sampling::RegionSample,
-    seed: u64,
-) -> bool {
-    let lattice = r.mask.lattice;
-    let poly = EdgePolygon::of_mask(&r.mask);
-    let mut cells: Vec<((i32, i32), f64)> = r
-        .mask
-        .cells()
-        .map(|(i, j)| ((i, j), poly.boundary_distance(lattice.centre(i, j))))
-        .collect();
-    cells.sort_by(|a, b| b.1.total_cmp(&a.1).then(a.0.cmp(&b.0)));
-    let (solutions, counts) = (&r.solutions, &mut r.counts);
-    cells.iter().take(MARGIN_PROBE_CELLS).any(|&((i, j), _)| {
-        let Some(q) = solutions.get(&(i, j)) else {
-            return false;
-        };
-        let base = arm.world_from_base(lattice.centre(i, j), yaw_rad);
-        let mut rng = ChaCha8Rng::seed_from_u64(mix(seed, i as i64 as u64, j as i64 as u64));
-        arm.holds_reach_margin(target, &base, q, &mut rng, counts)
-    })
 }
 
 /// Plans with a given robot model; `progress` receives a line when each stage starts. A target
@@ -325,7 +313,7 @@ pub(crate) fn sample_stage(
                 tries.push((4 + t, y3 + off * std::f64::consts::FRAC_PI_6, &dense));
             }
             let holds = |r: &mut crate::ik_sampling::RegionSample, y: f64| {
-                !r.mask.is_empty() && has_margin_cell(&arm, target, y, r, seed)
+                !r.mask.is_empty() && arm.has_margin_cell(target, y, r, seed)
             };
             let mut first = sampler.sample_region(&env, target, yaw, &lattice, &effort, seed);
             if holds(&mut first, yaw) {
@@ -378,335 +366,51 @@ pub(crate) fn sample_stage(
     })
 }
 
-/// Stages 2 to 4 on the regions of `sampled` (none empty), and the plan.
-pub(crate) fn select_stage(
-    problem: &PlanningProblem,
-    model: &Model,
-    sampled: Sampled,
-    method: Method,
-    progress: &(dyn Fn(&str) + Sync),
-) -> Result<Plan, Error> {
-    let Sampled {
-        t_all,
-        arm,
-        env,
-        travel,
-        lattice,
-        mut stats,
-        regions,
-        holding,
-    } = sampled;
-    let s = &problem.settings;
-    let n = problem.targets.len();
-
-    // Stage 2: overlaps.
-    progress("overlap: arrangement of the regions");
-    let t_ov = Instant::now();
+/// Stage 2: the arrangement of each heading group's regions, and each region's polygon.
+fn overlap_stage(regions: &[Region]) -> (Vec<Arrangement>, Vec<EdgePolygon>) {
     let mut groups: Vec<usize> = regions.iter().map(|r| r.group).collect();
     groups.sort_unstable();
     groups.dedup();
-    let arrangements: Vec<Arrangement> = groups
+    let arrangements = groups
         .par_iter()
-        .map(|&g| Arrangement::new(&regions, g))
+        .map(|&g| Arrangement::new(regions, g))
         .collect();
-    let polygons: Vec<EdgePolygon> = regions
+    let polygons = regions
         .iter()
         .map(|r| EdgePolygon::of_mask(&r.mask))
         .collect();
-    stats.pieces = arrangements.iter().map(|a| a.pieces.len()).sum();
-    stats.overlap_s = t_ov.elapsed().as_secs_f64();
+    (arrangements, polygons)
+}
 
-    // Stage 3: tolerance circles.
-    progress(&format!(
-        "circles: inscribed circles of {} pieces",
-        stats.pieces
-    ));
-    let t_c = Instant::now();
-    let precision = 0.05 * s.grid_cell_m;
-    let r_min = s.min_tolerance_radius_m;
-    // The sampled boundary is known to half a cell: circles are shrunk by that much, so every
-    // point of a tolerance circle lies inside the true region (barring sub-cell holes).
-    let half_cell = 0.5 * s.grid_cell_m;
-    // Raw circles: (group, yaw, centre, radius, label, origin).
-    let mut raw: Vec<RawCircle> = Vec::new();
-    for a in &arrangements {
-        let yaw = regions
-            .iter()
-            .find(|r| r.group == a.group)
-            .map_or(0.0, |r| r.yaw_rad);
-        let mut labels: Vec<&Vec<usize>> = a.pieces.iter().map(|(p, _)| &p.targets).collect();
-        labels.sort();
-        labels.dedup();
-        let found: Vec<Vec<([f64; 2], f64)>> = labels
-            .par_iter()
-            .map(|label| {
-                let inter = a.intersection(label, lattice);
-                let min_cells = (std::f64::consts::PI * r_min * r_min
-                    / (s.grid_cell_m * s.grid_cell_m))
-                    .floor() as usize;
-                inter
-                    .components()
-                    .into_iter()
-                    .filter(|c| c.len() >= min_cells.max(1))
-                    .filter_map(|c| pole_of_inaccessibility(&EdgePolygon::of_mask(&c), precision))
-                    .filter(|(_, r)| *r - half_cell >= r_min)
-                    .collect()
-            })
-            .collect();
-        for (label, circles) in labels.iter().zip(found) {
-            for (c, r) in circles {
-                raw.push((a.group, yaw, c, r, (*label).clone(), CandidateOrigin::Piece));
-            }
-        }
-    }
-    // The naive baseline's circles: each target's whole region.
-    let mut naive_circles: Vec<([f64; 2], f64)> = regions
-        .par_iter()
-        .zip(polygons.par_iter())
-        .map(|(r, poly)| {
-            pole_of_inaccessibility(poly, precision).unwrap_or_else(|| {
-                let (i, j) = r.mask.cells().next().expect("non-empty region");
-                (lattice.centre(i, j), 0.0)
-            })
-        })
-        .collect();
-    for (t, &(c, r)) in naive_circles.iter().enumerate() {
-        raw.push((
-            regions[t].group,
-            regions[t].yaw_rad,
-            c,
-            r,
-            vec![t],
-            CandidateOrigin::Region,
-        ));
-    }
-    // Claims: every target of the group whose region contains the whole circle.
-    let claimed: Vec<Vec<usize>> = raw
-        .par_iter()
-        .map(|(g, _, c, r, label, _)| {
-            let mut out: Vec<usize> = regions
-                .iter()
-                .filter(|reg| reg.group == *g)
-                .filter(|reg| {
-                    let p = &polygons[reg.target];
-                    p.contains(*c) && p.boundary_distance(*c) >= *r - 1e-9
-                })
-                .map(|reg| reg.target)
-                .collect();
-            out.extend(label.iter().copied());
-            out.sort_unstable();
-            out.dedup();
-            out
-        })
-        .collect();
-    // Exact IK + collision at each centre for each claim.
-    let verified: Vec<(Vec<usize>, Vec<Vec<f64>>, usize)> = raw
-        .par_iter()
-        .zip(claimed.par_iter())
-        .enumerate()
-        .map(|(k, ((_, yaw, c, _, _, _), claims))| {
-            let base = arm.world_from_base(*c, *yaw);
-            let mut counts = Default::default();
-            let mut ok = Vec::new();
-            let mut qs = Vec::new();
-            let mut dropped = 0;
-            for &t in claims {
-                let cell = lattice.index_of(*c);
-                let warm = regions[t].solutions.get(&cell).map(|q| q.as_slice());
-                let mut rng = ChaCha8Rng::seed_from_u64(mix(s.seed, k as u64, 1000 + t as u64));
-                match arm.solve_at_with_margin(
-                    &env,
-                    &problem.targets[t],
-                    &base,
-                    warm,
-                    VERIFY_ATTEMPTS,
-                    VERIFY_ITERATIONS,
-                    holding[t],
-                    &mut rng,
-                    &mut counts,
-                ) {
-                    Some(sol) => {
-                        ok.push(t);
-                        qs.push(sol.q_rad);
-                    }
-                    None => dropped += 1,
-                }
-            }
-            (ok, qs, dropped)
-        })
-        .collect();
-    let mut candidates: Vec<Candidate> = Vec::new();
-    let mut naive_candidate: Vec<Option<usize>> = vec![None; n];
-    let mut seen: BTreeMap<(i64, i64, Vec<usize>), usize> = BTreeMap::new();
-    for ((g, yaw, c, r, label, origin), (ok, qs, dropped)) in raw.into_iter().zip(verified) {
-        stats.claims_dropped += dropped;
-        if ok.is_empty() {
-            continue;
-        }
-        let key = (
-            (c[0] * 1e4).round() as i64,
-            (c[1] * 1e4).round() as i64,
-            ok.clone(),
-        );
-        let idx = if let Some(&i) = seen.get(&key) {
-            i
-        } else {
-            let in_overlap = ok.len() >= 2;
-            candidates.push(Candidate {
-                centre_m: c,
-                yaw_rad: yaw,
-                radius_m: (r - half_cell).max(0.0),
-                group: g,
-                targets: ok.clone(),
-                arm_q_rad: qs,
-                in_overlap,
-                origin,
-            });
-            seen.insert(key, candidates.len() - 1);
-            candidates.len() - 1
-        };
-        if origin == CandidateOrigin::Region && candidates[idx].targets.contains(&label[0]) {
-            naive_candidate[label[0]] = Some(idx);
-        }
-    }
-    // A target whose own circle failed the exact check falls back on its sampled cells, deepest
-    // first: each cell centre was solved while sampling, so one of them verifies.
-    for t in 0..n {
-        if naive_candidate[t].is_some() {
-            continue;
-        }
-        let poly = &polygons[t];
-        let mut cells: Vec<((i32, i32), f64)> = regions[t]
-            .mask
-            .cells()
-            .map(|(i, j)| ((i, j), poly.boundary_distance(lattice.centre(i, j))))
-            .collect();
-        cells.sort_by(|a, b| b.1.total_cmp(&a.1).then(a.0.cmp(&b.0)));
-        // With the reach margin first; a target none of whose deepest cells holds it takes one
-        // without (the margin is a preference here, a stance is not).
-        let modes: &[bool] = if holding[t] { &[true, false] } else { &[false] };
-        let tries = modes.iter().flat_map(|&m| {
-            cells
-                .iter()
-                .take(16)
-                .enumerate()
-                .map(move |(k, c)| (k, c, m))
-        });
-        for (k, &((i, j), d), margin) in tries {
-            let c = lattice.centre(i, j);
-            let base = arm.world_from_base(c, regions[t].yaw_rad);
-            let warm = regions[t].solutions.get(&(i, j)).map(|q| q.as_slice());
-            let mut rng = ChaCha8Rng::seed_from_u64(mix(s.seed, 77 + k as u64, t as u64));
-            let mut counts = Default::default();
-            if let Some(sol) = arm.solve_at_with_margin(
-                &env,
-                &problem.targets[t],
-                &base,
-                warm,
-                VERIFY_ATTEMPTS,
-                VERIFY_ITERATIONS,
-                margin,
-                &mut rng,
-                &mut counts,
-            ) {
-                candidates.push(Candidate {
-                    centre_m: c,
-                    yaw_rad: regions[t].yaw_rad,
-                    radius_m: (d - half_cell).max(0.0),
-                    group: regions[t].group,
-                    targets: vec![t],
-                    arm_q_rad: vec![sol.q_rad],
-                    in_overlap: false,
-                    origin: CandidateOrigin::Region,
-                });
-                naive_candidate[t] = Some(candidates.len() - 1);
-                naive_circles[t] = (c, d);
-                break;
-            }
-        }
-    }
-    stats.circles_s = t_c.elapsed().as_secs_f64();
-
-    // Stage 4: travel costs, selection and the route.
-    progress(&format!("MIP: {} candidate stances", candidates.len()));
-    let t_m = Instant::now();
-    let mut in_instance: Vec<usize> = (0..candidates.len())
-        .filter(|&k| candidates[k].radius_m >= r_min)
-        .collect();
-    // A target no kept circle serves falls back on its own region's circle, however small.
-    for (t, naive_k) in naive_candidate.iter().enumerate() {
-        if !in_instance
-            .iter()
-            .any(|&k| candidates[k].targets.contains(&t))
-        {
-            match *naive_k {
-                Some(k) => in_instance.push(k),
-                None => {
-                    return Err(Error::NoFeasibleStance {
-                        target: problem.targets[t].id.clone(),
-                    });
-                }
-            }
-        }
-    }
-    in_instance.sort_unstable();
-    in_instance.dedup();
-    let naive: Vec<NaiveStance> = (0..n)
-        .map(|t| {
-            let (c, r) = naive_circles[t];
-            let arm_q_rad = naive_candidate[t]
-                .and_then(|k| {
-                    let cand = &candidates[k];
-                    cand.targets
-                        .iter()
-                        .position(|&x| x == t)
-                        .map(|p| cand.arm_q_rad[p].clone())
-                })
-                .or_else(|| regions[t].solutions.get(&lattice.index_of(c)).cloned())
-                .unwrap_or_default();
-            NaiveStance {
-                centre_m: c,
-                yaw_rad: regions[t].yaw_rad,
-                radius_m: (r - half_cell).max(0.0),
-                arm_q_rad,
-            }
-        })
-        .collect();
+/// The hardware limits of the scanner arm's moves, its carry pose and its via poses (mirrored
+/// for the left arm, within its limits), chain order, rad.
+fn arm_motion(
+    problem: &PlanningProblem,
+    model: &Model,
+    arm: &ArmModel,
+) -> (MoveLimits, Vec<f64>, Vec<Vec<f64>>) {
     let moves = &problem.arm_moves;
-    let arm_moves = MoveLimits::hardware(
+    let chain = arm.chain();
+    let limits = MoveLimits::hardware(
         model,
-        &arm.chain().joints,
+        &chain.joints,
         moves.velocity_fraction,
         moves.accel_radps2,
         moves.min_move_s,
     );
-    let chain = arm.chain();
     let mirror = problem.hand_frame.starts_with("zarm_l");
-    let selected = SelectInput {
-        problem,
-        travel: &travel,
-        candidates: &candidates,
-        in_instance: in_instance.clone(),
-        naive,
-        arm: &arm,
-        env: &env,
-        arm_carry_rad: vec![0.0; chain.joints.len()],
-        arm_moves,
-        via_poses_rad: robot::arm_poses::VIA_POSES_RAD
-            .iter()
-            .map(|v| robot::arm_poses::arm_pose(v, mirror, &chain.lower_rad, &chain.upper_rad))
-            .collect(),
-        method,
-    }
-    .run()?;
-    stats.candidates = selected.inst.m();
-    stats.mip_solves = selected.mip_solves;
-    let inst = &selected.inst;
-    let path_m = selected.route.path_m();
-    let path_length_m = selected.route.length_m();
-    stats.mip_s = t_m.elapsed().as_secs_f64();
-    stats.overall_s = t_all.elapsed().as_secs_f64();
+    let via = robot::arm_poses::VIA_POSES_RAD
+        .iter()
+        .map(|v| robot::arm_poses::arm_pose(v, mirror, &chain.lower_rad, &chain.upper_rad))
+        .collect();
+    (limits, vec![0.0; chain.joints.len()], via)
+}
 
+/// The targets and regions as written to `plan.json`.
+fn targets_and_regions_out(
+    problem: &PlanningProblem,
+    regions: &[Region],
+) -> (Vec<TargetOut>, Vec<RegionOut>) {
     let targets = problem
         .targets
         .iter()
@@ -735,6 +439,85 @@ pub(crate) fn select_stage(
             rings: r.mask.rings(),
         })
         .collect();
+    (targets, regions_out)
+}
+
+/// Stages 2 to 4 on the regions of `sampled` (none empty), and the plan.
+pub(crate) fn select_stage(
+    problem: &PlanningProblem,
+    model: &Model,
+    sampled: Sampled,
+    method: Method,
+    progress: &(dyn Fn(&str) + Sync),
+) -> Result<Plan, Error> {
+    let Sampled {
+        t_all,
+        arm,
+        env,
+        travel,
+        lattice,
+        mut stats,
+        regions,
+        holding,
+    } = sampled;
+    let s = &problem.settings;
+
+    progress("overlap: arrangement of the regions");
+    let t_ov = Instant::now();
+    let (arrangements, polygons) = overlap_stage(&regions);
+    stats.pieces = arrangements.iter().map(|a| a.pieces.len()).sum();
+    stats.overlap_s = t_ov.elapsed().as_secs_f64();
+
+    progress(&format!(
+        "circles: inscribed circles of {} pieces",
+        stats.pieces
+    ));
+    let t_c = Instant::now();
+    let circles = CircleInput {
+        problem,
+        arm: &arm,
+        env: &env,
+        lattice,
+        regions: &regions,
+        holding: &holding,
+        arrangements: &arrangements,
+        polygons: &polygons,
+    }
+    .run();
+    stats.claims_dropped += circles.claims_dropped;
+    stats.circles_s = t_c.elapsed().as_secs_f64();
+
+    // Stage 4: travel costs, selection and the route.
+    progress(&format!(
+        "MIP: {} candidate stances",
+        circles.candidates.len()
+    ));
+    let t_m = Instant::now();
+    let in_instance = circles.instance_members(problem)?;
+    let (arm_moves, arm_carry_rad, via_poses_rad) = arm_motion(problem, model, &arm);
+    let selected = SelectInput {
+        problem,
+        travel: &travel,
+        candidates: &circles.candidates,
+        in_instance: in_instance.clone(),
+        naive: circles.naive_stances(&regions, lattice),
+        arm: &arm,
+        env: &env,
+        arm_carry_rad,
+        arm_moves,
+        via_poses_rad,
+        method,
+    }
+    .run()?;
+    stats.candidates = selected.inst.m();
+    stats.mip_solves = selected.mip_solves;
+    let inst = &selected.inst;
+    let path_m = selected.route.path_m();
+    let path_length_m = selected.route.length_m();
+    stats.mip_s = t_m.elapsed().as_secs_f64();
+    stats.overall_s = t_all.elapsed().as_secs_f64();
+
+    let (targets, regions_out) = targets_and_regions_out(problem, &regions);
     Ok(Plan {
         method,
         targets,
@@ -753,7 +536,7 @@ pub(crate) fn select_stage(
             stop_time_s: inst.stop_time_s.clone(),
             lambda_s: inst.overlap_bonus_s,
         },
-        candidates,
+        candidates: circles.candidates,
         stances: StanceSequence {
             start: problem.start,
             stances: selected.stances,
@@ -773,44 +556,4 @@ pub(crate) fn select_stage(
         stats,
         skipped: Vec::new(),
     })
-}
-
-/// Region fidelity: area IoU of the working region of `target` against a reference sampled on a
-/// lattice `refinement` times finer (odd) with a much more thorough search.
-pub fn region_iou(
-    problem: &PlanningProblem,
-    model: &Model,
-    target: usize,
-    refinement: usize,
-) -> Result<(f64, CellMask, CellMask), Error> {
-    problem.validate()?;
-    let s = &problem.settings;
-    let arm = ArmModel::new(model, problem)?.with_tolerances(
-        SAMPLING_POSITION_TOLERANCE_M,
-        SAMPLING_ORIENTATION_TOLERANCE_RAD,
-    );
-    let env = ParryVehicle::new(&problem.vehicle)?;
-    let travel = TravelMap::new(&problem.vehicle, 0.0, TravelDistance::StraightLine);
-    let t = problem.targets.get(target).ok_or(Error::NoTargets)?;
-    let (_, yaw) = side_of(facing_yaw(problem, t, &travel), travel.principal_axis_rad());
-    let seed = mix(s.seed, target as u64, 1);
-    let coarse = arm.sample_region(
-        &env,
-        t,
-        yaw,
-        &Lattice::new(s.grid_cell_m),
-        &SamplingEffort::working(s.grid_cell_m),
-        seed,
-    );
-    let k = (refinement | 1) as f64;
-    let fine_cell = s.grid_cell_m / k;
-    let fine = arm.sample_region(
-        &env,
-        t,
-        yaw,
-        &Lattice::new(fine_cell),
-        &SamplingEffort::reference(fine_cell),
-        seed ^ 0xF1E2,
-    );
-    Ok((coarse.mask.iou_against(&fine.mask), coarse.mask, fine.mask))
 }

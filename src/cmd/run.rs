@@ -9,7 +9,7 @@
 use anyhow::Context;
 use inspect::inspection::{
     InspectionError, InspectionReport, InspectionTrialConfig, TrialPhase, TrialProgress,
-    method_name, run_observed_inspection_trial,
+    run_observed_inspection_trial,
 };
 use inspect::scenario::Scenario;
 use planner::Method;
@@ -176,7 +176,7 @@ pub fn summary(r: &InspectionReport) -> String {
     let p = &r.plan;
     s += &format!(
         "plan            {}: {} stances, planned walk {:.2} m, objective {:.1} s (planned in {:.2} s)\n",
-        method_name(p.method),
+        p.method.name(),
         p.stances.len(),
         p.path_length_m,
         p.objective_s,
@@ -303,8 +303,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     check_max_time(args.max_time)?;
     let scenario = load_scenario(&args.scenario)?;
     prepare_out_dir(&args.out)?;
-    let mut recorder =
-        super::record::open(args.record.as_deref(), method_name(args.plan.method()))?;
+    let mut recorder = super::record::open(args.record.as_deref(), args.plan.method().name())?;
     let mut cfg = InspectionTrialConfig::new(scenario, args.plan.method());
     cfg.seed = args.seed;
     cfg.max_time_s = args.max_time;

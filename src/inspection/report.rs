@@ -281,6 +281,31 @@ impl InspectionReport {
         }
     }
 
+    /// Measured time walking: to every stance and to the end pose, s.
+    pub fn walking_s(&self) -> f64 {
+        self.stances.iter().map(|s| s.walking_s).sum::<f64>()
+            + self.end.as_ref().map_or(0.0, |e| e.walking_s)
+    }
+
+    /// Predicted time walking: every leg of the route walked, s.
+    pub fn predicted_walking_s(&self) -> f64 {
+        self.stances
+            .iter()
+            .map(|s| s.predicted_walking_s)
+            .sum::<f64>()
+            + self.end.as_ref().map_or(0.0, |e| e.predicted_walking_s)
+    }
+
+    /// Measured time at the stances (settling and scanning), s.
+    pub fn at_stances_s(&self) -> f64 {
+        self.stances.iter().map(|s| s.standing_s).sum()
+    }
+
+    /// Predicted time at the stances visited, s.
+    pub fn predicted_at_stances_s(&self) -> f64 {
+        self.stances.iter().map(|s| s.predicted_standing_s).sum()
+    }
+
     /// Largest hold position error over scanned targets, m (0 when none).
     pub fn max_position_error_m(&self) -> f64 {
         self.targets
@@ -382,7 +407,7 @@ impl InspectionReport {
         let _ = writeln!(
             s,
             r##"<text x="6" y="14">{} plan, {} stances; task time {:.1} s (predicted {:.1} s); route deviation max {:.2} m; {}/{} targets scanned{}</text>"##,
-            method_name(p.method),
+            p.method.name(),
             p.stances.len(),
             self.task_time_s,
             self.predicted_task_time_s,
@@ -393,15 +418,5 @@ impl InspectionReport {
         );
         s.push_str("</svg>\n");
         s
-    }
-}
-
-/// Short name of a method (`mip`, `mip-mtz`, `heuristic`, `naive`).
-pub fn method_name(m: Method) -> &'static str {
-    match m {
-        Method::Mip => "mip",
-        Method::MipMtz => "mip-mtz",
-        Method::Heuristic => "heuristic",
-        Method::Naive => "naive",
     }
 }
