@@ -28,7 +28,7 @@ pub mod svg;
 
 use crate::results_log::Keyed;
 use crate::trial::{WalkTask, WalkTrialConfig, run_walk_trial};
-use controller::{ControllerSettings, PlanarPose};
+use controller::{ControllerSettings, Pose2};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rayon::prelude::*;
@@ -107,7 +107,7 @@ pub struct AblationConfig {
     /// Seed of the start poses. Default 0.
     pub seed: u64,
     /// Goal of every trial. Default `(1 m, 0, 0 rad)` (the paper's).
-    pub target: PlanarPose,
+    pub target: Pose2,
     /// Radius of the start disc around the origin, m. Default 0.3.
     pub start_radius_m: f64,
     /// Half width of the start heading interval, rad. Default 0.3.
@@ -123,7 +123,7 @@ impl Default for AblationConfig {
         Self {
             trials: 30,
             seed: 0,
-            target: PlanarPose {
+            target: Pose2 {
                 x_m: 1.0,
                 y_m: 0.0,
                 yaw_rad: 0.0,
@@ -188,7 +188,7 @@ impl AblationConfig {
 /// Draws the `cfg.trials` start poses from the documented distribution (module docs): position
 /// area-uniform in the disc of radius `start_radius_m` around the origin, heading uniform in
 /// `+-start_yaw_max_rad`, all from one `ChaCha8Rng::seed_from_u64(cfg.seed)` in trial order.
-pub fn draw_starts(cfg: &AblationConfig) -> Vec<PlanarPose> {
+pub fn draw_starts(cfg: &AblationConfig) -> Vec<Pose2> {
     let mut rng = ChaCha8Rng::seed_from_u64(cfg.seed);
     (0..cfg.trials)
         .map(|_| {
@@ -199,7 +199,7 @@ pub fn draw_starts(cfg: &AblationConfig) -> Vec<PlanarPose> {
             } else {
                 0.0
             };
-            PlanarPose {
+            Pose2 {
                 x_m: r_m * phi_rad.cos(),
                 y_m: r_m * phi_rad.sin(),
                 yaw_rad,
@@ -372,7 +372,7 @@ impl AblationReport {
     }
 }
 
-fn pose_array(p: &PlanarPose) -> [f64; 3] {
+fn pose_array(p: &Pose2) -> [f64; 3] {
     [p.x_m, p.y_m, p.yaw_rad]
 }
 
@@ -445,7 +445,7 @@ impl AblationConfig {
         Some(Self {
             trials: usize::try_from(args.get("trials")?.as_u64()?).ok()?,
             seed: args.get("seed")?.as_u64()?,
-            target: PlanarPose { x_m, y_m, yaw_rad },
+            target: Pose2 { x_m, y_m, yaw_rad },
             start_radius_m: f("start_radius_m")?,
             start_yaw_max_rad: f("start_yaw_max_rad")?,
             max_time_s: f("max_time_s")?,
@@ -457,7 +457,7 @@ impl AblationConfig {
 /// Walks trial `key` from its start in `starts` (from [`draw_starts`]).
 pub fn run_ablation_trial(
     cfg: &AblationConfig,
-    starts: &[PlanarPose],
+    starts: &[Pose2],
     key: AblationKey,
 ) -> Result<AblationRecord> {
     let AblationKey { index, condition } = key;

@@ -6,7 +6,7 @@
 
 use crate::scenario::Scenario;
 use controller::mpc::MpcSolution;
-use controller::{PlanarPose, VelocityCommand, WalkingController};
+use controller::{Pose2, VelocityCommand, WalkingController};
 use planner::Plan;
 use robot::math::{Isometry3, Vector3};
 use robot::{Model, PlacedShape};
@@ -54,7 +54,7 @@ pub struct Scene<'a> {
     /// The planned route as a polyline, world, m (empty when there is none).
     pub route_m: Vec<[f64; 2]>,
     /// Where the walk should end (the end pose or the walk's goal), if anywhere.
-    pub goal: Option<PlanarPose>,
+    pub goal: Option<Pose2>,
 }
 
 /// One frame: the simulator's true state after a physics step and the controller's command.
@@ -168,7 +168,6 @@ impl<'a> Scene<'a> {
 /// The scene of an inspection trial: the scenario's vehicle and targets, the plan's stances and
 /// route.
 pub(crate) fn inspection_scene<'a>(sc: &Scenario, plan: &Plan, model: &'a Model) -> Scene<'a> {
-    let e = plan.stances.end;
     Scene {
         model,
         vehicle: sc.vehicle_body(),
@@ -194,10 +193,6 @@ pub(crate) fn inspection_scene<'a>(sc: &Scenario, plan: &Plan, model: &'a Model)
             })
             .collect(),
         route_m: plan.path_m.clone(),
-        goal: Some(PlanarPose {
-            x_m: e.x_m,
-            y_m: e.y_m,
-            yaw_rad: e.yaw_rad,
-        }),
+        goal: Some(plan.stances.end),
     }
 }

@@ -1,7 +1,7 @@
 //! Scenario -> planner input: builds a [`planner::PlanningProblem`] from a loaded scenario.
 
 use crate::scenario::Scenario;
-use planner::{PlanTarget, PlanningProblem, Pose2, WalkingLimits};
+use planner::{PlanTarget, PlanningProblem, WalkingLimits};
 use robot::timing::ArmMoveSettings;
 
 /// The planning problem of a scenario: its targets (scanner poses), vehicle body, start and end
@@ -21,8 +21,8 @@ pub fn planning_problem(s: &Scenario) -> PlanningProblem {
     let mut p = PlanningProblem::new(
         targets,
         s.vehicle_body(),
-        Pose2::new(s.robot.start.x_m, s.robot.start.y_m, s.robot.start.yaw_rad),
-        Pose2::new(s.robot.end.x_m, s.robot.end.y_m, s.robot.end.yaw_rad),
+        s.robot.start,
+        s.robot.end,
         s.planner.clone(),
     );
     p.hand_frame = s.robot.hand_frame().to_string();

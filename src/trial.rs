@@ -7,9 +7,7 @@
 
 use crate::observer::{Scene, Tap, TrialObserver};
 use anyhow::Context;
-use controller::{
-    ControllerSettings, PlanarPose, StateEstimate, VelocityCommand, WalkingController,
-};
+use controller::{ControllerSettings, Pose2, StateEstimate, VelocityCommand, WalkingController};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use robot::math::{DVector, Isometry3, Translation3, UnitQuaternion};
@@ -21,7 +19,7 @@ use std::time::Instant;
 #[derive(Clone, Debug)]
 pub enum WalkTask {
     /// Walk to a planar pose in velocity mode and stop there.
-    Goal(PlanarPose),
+    Goal(Pose2),
     /// Follow a fixed velocity command for the whole trial.
     Velocity(VelocityCommand),
 }
@@ -33,7 +31,7 @@ pub struct WalkTrialConfig {
     pub task: WalkTask,
     /// Explicit start pose of the base in the world (x, y, yaw). `None` (the default): the standing
     /// start at the origin with the seeded jitter below; `Some(pose)`: exactly this pose, no jitter.
-    pub start: Option<PlanarPose>,
+    pub start: Option<Pose2>,
     /// Seed of the start-pose jitter.
     pub seed: u64,
     /// Start-pose jitter: uniform in +-this in x and y, m. Default 0.005.

@@ -2,7 +2,7 @@
 //! documented start distribution shared by both conditions, the figure, and the accuracy property
 //! of the single-step planner (random starts in the distribution end within 2 cm and 2 deg).
 
-use controller::PlanarPose;
+use controller::Pose2;
 use inspect::ablation::{
     AblationConfig, AblationReport, AblationTrial, Condition, ConditionReport, ConditionSummary,
     ConfigRecord, draw_starts, run_ablation, svg,
@@ -147,7 +147,7 @@ fn start_poses_follow_the_documented_distribution() {
     assert_eq!(starts.len(), 4000);
     assert_eq!(starts, draw_starts(&cfg));
     let n = starts.len() as f64;
-    let r = |p: &PlanarPose| p.x_m.hypot(p.y_m);
+    let r = |p: &Pose2| p.x_m.hypot(p.y_m);
     for p in &starts {
         assert!(r(p) <= cfg.start_radius_m + 1e-12, "{p:?} outside the disc");
         assert!(
@@ -309,9 +309,9 @@ fn figure_parses_and_has_one_marker_per_trial() {
     );
 }
 
-fn start_in_disc(u: f64, phi_rad: f64, yaw_rad: f64) -> PlanarPose {
+fn start_in_disc(u: f64, phi_rad: f64, yaw_rad: f64) -> Pose2 {
     let r_m = AblationConfig::default().start_radius_m * u.sqrt();
-    PlanarPose {
+    Pose2 {
         x_m: r_m * phi_rad.cos(),
         y_m: r_m * phi_rad.sin(),
         yaw_rad,

@@ -2,7 +2,7 @@
 //! goals (velocity mode, then single steps onto the goal) and tracks a velocity, within the
 //! friction cone and the torque limits.
 
-use controller::{PlanarPose, VelocityCommand};
+use controller::{Pose2, VelocityCommand};
 use inspect::trial::{WalkTask, WalkTrialConfig, WalkTrialReport, run_walk_trial};
 
 fn check_common(r: &WalkTrialReport) {
@@ -27,7 +27,7 @@ fn check_common(r: &WalkTrialReport) {
 }
 
 fn goal(x: f64, y: f64, yaw: f64, max_time_s: f64) -> WalkTrialReport {
-    let mut cfg = WalkTrialConfig::new(WalkTask::Goal(PlanarPose {
+    let mut cfg = WalkTrialConfig::new(WalkTask::Goal(Pose2 {
         x_m: x,
         y_m: y,
         yaw_rad: yaw,
@@ -65,7 +65,7 @@ fn walks_three_metres_forward_and_stops() {
 
 #[test]
 fn velocity_mode_alone_stops_near_the_goal() {
-    let mut cfg = WalkTrialConfig::new(WalkTask::Goal(PlanarPose {
+    let mut cfg = WalkTrialConfig::new(WalkTask::Goal(Pose2 {
         x_m: 1.0,
         y_m: 0.0,
         yaw_rad: 0.0,

@@ -34,6 +34,7 @@ pub mod wbc;
 
 pub use arm::{ArmCommander, ArmPhase, ArmReach, ArmReachSettings, ArmTrajectory, ScanTarget};
 pub use error::{Error, Result};
+pub use robot::planar::Pose2;
 pub use settings::ControllerSettings;
-pub use types::{Foot, PlanarPose, StateEstimate, VelocityCommand};
+pub use types::{Foot, StateEstimate, VelocityCommand};
 pub use walking::{WalkingController, WalkingStats};

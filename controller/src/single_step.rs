@@ -15,8 +15,9 @@
 //! and target foothold ([`crate::swing`]), the soft swing-tracking terms of eqs. (planning_ee1) and
 //! (planning_ee3) realised at the joint level.
 
-use crate::types::{Foot, PlanarPose, wrap_angle_rad};
+use crate::types::{Foot, wrap_angle_rad};
 use robot::na::Vector2;
+use robot::planar::Pose2;
 
 /// Single-step planner settings.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -72,7 +73,7 @@ pub struct StandingFeet {
 
 impl StandingFeet {
     /// Where foot `foot` stands when the base is at `pose`.
-    pub fn sole_at(&self, pose: &PlanarPose, foot: Foot) -> Vector2<f64> {
+    pub fn sole_at(&self, pose: &Pose2, foot: Foot) -> Vector2<f64> {
         let (s, c) = pose.yaw_rad.sin_cos();
         let o = self.sole_in_base_m[foot.index()];
         Vector2::new(pose.x_m + c * o.x - s * o.y, pose.y_m + s * o.x + c * o.y)
@@ -80,12 +81,12 @@ impl StandingFeet {
 
     /// The base pose that standing on soles `left`, `right` (centres, yaws) implies: the inverse
     /// of [`Self::sole_at`] for the mean sole yaw.
-    pub fn base_from_soles(&self, soles: [(Vector2<f64>, f64); 2]) -> PlanarPose {
+    pub fn base_from_soles(&self, soles: [(Vector2<f64>, f64); 2]) -> Pose2 {
         let yaw = soles[1].1 + 0.5 * wrap_angle_rad(soles[0].1 - soles[1].1);
         let (s, c) = yaw.sin_cos();
         let mid_world = (soles[0].0 + soles[1].0) * 0.5;
         let mid_off = (self.sole_in_base_m[0] + self.sole_in_base_m[1]) * 0.5;
-        PlanarPose {
+        Pose2 {
             x_m: mid_world.x - (c * mid_off.x - s * mid_off.y),
             y_m: mid_world.y - (s * mid_off.x + c * mid_off.y),
             yaw_rad: yaw,
@@ -110,7 +111,7 @@ impl SingleStepPlanner {
 
     /// The steps from standing on `soles` (`[left, right]` centre and yaw) to standing with the
     /// base at `goal`. Empty if the feet are already there within 1 mm and 1 mrad.
-    pub fn plan(&self, soles: [(Vector2<f64>, f64); 2], goal: &PlanarPose) -> Vec<Footstep> {
+    pub fn plan(&self, soles: [(Vector2<f64>, f64); 2], goal: &Pose2) -> Vec<Footstep> {
         let s = &self.settings;
         let start = self.feet.base_from_soles(soles);
         let target = [Foot::Left, Foot::Right].map(|f| self.feet.sole_at(goal, f));
@@ -146,10 +147,10 @@ impl SingleStepPlanner {
         .into_iter()
         .fold(1.0, f64::max) as usize;
         loop {
-            let poses: Vec<PlanarPose> = (1..=n)
+            let poses: Vec<Pose2> = (1..=n)
                 .map(|k| {
                     let a = k as f64 / n as f64;
-                    PlanarPose {
+                    Pose2 {
                         x_m: start.x_m + a * dxw,
                         y_m: start.y_m + a * dyw,
                         yaw_rad: start.yaw_rad + a * dyaw,
@@ -164,7 +165,7 @@ impl SingleStepPlanner {
         }
     }
 
-    fn steps_for(&self, poses: &[PlanarPose], lead: Foot) -> Vec<Footstep> {
+    fn steps_for(&self, poses: &[Pose2], lead: Foot) -> Vec<Footstep> {
         let mut out = Vec::with_capacity(2 * poses.len());
         for p in poses {
             for foot in [lead, lead.other()] {
@@ -224,20 +225,20 @@ mod tests {
         }
     }
 
-    fn standing_at(p: &PlanarPose) -> [(Vector2<f64>, f64); 2] {
+    fn standing_at(p: &Pose2) -> [(Vector2<f64>, f64); 2] {
         let f = feet();
         [Foot::Left, Foot::Right].map(|ft| (f.sole_at(p, ft), p.yaw_rad))
     }
 
-    fn pose(x: f64, y: f64, yaw: f64) -> PlanarPose {
-        PlanarPose {
+    fn pose(x: f64, y: f64, yaw: f64) -> Pose2 {
+        Pose2 {
             x_m: x,
             y_m: y,
             yaw_rad: yaw,
         }
     }
 
-    fn within_limits(plan: &[Footstep], start: &PlanarPose, s: &SingleStepSettings) {
+    fn within_limits(plan: &[Footstep], start: &Pose2, s: &SingleStepSettings) {
         // Every pair is one pose; consecutive poses differ by at most the limits.
         let f = feet();
         let mut prev = *start;

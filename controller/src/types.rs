@@ -111,17 +111,6 @@ impl VelocityCommand {
     }
 }
 
-/// A planar pose goal (x, y, yaw) in the world.
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct PlanarPose {
-    /// x, m.
-    pub x_m: f64,
-    /// y, m.
-    pub y_m: f64,
-    /// Heading, rad.
-    pub yaw_rad: f64,
-}
-
 /// Wraps an angle to (-pi, pi].
 pub fn wrap_angle_rad(a: f64) -> f64 {
     let mut x = a % std::f64::consts::TAU;

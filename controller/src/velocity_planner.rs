@@ -6,8 +6,9 @@
 //! are the robot's. The yaw rate follows the same law on the wrapped yaw error. A slew limit keeps
 //! the command's rate of change within what the gait can follow.
 
-use crate::types::{PlanarPose, VelocityCommand, wrap_angle_rad};
+use crate::types::{VelocityCommand, wrap_angle_rad};
 use robot::math::Vector3;
+use robot::planar::Pose2;
 
 /// Velocity planner settings.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -98,14 +99,14 @@ impl VelocityPlanner {
     }
 
     /// Whether `base` is at `goal` within the tolerances.
-    pub fn at_goal(&self, base: &PlanarPose, goal: &PlanarPose) -> bool {
+    pub fn at_goal(&self, base: &Pose2, goal: &Pose2) -> bool {
         let d = ((goal.x_m - base.x_m).powi(2) + (goal.y_m - base.y_m).powi(2)).sqrt();
         d < self.settings.goal_tolerance_m
             && wrap_angle_rad(goal.yaw_rad - base.yaw_rad).abs() < self.settings.goal_tolerance_rad
     }
 
     /// One update `dt_s` after the previous: the command toward `goal` from `base`.
-    pub fn update(&mut self, base: &PlanarPose, goal: &PlanarPose, dt_s: f64) -> VelocityCommand {
+    pub fn update(&mut self, base: &Pose2, goal: &Pose2, dt_s: f64) -> VelocityCommand {
         let s = self.settings;
         let d = Vector3::new(goal.x_m - base.x_m, goal.y_m - base.y_m, 0.0);
         let dist = d.norm();
@@ -171,8 +172,8 @@ impl VelocityPlanner {
 mod tests {
     use super::*;
 
-    fn pose(x: f64, y: f64, yaw: f64) -> PlanarPose {
-        PlanarPose {
+    fn pose(x: f64, y: f64, yaw: f64) -> Pose2 {
+        Pose2 {
             x_m: x,
             y_m: y,
             yaw_rad: yaw,

@@ -21,11 +21,12 @@ use crate::navigation::{CommandLimits, RouteFollower};
 use crate::settings::ControllerSettings;
 use crate::single_step::{Footstep, SingleStepPlanner, SingleStepSettings, StandingFeet};
 use crate::swing::SwingTrajectory;
-use crate::types::{Foot, PlanarPose, StateEstimate, VelocityCommand, wrap_angle_rad};
+use crate::types::{Foot, StateEstimate, VelocityCommand, wrap_angle_rad};
 use crate::velocity_planner::{VelocityPlanner, VelocityPlannerSettings};
 use crate::wbc::{LowLevelGains, LowLevelInput, TorqueReport, joint_commands};
 use robot::math::{Isometry3, Translation3, UnitQuaternion, Vector3, Vector6};
 use robot::na::Vector2;
+use robot::planar::Pose2;
 use robot::{Data, JointCommand, Model, ReferenceFrame};
 
 mod planning;
@@ -114,7 +115,7 @@ pub struct WalkingController {
     mpc: MpcSolver,
     leg_ik: LegIk,
     sole_ids: [usize; 2],
-    goal: Option<PlanarPose>,
+    goal: Option<Pose2>,
     manual: Option<VelocityCommand>,
     cmd: VelocityCommand,
     last_mpc_t_s: Option<f64>,
@@ -276,7 +277,7 @@ impl WalkingController {
     }
 
     /// Walk toward `goal` in velocity mode (the velocity planner sets the command).
-    pub fn set_goal(&mut self, goal: PlanarPose) {
+    pub fn set_goal(&mut self, goal: Pose2) {
         if self.goal != Some(goal) || self.route.is_some() {
             self.mode = GoalMode::Velocity;
         }
@@ -313,7 +314,7 @@ impl WalkingController {
     /// (any distance; Kuavo's per-pose limits). For a final approach where overshooting is not
     /// allowed, e.g. the last few decimetres to a stance beside the car. `t_s` is the current
     /// time. Without single-step control enabled this is [`Self::set_goal`].
-    pub fn set_goal_by_single_steps(&mut self, goal: PlanarPose, t_s: f64) {
+    pub fn set_goal_by_single_steps(&mut self, goal: Pose2, t_s: f64) {
         if !self.settings.single_step_enabled {
             self.set_goal(goal);
             return;

@@ -17,11 +17,12 @@ use crate::selection::baseline::{NaiveCost, naive_cost};
 use crate::selection::mip::{Formulation, MipLimits};
 use crate::selection::{Selection, SelectionInstance, constant_travel_times, heuristic, mip};
 use crate::settings::CostModel;
-use crate::target::{PlanningProblem, Pose2};
+use crate::target::PlanningProblem;
 use crate::tolerance_circle::Candidate;
 use crate::travel::TravelMap;
 use crate::{Method, Stance};
 use rayon::prelude::*;
+use robot::planar::Pose2;
 use robot::timing::MoveLimits;
 
 /// A naive stance before selection: one per target, at its own region's circle.

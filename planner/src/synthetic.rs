@@ -3,10 +3,11 @@
 //! scenario convention (tool +z into the surface, tool 0.05 m beyond the palm).
 
 use crate::settings::PlannerSettings;
-use crate::target::{PlanTarget, PlanningProblem, Pose2};
+use crate::target::{PlanTarget, PlanningProblem};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use robot::math::{Isometry3, Matrix3, Rotation3, Translation3, UnitQuaternion, Vector3};
+use robot::planar::Pose2;
 use robot::{Geometry, PlacedShape};
 
 /// Half length, half width of the lower body, m.

@@ -6,31 +6,8 @@ use crate::route::trajectory::WalkingLimits;
 use crate::settings::PlannerSettings;
 use robot::PlacedShape;
 use robot::math::{Isometry3, Unit, Vector3};
+use robot::planar::Pose2;
 use robot::timing::ArmMoveSettings;
-use serde::{Deserialize, Serialize};
-
-/// A planar pose of the robot's base on the ground.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
-pub struct Pose2 {
-    /// x in the world, m.
-    pub x_m: f64,
-    /// y in the world, m.
-    pub y_m: f64,
-    /// Heading about world z, rad.
-    pub yaw_rad: f64,
-}
-
-impl Pose2 {
-    /// A pose from its parts.
-    pub fn new(x_m: f64, y_m: f64, yaw_rad: f64) -> Self {
-        Self { x_m, y_m, yaw_rad }
-    }
-
-    /// The position as `[x, y]`, m.
-    pub fn xy(&self) -> [f64; 2] {
-        [self.x_m, self.y_m]
-    }
-}
 
 /// One inspection target: where the scanner must be, and how.
 #[derive(Clone, Debug, PartialEq)]
@@ -114,8 +91,7 @@ impl PlanningProblem {
                 });
             }
         }
-        let finite = |p: &Pose2| p.x_m.is_finite() && p.y_m.is_finite() && p.yaw_rad.is_finite();
-        if !finite(&self.start) || !finite(&self.end) {
+        if !self.start.is_finite() || !self.end.is_finite() {
             return Err(Error::Setting {
                 field: "start/end",
                 problem: "start and end poses must be finite".into(),

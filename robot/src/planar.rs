@@ -1,7 +1,41 @@
-//! Planar motion of the floating base on the ground, shared by the planner (which plans timed
-//! paths) and the controller (which follows them): [`TimedPose`] and its interpolation.
+//! Planar motion of the floating base on the ground, shared by the scenario format (start and end
+//! poses), the planner (which plans stances and timed paths) and the controller (which walks to
+//! goals and follows paths): [`Pose2`], [`TimedPose`] and its interpolation.
 
 use serde::{Deserialize, Serialize};
+
+/// A planar pose of the robot's base on the ground, world frame.
+///
+/// Its serde form is the scenario file's `start = { x_m = .., y_m = .., yaw_rad = .. }`: the three
+/// keys and no others, `yaw_rad` optional (0 when left out).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Pose2 {
+    /// x in the world, m.
+    pub x_m: f64,
+    /// y in the world, m.
+    pub y_m: f64,
+    /// Heading about world z, rad. Default 0.
+    #[serde(default)]
+    pub yaw_rad: f64,
+}
+
+impl Pose2 {
+    /// A pose from its parts.
+    pub fn new(x_m: f64, y_m: f64, yaw_rad: f64) -> Self {
+        Self { x_m, y_m, yaw_rad }
+    }
+
+    /// The position as `[x, y]`, m.
+    pub fn xy(&self) -> [f64; 2] {
+        [self.x_m, self.y_m]
+    }
+
+    /// Whether every value is finite.
+    pub fn is_finite(&self) -> bool {
+        self.x_m.is_finite() && self.y_m.is_finite() && self.yaw_rad.is_finite()
+    }
+}
 
 /// One sample of a timed planar path: the base's pose at `t_s` and its velocity there, world
 /// frame.

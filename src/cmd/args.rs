@@ -3,7 +3,7 @@
 //! time and trial counts, so that no command line runs without bound.
 
 use anyhow::{Context, bail};
-use controller::PlanarPose;
+use controller::Pose2;
 use inspect::scenario::WORLD_EXTENT_M;
 use robot::number::compact;
 
@@ -14,7 +14,7 @@ pub const MAX_ABLATION_TRIALS: usize = 1000;
 
 /// Parses `X,Y[,YAW]` (metres, metres, radians) given to `--{flag}`: finite numbers, the
 /// position within the world (every coordinate within `WORLD_EXTENT_M`).
-pub fn parse_pose(flag: &str, s: &str) -> anyhow::Result<PlanarPose> {
+pub fn parse_pose(flag: &str, s: &str) -> anyhow::Result<Pose2> {
     let parts: Vec<f64> = s
         .split(',')
         .map(|p| p.trim().parse::<f64>())
@@ -33,7 +33,7 @@ pub fn parse_pose(flag: &str, s: &str) -> anyhow::Result<PlanarPose> {
             "--{flag} {s:?}: the position must lie within {WORLD_EXTENT_M} m of the origin in x and y"
         );
     }
-    Ok(PlanarPose { x_m, y_m, yaw_rad })
+    Ok(Pose2 { x_m, y_m, yaw_rad })
 }
 
 /// Checks a simulated-time limit given to `--{flag}`: in `(0, MAX_SIMULATED_S]` seconds.

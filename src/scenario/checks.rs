@@ -4,10 +4,11 @@
 //! inside-the-body tests, the planner's sampling budget).
 
 use super::geometry::{body_signed_distance, signed_distance};
-use super::types::{Pose2, Target, TargetKind};
+use super::types::{Target, TargetKind};
 use robot::PlacedShape;
 use robot::na::Vector3;
 use robot::number::{Bounds, compact};
+use robot::planar::Pose2;
 
 /// Allowed deviation of a unit vector's length from 1.
 const UNIT_TOLERANCE: f64 = 1e-3;

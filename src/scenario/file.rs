@@ -2,11 +2,12 @@
 //! `scenarios/README.md` documents every field.
 
 use super::types::{
-    Arm, Pose2, Pose3, Primitive, PrimitiveShape, RobotSetup, Scenario, Target, TargetKind, Vehicle,
+    Arm, Pose3, Primitive, PrimitiveShape, RobotSetup, Scenario, Target, TargetKind, Vehicle,
 };
 use controller::ControllerSettings;
 use planner::PlannerSettings;
 use robot::na::Vector3;
+use robot::planar::Pose2;
 use serde::{Deserialize, Serialize};
 
 /// Default scanner standoff, m.

@@ -11,13 +11,14 @@ use super::file::{
     default_tool_offset,
 };
 use super::files::{MAX_SCENARIO_FILE_BYTES, MAX_URDF_FILE_BYTES, check_regular, read_bounded};
-use super::types::{Pose2, Pose3, RobotSetup, Scenario, Target, Vehicle};
+use super::types::{Pose3, RobotSetup, Scenario, Target, Vehicle};
 use controller::ControllerSettings;
 use planner::PlannerSettings;
 use planner::budget::{MAX_TARGETS, NOMINAL_REACH_M};
 use robot::PlacedShape;
 use robot::na::Vector3;
 use robot::number::compact;
+use robot::planar::Pose2;
 use serde::de::DeserializeOwned;
 use std::collections::HashMap;
 use std::path::Path;
@@ -621,16 +622,11 @@ const ORIGIN: Pose2 = Pose2 {
 };
 
 fn placeholder_robot() -> RobotSetup {
-    let origin = Pose2 {
-        x_m: 0.0,
-        y_m: 0.0,
-        yaw_rad: 0.0,
-    };
     RobotSetup {
         urdf: String::new(),
         urdf_path: Default::default(),
-        start: origin,
-        end: origin,
+        start: ORIGIN,
+        end: ORIGIN,
         scanner_arm: Default::default(),
         scanner_mass_kg: 0.0,
         tool_offset: super::file::default_tool_offset(),

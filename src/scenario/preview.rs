@@ -1,8 +1,9 @@
 //! A hand-written SVG preview of a scenario: top view (x-y) and side view (x-z) of the body, each
 //! target with its normal and id, and the start and end poses.
 
-use super::types::{Pose2, Scenario};
+use super::types::Scenario;
 use robot::na::{Point3, Vector3};
+use robot::planar::Pose2;
 use robot::{Geometry, PlacedShape};
 use std::fmt::Write as _;
 

@@ -3,6 +3,7 @@
 use controller::ControllerSettings;
 use planner::PlannerSettings;
 use robot::na::{Isometry3, Matrix3, Rotation3, Translation3, UnitQuaternion, Vector3};
+use robot::planar::Pose2;
 use robot::{Geometry, PlacedShape};
 use serde::{Deserialize, Serialize};
 use std::path::PathBuf;
@@ -231,19 +232,6 @@ pub enum Arm {
     /// The right arm (`zarm_r*`), the default.
     #[default]
     Right,
-}
-
-/// A planar base pose on the ground.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct Pose2 {
-    /// x in the world, m.
-    pub x_m: f64,
-    /// y in the world, m.
-    pub y_m: f64,
-    /// Heading about world z, rad. Default 0.
-    #[serde(default)]
-    pub yaw_rad: f64,
 }
 
 /// The robot's part of the scenario.

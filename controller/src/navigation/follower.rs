@@ -14,7 +14,8 @@
 
 use super::{NavigationSettings, TimedPose};
 use crate::error::{Error, Result};
-use crate::types::{PlanarPose, VelocityCommand, wrap_angle_rad};
+use crate::types::{VelocityCommand, wrap_angle_rad};
+use robot::planar::Pose2;
 
 /// Command limits of the gait: `[forward, backward, sideways]` in m/s and the yaw rate in rad/s.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -63,9 +64,9 @@ impl RouteFollower {
     }
 
     /// The leg's goal: its last sample's pose.
-    pub fn goal(&self) -> PlanarPose {
+    pub fn goal(&self) -> Pose2 {
         let last = self.path[self.path.len() - 1];
-        PlanarPose {
+        Pose2 {
             x_m: last.x_m,
             y_m: last.y_m,
             yaw_rad: wrap_angle_rad(last.yaw_rad),
@@ -104,12 +105,7 @@ impl RouteFollower {
 
     /// The command for a robot at `base`, `dt_s` after the previous call (which the clock then
     /// advances by, slowed when the robot is behind).
-    pub fn command(
-        &mut self,
-        base: &PlanarPose,
-        dt_s: f64,
-        limits: &CommandLimits,
-    ) -> VelocityCommand {
+    pub fn command(&mut self, base: &Pose2, dt_s: f64, limits: &CommandLimits) -> VelocityCommand {
         let s = &self.settings;
         let r = self.reference();
         let ff = self.sample_at(self.clock_s + s.feedforward_lead_s);
@@ -201,7 +197,7 @@ mod tests {
         let mut f = RouteFollower::new(line(std::f64::consts::FRAC_PI_2), Default::default())
             .expect("valid");
         let c = f.command(
-            &PlanarPose {
+            &Pose2 {
                 x_m: 0.0,
                 y_m: 0.0,
                 yaw_rad: std::f64::consts::FRAC_PI_2,
@@ -221,7 +217,7 @@ mod tests {
         let mut f = RouteFollower::new(line(0.0), settings.clone()).expect("valid");
         // 10 cm to the right of the start: pulled left.
         let c = f.command(
-            &PlanarPose {
+            &Pose2 {
                 x_m: 0.0,
                 y_m: -0.1,
                 yaw_rad: 0.0,
@@ -234,7 +230,7 @@ mod tests {
         let mut f = RouteFollower::new(line(0.0), settings.clone()).expect("valid");
         for _ in 0..100 {
             f.command(
-                &PlanarPose {
+                &Pose2 {
                     x_m: -1.0,
                     y_m: 0.0,
                     yaw_rad: 0.0,
@@ -246,7 +242,7 @@ mod tests {
         assert_eq!(f.clock_s(), 0.0);
         // Heading error: turned back at up to the yaw limit.
         let c = f.command(
-            &PlanarPose {
+            &Pose2 {
                 x_m: 0.0,
                 y_m: 0.0,
                 yaw_rad: 1.0,
@@ -286,7 +282,7 @@ mod tests {
         let lead_yaw = w * settings.feedforward_lead_s;
         let mut f = RouteFollower::new(path, settings).expect("valid");
         let c = f.command(
-            &PlanarPose {
+            &Pose2 {
                 x_m: 0.0,
                 y_m: 0.0,
                 yaw_rad: 0.0,
@@ -305,7 +301,7 @@ mod tests {
             let r = f.reference();
             let _ = k;
             f.command(
-                &PlanarPose {
+                &Pose2 {
                     x_m: r.x_m,
                     y_m: r.y_m,
                     yaw_rad: r.yaw_rad,

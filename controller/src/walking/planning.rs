@@ -97,8 +97,8 @@ impl WalkingController {
     pub(super) fn goal_command(
         &mut self,
         t: f64,
-        base: &PlanarPose,
-        goal: &PlanarPose,
+        base: &Pose2,
+        goal: &Pose2,
         kin: &Kinematics,
         dt_mpc: f64,
     ) -> VelocityCommand {
@@ -248,7 +248,7 @@ impl WalkingController {
         let t = est.t_s;
         let dt_mpc = 1.0 / self.settings.mpc_rate_hz;
         // Command.
-        let base2 = PlanarPose {
+        let base2 = Pose2 {
             x_m: kin.world_from_base.translation.x,
             y_m: kin.world_from_base.translation.y,
             yaw_rad: kin.yaw,

@@ -7,10 +7,11 @@ use crate::collision::ParryVehicle;
 use crate::error::Error;
 use crate::ik_sampling::ArmModel;
 use crate::plan::{SAMPLING_ORIENTATION_TOLERANCE_RAD, SAMPLING_POSITION_TOLERANCE_M};
-use crate::target::{PlanTarget, PlanningProblem, Pose2};
+use crate::target::{PlanTarget, PlanningProblem};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use rayon::prelude::*;
+use robot::planar::Pose2;
 use robot::{IkChain, IkSettings, Model};
 use std::f64::consts::PI;
 

@@ -19,8 +19,9 @@
 //! takes whichever of these its time parametrisation finds fastest.
 
 use super::trajectory::PathPose;
+use crate::settings::RouteSettings;
 use crate::travel::TravelMap;
-use crate::{Pose2, settings::RouteSettings};
+use robot::planar::Pose2;
 use serde::{Deserialize, Serialize};
 
 /// How a leg's path and headings were built.

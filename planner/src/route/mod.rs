@@ -15,9 +15,9 @@ pub mod time_model;
 pub mod trajectory;
 
 use crate::settings::RouteSettings;
-use crate::target::Pose2;
 use crate::travel::TravelMap;
 use geometry::{LegKind, leg_poses};
+use robot::planar::Pose2;
 use serde::Serialize;
 use time_model::{StanceWork, TimeModel};
 use trajectory::{
