@@ -32,6 +32,7 @@ use controller::{ControllerSettings, Pose2};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rayon::prelude::*;
+use robot::number::quantile_sorted;
 use serde::{Deserialize, Serialize};
 use std::sync::atomic::{AtomicUsize, Ordering};
 
@@ -266,20 +267,6 @@ pub fn sorted_finite(values: &[f64]) -> Option<Vec<f64>> {
     let mut s = values.to_vec();
     s.sort_by(f64::total_cmp);
     Some(s)
-}
-
-/// The `p` quantile of an ascending, non-empty sample, interpolating linearly between order
-/// statistics at position `p (n - 1)`.
-pub fn quantile_sorted(sorted: &[f64], p: f64) -> f64 {
-    let n = sorted.len();
-    if n == 1 {
-        return sorted[0];
-    }
-    let pos = p.clamp(0.0, 1.0) * (n - 1) as f64;
-    let lo = pos.floor() as usize;
-    let hi = (lo + 1).min(n - 1);
-    let w = pos - lo as f64;
-    sorted[lo] + w * (sorted[hi] - sorted[lo])
 }
 
 /// Statistics of one condition. Errors are taken over the trials that did not fall (a fallen
@@ -575,12 +562,7 @@ mod tests {
     use super::*;
 
     #[test]
-    fn quantiles_interpolate_between_order_statistics() {
-        let s = [1.0, 2.0, 3.0, 4.0, 5.0];
-        assert_eq!(quantile_sorted(&s, 0.5), 3.0);
-        assert_eq!(quantile_sorted(&s, 0.25), 2.0);
-        assert!((quantile_sorted(&s, 0.95) - 4.8).abs() < 1e-12);
-        assert_eq!(quantile_sorted(&[7.0], 0.95), 7.0);
+    fn summaries_interpolate_and_refuse_empty_or_non_finite_samples() {
         let m = Summary::of(&[4.0, 1.0, 3.0, 2.0]).unwrap();
         assert_eq!((m.mean, m.median, m.max), (2.5, 2.5, 4.0));
         assert!(Summary::of(&[]).is_none());

@@ -1,6 +1,8 @@
-//! Numbers for messages: [`compact`] prints a value short enough to read in an error message
-//! (`1e308`, not its 309 digits) and exact for the values people type (`0.4`, `40`, `1e-6`);
-//! [`Bounds`] is the accepted range of a setting, checked and printed the same way everywhere.
+//! Numbers for messages and reports: [`compact`] prints a value short enough to read in an error
+//! message (`1e308`, not its 309 digits) and exact for the values people type (`0.4`, `40`,
+//! `1e-6`); [`Bounds`] is the accepted range of a setting, checked and printed the same way
+//! everywhere; [`quantile_sorted`] is the one quantile of the workspace (the MPC's solve-time
+//! median and p99, the ablation's and the study's summaries).
 
 /// `x` in at most about a dozen characters: the shortest round-trip form when that is short and
 /// the magnitude is ordinary (1e-3 to 1e6), else scientific notation with up to six significant
@@ -40,6 +42,25 @@ fn trim_fraction(s: &str) -> &str {
     } else {
         s
     }
+}
+
+/// The `p` quantile (`p` in 0..=1, clamped) of an ascending sample, interpolating linearly
+/// between the order statistics at position `p (n - 1)` (numpy's default, "type 7"); NaN for an
+/// empty sample.
+///
+/// The interpolating definition and not the nearest rank: it is the one the ablation's and the
+/// study's published medians and quartiles were computed with, and for a sample of one value
+/// each it gives that value for every `p`.
+pub fn quantile_sorted(sorted: &[f64], p: f64) -> f64 {
+    let n = sorted.len();
+    if n <= 1 {
+        return sorted.first().copied().unwrap_or(f64::NAN);
+    }
+    let pos = p.clamp(0.0, 1.0) * (n - 1) as f64;
+    let lo = pos.floor() as usize;
+    let hi = (lo + 1).min(n - 1);
+    let w = pos - lo as f64;
+    sorted[lo] + w * (sorted[hi] - sorted[lo])
 }
 
 /// The accepted range of a setting: finite values from `low` (excluded when `low_open`) to `high`
@@ -98,7 +119,19 @@ impl Bounds {
 
 #[cfg(test)]
 mod tests {
-    use super::{Bounds, compact};
+    use super::{Bounds, compact, quantile_sorted};
+
+    #[test]
+    fn quantiles_interpolate_between_order_statistics() {
+        let s = [1.0, 2.0, 3.0, 4.0, 5.0];
+        assert_eq!(quantile_sorted(&s, 0.5), 3.0);
+        assert_eq!(quantile_sorted(&s, 0.25), 2.0);
+        assert!((quantile_sorted(&s, 0.95) - 4.8).abs() < 1e-12);
+        assert_eq!(quantile_sorted(&s, 2.0), 5.0);
+        assert_eq!(quantile_sorted(&[1.0, 2.0, 3.0, 4.0], 0.5), 2.5);
+        assert_eq!(quantile_sorted(&[7.0], 0.95), 7.0);
+        assert!(quantile_sorted(&[], 0.5).is_nan());
+    }
 
     #[test]
     fn bounds_check_ends_and_non_finite_values() {

@@ -7,6 +7,7 @@
 //! fell in that trial), so a reader (or a test) can count them.
 
 use super::{AblationReport, Condition};
+use robot::number::quantile_sorted;
 use std::fmt::Write;
 
 /// Figure size, px (the study's figures share it).
@@ -52,9 +53,9 @@ impl BoxStats {
     /// Statistics of `values`; `None` when empty or not all finite.
     pub fn of(values: &[f64]) -> Option<Self> {
         let s = super::sorted_finite(values)?;
-        let q1 = super::quantile_sorted(&s, 0.25);
-        let median = super::quantile_sorted(&s, 0.5);
-        let q3 = super::quantile_sorted(&s, 0.75);
+        let q1 = quantile_sorted(&s, 0.25);
+        let median = quantile_sorted(&s, 0.5);
+        let q3 = quantile_sorted(&s, 0.75);
         let iqr = q3 - q1;
         let (lo_fence, hi_fence) = (q1 - 1.5 * iqr, q3 + 1.5 * iqr);
         let inside: Vec<f64> = s

@@ -4,7 +4,8 @@
 //! (`timing.json`: the planner's stage times per size, the paper's Table I beside them).
 
 use super::{StageTimes, TrialKey, TrialRecord};
-use crate::ablation::{quantile_sorted, sorted_finite};
+use crate::ablation::sorted_finite;
+use robot::number::quantile_sorted;
 use serde::Serialize;
 use std::fmt::Write;
 

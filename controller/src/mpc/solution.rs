@@ -95,21 +95,16 @@ impl MpcStats {
         }
     }
 
-    /// The `p`-quantile (0..=1, nearest rank) of the solve times, s; 0 when empty.
+    /// The `p`-quantile of the solve times ([`robot::number::quantile_sorted`]), s; 0 when
+    /// there were none.
     pub fn solve_time_quantile_s(&self, p: f64) -> f64 {
-        quantile(&self.solve_times_s, p)
+        if self.solve_times_s.is_empty() {
+            return 0.0;
+        }
+        let mut sorted = self.solve_times_s.clone();
+        sorted.sort_by(f64::total_cmp);
+        robot::number::quantile_sorted(&sorted, p)
     }
-}
-
-/// Nearest-rank quantile of `xs` (`p` in 0..=1); 0 for an empty slice.
-pub fn quantile(xs: &[f64], p: f64) -> f64 {
-    if xs.is_empty() {
-        return 0.0;
-    }
-    let mut v = xs.to_vec();
-    v.sort_by(|a, b| a.total_cmp(b));
-    let rank = ((p.clamp(0.0, 1.0) * v.len() as f64).ceil() as usize).clamp(1, v.len());
-    v[rank - 1]
 }
 
 #[cfg(test)]
@@ -117,11 +112,12 @@ mod tests {
     use super::*;
 
     #[test]
-    fn quantiles_by_nearest_rank() {
-        let xs: Vec<f64> = (1..=100).map(|x| x as f64).collect();
-        assert_eq!(quantile(&xs, 0.5), 50.0);
-        assert_eq!(quantile(&xs, 0.99), 99.0);
-        assert_eq!(quantile(&xs, 1.0), 100.0);
-        assert_eq!(quantile(&[], 0.5), 0.0);
+    fn solve_time_quantiles_sort_the_times_and_are_zero_without_solves() {
+        let mut stats = MpcStats::default();
+        assert_eq!(stats.solve_time_quantile_s(0.5), 0.0);
+        stats.solve_times_s = (1..=100).rev().map(|x| x as f64).collect();
+        assert_eq!(stats.solve_time_quantile_s(0.5), 50.5);
+        assert!((stats.solve_time_quantile_s(0.99) - 99.01).abs() < 1e-9);
+        assert_eq!(stats.solve_time_quantile_s(1.0), 100.0);
     }
 }
