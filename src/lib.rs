@@ -4,6 +4,7 @@
 
 pub mod ablation;
 pub mod calibration;
+pub mod fall;
 pub mod inspection;
 pub mod observer;
 pub mod planning;

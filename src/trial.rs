@@ -5,6 +5,7 @@
 //! controller for 26 joint commands, and steps the physics with them. The MPC runs synchronously
 //! inside the controller's tick (physics paused), so the same seed gives a bit-identical trial.
 
+use crate::fall::FallDetector;
 use crate::observer::{Scene, Tap, TrialObserver};
 use anyhow::Context;
 use controller::{ControllerSettings, Pose2, StateEstimate, VelocityCommand, WalkingController};
@@ -117,7 +118,7 @@ pub struct WalkTrialReport {
     pub reached: bool,
     /// Simulated time until the robot stood at the goal (or the whole trial), s.
     pub time_s: f64,
-    /// Whether the robot fell (base below 0.55 m or tilted over 0.6 rad).
+    /// Whether the robot fell ([`FallDetector::DEFAULT`]).
     pub fell: bool,
     /// Mean forward speed error over the window `[2 s, end]` for velocity tasks, m/s.
     pub mean_speed_error_mps: f64,
@@ -316,11 +317,11 @@ pub fn run_observed_walk_trial(
             }
         }
         let pose = st.world_from_base();
-        let (roll, pitch, yaw) = pose.rotation.euler_angles();
-        if pose.translation.z < 0.55 || roll.abs() > 0.6 || pitch.abs() > 0.6 {
+        if FallDetector::DEFAULT.has_fallen(&pose) {
             fell = true;
             break;
         }
+        let yaw = pose.rotation.euler_angles().2;
         let vb = robot::math::Vector3::new(st.v[0], st.v[1], st.v[2]);
         let vw = pose.rotation * vb;
         let vx_heading = yaw.cos() * vw.x + yaw.sin() * vw.y;

@@ -25,6 +25,7 @@ mod scan;
 
 pub use report::*;
 
+use crate::fall::FallDetector;
 use crate::observer::{Tap, TrialObserver, inspection_scene};
 use crate::planning::planning_problem;
 use crate::scenario::Scenario;
@@ -128,9 +129,10 @@ pub struct InspectionSettings {
     /// without going back to carry in between, straight or through the next target's via pose,
     /// when those moves keep clear of the car ([`arm_motion::plan_chained_motion`]). Default true.
     pub chain_scans: bool,
-    /// Fall: base height below this, m. Default 0.55.
+    /// Fall: base height below this, m ([`InspectionSettings::fall_detector`]). Default 0.55
+    /// ([`FallDetector::DEFAULT`]).
     pub fall_height_m: f64,
-    /// Fall: |roll| or |pitch| above this, rad. Default 0.6.
+    /// Fall: |roll| or |pitch| above this, rad. Default 0.6 ([`FallDetector::DEFAULT`]).
     pub fall_tilt_rad: f64,
 }
 
@@ -155,13 +157,21 @@ impl Default for InspectionSettings {
             scan_start_wait_max_s: 1.0,
             trace_every: 100,
             chain_scans: true,
-            fall_height_m: 0.55,
-            fall_tilt_rad: 0.6,
+            fall_height_m: FallDetector::DEFAULT.height_m,
+            fall_tilt_rad: FallDetector::DEFAULT.tilt_rad,
         }
     }
 }
 
 impl InspectionSettings {
+    /// The fall test of `fall_height_m` and `fall_tilt_rad`.
+    pub fn fall_detector(&self) -> FallDetector {
+        FallDetector {
+            height_m: self.fall_height_m,
+            tilt_rad: self.fall_tilt_rad,
+        }
+    }
+
     /// Checks every value's range.
     pub fn validate(&self) -> InspectionResult<()> {
         let non_negative = [

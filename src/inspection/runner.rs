@@ -161,12 +161,8 @@ impl Runner<'_> {
             self.leg_deviation_m = self.leg_deviation_m.max(d);
         }
         let contact = [st.feet[0].in_contact, st.feet[1].in_contact];
-        let pose = st.world_from_base();
-        let (roll, pitch, _) = pose.rotation.euler_angles();
         let s = &self.cfg.settings;
-        let fell = pose.translation.z < s.fall_height_m
-            || roll.abs() > s.fall_tilt_rad
-            || pitch.abs() > s.fall_tilt_rad;
+        let fell = s.fall_detector().has_fallen(&st.world_from_base());
         if s.trace_every > 0 && (self.tick.is_multiple_of(s.trace_every) || fell) {
             let mode = if self.reaching {
                 TraceMode::Reaching
