@@ -15,8 +15,8 @@ pub struct FallDetector {
 }
 
 impl FallDetector {
-    /// The trials' thresholds: base below 0.55 m (0.23 m under the nominal standing height) or
-    /// tilted past 0.6 rad (34 deg).
+    /// The trials' thresholds: base below 0.55 m (0.23 m under
+    /// [`robot::standing::NOMINAL_BASE_HEIGHT_M`]) or tilted past 0.6 rad (34 deg).
     pub const DEFAULT: FallDetector = FallDetector {
         height_m: 0.55,
         tilt_rad: 0.6,

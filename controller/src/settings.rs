@@ -2,6 +2,7 @@
 //! section of a scenario file deserialises into it, overriding any subset.
 
 use robot::number::compact;
+use robot::standing::NOMINAL_BASE_HEIGHT_M;
 use serde::{Deserialize, Serialize};
 
 /// Controller settings. Field docs give the unit and the default (Kuavo's values where Leju has one).
@@ -19,7 +20,8 @@ pub struct ControllerSettings {
     pub mpc_dt_s: f64,
     /// Friction coefficient assumed by the MPC. Default 0.5 (Kuavo task.info).
     pub friction_mu: f64,
-    /// Nominal base (pelvis) height while standing and walking, m. Default 0.78.
+    /// Nominal base (pelvis) height while standing and walking, m. Default 0.78
+    /// ([`NOMINAL_BASE_HEIGHT_M`]).
     pub base_height_m: f64,
     /// Duration of one walking step, s. Default 0.51 (Kuavo walk gait).
     pub step_duration_s: f64,
@@ -83,7 +85,7 @@ impl Default for ControllerSettings {
             mpc_horizon_nodes: 10,
             mpc_dt_s: 0.1,
             friction_mu: 0.5,
-            base_height_m: 0.78,
+            base_height_m: NOMINAL_BASE_HEIGHT_M,
             step_duration_s: 0.51,
             swing_duration_s: 0.35,
             swing_height_m: 0.06,

@@ -1,6 +1,7 @@
 //! [`PlannerSettings`]: every planner setting, its unit and its default; the `[planner]` section of
 //! a scenario file deserialises into it, overriding any subset.
 
+use robot::standing::NOMINAL_BASE_HEIGHT_M;
 use serde::{Deserialize, Serialize};
 
 /// How the travel cost `d_ij` between two stances is measured.
@@ -144,7 +145,8 @@ pub struct PlannerSettings {
     /// route's costs, of the time model's `leg_overhead_s + stance_overhead_s`, the part of a
     /// stance that a stance saved saves). Default 0.1.
     pub overlap_bonus_fraction: f64,
-    /// Height of the base (pelvis) frame above the ground while standing, m. Default 0.78.
+    /// Height of the base (pelvis) frame above the ground while standing, m. Default 0.78
+    /// ([`NOMINAL_BASE_HEIGHT_M`]).
     pub base_height_m: f64,
     /// Cell size of the base-position sampling grid, m. Default 0.02.
     pub grid_cell_m: f64,
@@ -193,7 +195,7 @@ impl Default for PlannerSettings {
             walking_speed_mps: 0.3,
             min_tolerance_radius_m: 0.05,
             overlap_bonus_fraction: 0.1,
-            base_height_m: 0.78,
+            base_height_m: NOMINAL_BASE_HEIGHT_M,
             grid_cell_m: 0.02,
             collision_margin_m: 0.02,
             leg_clearance_m: 0.08,

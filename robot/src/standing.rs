@@ -7,7 +7,8 @@ use crate::{Data, Error, IkChain, IkSettings, IkTarget, Model};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 
-/// Leju's nominal base height when standing, m.
+/// Leju's nominal base height when standing, m: the default `base_height_m` of the controller's
+/// and the planner's settings and of random scenarios.
 pub const NOMINAL_BASE_HEIGHT_M: f64 = 0.78;
 /// The sole frames, left then right.
 pub const SOLE_FRAMES: [&str; 2] = ["l_sole", "r_sole"];

@@ -24,6 +24,7 @@ use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use robot::na::Point3;
 use robot::na::{Isometry3, Translation3, UnitQuaternion, Vector3};
+use robot::standing::NOMINAL_BASE_HEIGHT_M;
 use robot::{Data, Geometry, IkChain, Model, PlacedShape, forward_kinematics};
 
 /// Why a random target set could not be made.
@@ -55,7 +56,7 @@ pub struct RandomSettings {
     pub n_targets: usize,
     /// Seed of every random choice. Default 0.
     pub seed: u64,
-    /// Base (pelvis) height, m. Default 0.78.
+    /// Base (pelvis) height, m. Default 0.78 ([`NOMINAL_BASE_HEIGHT_M`]).
     pub base_height_m: f64,
     /// Smallest distance of a base from the body footprint, m. Default 0.4
     /// (the planner's robot half width 0.3 plus its footprint margin 0.1).
@@ -86,7 +87,7 @@ impl Default for RandomSettings {
         Self {
             n_targets: 10,
             seed: 0,
-            base_height_m: 0.78,
+            base_height_m: NOMINAL_BASE_HEIGHT_M,
             inner_clearance_m: 0.4,
             ring_width_m: 0.5,
             yaw_spread_rad: std::f64::consts::FRAC_PI_4,
