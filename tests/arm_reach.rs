@@ -19,6 +19,7 @@ use planner::ik_sampling::ArmModel;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use robot::JointCommand;
+use robot::arm_poses::ArmSide;
 use robot::math::{Isometry3, Translation3, UnitQuaternion, Vector3};
 use sim::stand::{HoldGains, hold_commands};
 use sim::{
@@ -100,7 +101,7 @@ fn scan(target_id: &str, seed: u64) -> ScanReport {
     let left = Vector3::new(-yaw.sin(), yaw.cos(), 0.0);
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     let motion_settings = ScanMotionSettings {
-        mirror_via: hand.starts_with("zarm_l"),
+        arm_side: ArmSide::of_hand_frame(hand),
         ..ScanMotionSettings::default()
     };
     let scan_motion = |base: &Isometry3<f64>, rng: &mut ChaCha8Rng| {

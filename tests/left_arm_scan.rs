@@ -3,14 +3,15 @@
 //! that hand, not on the right one.
 
 use inspect::inspection::{InspectionTrialConfig, run_inspection_trial};
-use inspect::scenario::{Arm, Scenario};
+use inspect::scenario::Scenario;
+use robot::arm_poses::ArmSide;
 
 #[test]
 fn a_left_arm_scenario_scans_with_the_left_hand_within_two_mm() {
     let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
         .join("scenarios/vehicles/sedan_dts14.toml");
     let mut scenario = Scenario::load(&path).expect("sedan loads");
-    scenario.robot.scanner_arm = Arm::Left;
+    scenario.robot.scanner_arm = ArmSide::Left;
     assert_eq!(scenario.robot.hand_frame(), "zarm_l7_end_effector");
     // Three targets keep the trial short.
     scenario.targets.truncate(3);

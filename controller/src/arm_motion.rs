@@ -21,6 +21,7 @@ use crate::arm::{ArmClearance, ArmPhase, ArmReach, ArmSample, ScanTarget};
 use crate::arm_path::{self, PathPlannerSettings};
 use crate::{Error, Result};
 use rand::Rng;
+use robot::arm_poses::ArmSide;
 use robot::math::Isometry3;
 
 pub use robot::arm_poses::VIA_POSES_RAD;
@@ -30,9 +31,9 @@ pub use robot::arm_poses::VIA_POSES_RAD;
 pub struct ScanMotionSettings {
     /// Via poses, chain order of the right arm, rad, tried in order. Default [`VIA_POSES_RAD`].
     pub via_poses_rad: Vec<Vec<f64>>,
-    /// Mirror the via poses for the left arm (negate the second and third joint, roll and yaw).
-    /// Default false.
-    pub mirror_via: bool,
+    /// The arm that moves: the via poses are mirrored for the left arm (the second and third
+    /// joint, roll and yaw, negated). Default the right arm.
+    pub arm_side: ArmSide,
     /// Moves through a via pose or along a planned path take this many times the duration of the
     /// same move done directly. Default 1.5.
     pub via_move_scale: f64,
@@ -56,7 +57,7 @@ impl Default for ScanMotionSettings {
     fn default() -> Self {
         Self {
             via_poses_rad: VIA_POSES_RAD.iter().map(|v| v.to_vec()).collect(),
-            mirror_via: false,
+            arm_side: ArmSide::Right,
             via_move_scale: 1.5,
             path_goal_attempts: 3,
             planned_segment_min_s: 0.3,
@@ -406,12 +407,8 @@ fn via_motion(
                 got: via.len(),
             });
         }
-        let q_via = robot::arm_poses::arm_pose(
-            via,
-            settings.mirror_via,
-            &chain.lower_rad,
-            &chain.upper_rad,
-        );
+        let q_via =
+            robot::arm_poses::arm_pose(via, settings.arm_side, &chain.lower_rad, &chain.upper_rad);
         if !arm.move_is_clear(&world_from_root, q_carry, &q_via, clearance) {
             continue;
         }

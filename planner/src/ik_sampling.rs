@@ -34,7 +34,7 @@ mod window;
 /// Root frame of the virtual arm chain.
 pub const CHAIN_ROOT: &str = "base_link";
 /// Default flange frame at the tip of the scanner arm (the right hand).
-pub const CHAIN_TIP: &str = "zarm_r7_end_effector";
+pub const CHAIN_TIP: &str = robot::arm_poses::ArmSide::Right.hand_frame();
 
 /// Cells of a region whose sampled solutions [`ArmModel::has_margin_cell`] checks, deepest
 /// first.

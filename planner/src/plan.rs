@@ -18,6 +18,7 @@ use crate::tolerance_circle::Candidate;
 use crate::travel::TravelMap;
 use rayon::prelude::*;
 use robot::Model;
+use robot::arm_poses::ArmSide;
 use robot::planar::Pose2;
 use robot::timing::MoveLimits;
 use serde::Serialize;
@@ -399,10 +400,10 @@ fn arm_motion(
         moves.accel_radps2,
         moves.min_move_s,
     );
-    let mirror = problem.hand_frame.starts_with("zarm_l");
+    let side = ArmSide::of_hand_frame(&problem.hand_frame);
     let via = robot::arm_poses::VIA_POSES_RAD
         .iter()
-        .map(|v| robot::arm_poses::arm_pose(v, mirror, &chain.lower_rad, &chain.upper_rad))
+        .map(|v| robot::arm_poses::arm_pose(v, side, &chain.lower_rad, &chain.upper_rad))
         .collect();
     (limits, vec![0.0; chain.joints.len()], via)
 }

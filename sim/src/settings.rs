@@ -42,7 +42,7 @@ impl Default for SimSettings {
             gravity_mps2: Vector3::new(0.0, 0.0, -robot::math::GRAVITY_MPS2),
             allowed_penetration_m: 0.0002,
             contact_threshold_n: 1.0,
-            end_effector_frame: "zarm_r7_end_effector".to_string(),
+            end_effector_frame: robot::arm_poses::ArmSide::Right.hand_frame().to_string(),
         }
     }
 }

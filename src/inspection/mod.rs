@@ -366,7 +366,7 @@ fn rig<'a>(
         contacts: ContactReport::default(),
         fall: None,
         reaching: false,
-        mirror_via: hand.starts_with("zarm_l"),
+        arm_side: sc.robot.scanner_arm,
         contact_ticks_by_stance: Vec::new(),
         leg_path: Vec::new(),
         leg_deviation_m: 0.0,

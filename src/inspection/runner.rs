@@ -15,6 +15,7 @@ use planner::collision::ParryVehicle;
 use planner::ik_sampling::ArmModel;
 use rand_chacha::ChaCha8Rng;
 use robot::JointCommand;
+use robot::arm_poses::ArmSide;
 use robot::math::{DVector, Isometry3};
 use sim::SimWorld;
 
@@ -88,7 +89,8 @@ pub(crate) struct Runner<'a> {
     pub contacts: ContactReport,
     pub fall: Option<FallReport>,
     pub reaching: bool,
-    pub mirror_via: bool,
+    /// The arm that holds the scanner (its via poses are mirrored for the left arm).
+    pub arm_side: ArmSide,
     pub contact_ticks_by_stance: Vec<usize>,
     /// The path of the leg being walked (empty when not walking one).
     pub leg_path: Vec<[f64; 2]>,

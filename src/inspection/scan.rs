@@ -16,11 +16,11 @@ use controller::arm_motion::{self, MotionKind, ScanMotion, ScanMotionSettings};
 use robot::math::Isometry3;
 
 impl Runner<'_> {
-    /// The scan motions' settings: the defaults with this arm's mirroring and the trial's via
-    /// move scale.
+    /// The scan motions' settings: the defaults with the scanner's arm and the trial's via move
+    /// scale.
     fn motion_settings(&self) -> ScanMotionSettings {
         ScanMotionSettings {
-            mirror_via: self.mirror_via,
+            arm_side: self.arm_side,
             via_move_scale: self.cfg.settings.via_move_scale,
             ..ScanMotionSettings::default()
         }

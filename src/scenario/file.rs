@@ -2,10 +2,11 @@
 //! `scenarios/README.md` documents every field.
 
 use super::types::{
-    Arm, Pose3, Primitive, PrimitiveShape, RobotSetup, Scenario, Target, TargetKind, Vehicle,
+    Pose3, Primitive, PrimitiveShape, RobotSetup, Scenario, Target, TargetKind, Vehicle,
 };
 use controller::ControllerSettings;
 use planner::PlannerSettings;
+use robot::arm_poses::ArmSide;
 use robot::na::Vector3;
 use robot::planar::Pose2;
 use serde::{Deserialize, Serialize};
@@ -212,7 +213,7 @@ pub(crate) struct RobotFile {
     pub start: Pose2,
     pub end: Pose2,
     #[serde(default)]
-    pub scanner_arm: Arm,
+    pub scanner_arm: ArmSide,
     #[serde(default = "default_mass")]
     pub scanner_mass_kg: f64,
     #[serde(default = "default_tool_file")]
@@ -226,7 +227,7 @@ pub(crate) struct RobotFileLoose {
     pub urdf: Option<String>,
     pub start: Option<Pose2>,
     pub end: Option<Pose2>,
-    pub scanner_arm: Option<Arm>,
+    pub scanner_arm: Option<ArmSide>,
     pub scanner_mass_kg: Option<f64>,
     pub tool_offset: Option<PoseFile>,
 }

@@ -26,7 +26,7 @@ pub use checks::{MAX_MESH_TESTS, MAX_PRIMITIVES, WORLD_EXTENT_M};
 pub use diagnostics::{Diagnostic, ScenarioErrors};
 pub use file::{DEFAULT_DWELL_S, DEFAULT_SCANNER_MASS_KG, DEFAULT_STANDOFF_M, default_tool_offset};
 pub use types::{
-    Arm, Pose3, Primitive, PrimitiveShape, RobotSetup, Scenario, Target, TargetKind, Vehicle,
+    Pose3, Primitive, PrimitiveShape, RobotSetup, Scenario, Target, TargetKind, Vehicle,
     VehicleMesh, scanner_pose_from,
 };
 

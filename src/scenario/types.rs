@@ -2,6 +2,7 @@
 
 use controller::ControllerSettings;
 use planner::PlannerSettings;
+use robot::arm_poses::ArmSide;
 use robot::na::{Isometry3, Matrix3, Rotation3, Translation3, UnitQuaternion, Vector3};
 use robot::planar::Pose2;
 use robot::{Geometry, PlacedShape};
@@ -223,17 +224,6 @@ pub fn scanner_pose_from(
     )
 }
 
-/// Which arm holds the scanner.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, Default)]
-#[serde(rename_all = "snake_case")]
-pub enum Arm {
-    /// The left arm (`zarm_l*`).
-    Left,
-    /// The right arm (`zarm_r*`), the default.
-    #[default]
-    Right,
-}
-
 /// The robot's part of the scenario.
 #[derive(Clone, Debug, PartialEq)]
 pub struct RobotSetup {
@@ -246,7 +236,7 @@ pub struct RobotSetup {
     /// Where the robot ends.
     pub end: Pose2,
     /// Which arm holds the scanner.
-    pub scanner_arm: Arm,
+    pub scanner_arm: ArmSide,
     /// Scanner mass, kg.
     pub scanner_mass_kg: f64,
     /// Scanner tool frame in the hand frame ([`RobotSetup::hand_frame`]).
@@ -256,10 +246,7 @@ pub struct RobotSetup {
 impl RobotSetup {
     /// Name of the hand frame the scanner is fixed to.
     pub fn hand_frame(&self) -> &'static str {
-        match self.scanner_arm {
-            Arm::Left => "zarm_l7_end_effector",
-            Arm::Right => "zarm_r7_end_effector",
-        }
+        self.scanner_arm.hand_frame()
     }
 
     /// `hand_from_tool`: the scanner tool frame in the hand frame.
