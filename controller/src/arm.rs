@@ -19,6 +19,7 @@
 //! and an inverse-dynamics feed-forward `tau = M(q) qdd_ref + h(q, v)` (RNEA on the measured
 //! state) of a model that carries the scanner's mass ([`with_payload`]).
 
+use crate::error::Unreachable;
 use crate::settings::ControllerSettings;
 use crate::{Error, Result};
 use rand::Rng;
@@ -561,13 +562,13 @@ impl ArmReach {
         if let Some(sol) = fallback {
             return Ok(sol);
         }
-        Err(Error::Unreachable {
+        Err(Error::Unreachable(Unreachable {
             target: target.id.clone(),
             position_error_m: best_p,
             orientation_error_rad: best_o,
             attempts: self.settings.ik_attempts,
             blocked,
-        })
+        }))
     }
 
     /// Whether the min-jerk move `a -> b` keeps clear of the car, checked at

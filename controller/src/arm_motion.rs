@@ -19,6 +19,7 @@
 use crate::arm::min_jerk_sample;
 use crate::arm::{ArmClearance, ArmPhase, ArmReach, ArmSample, ScanTarget};
 use crate::arm_path::{self, PathPlannerSettings};
+use crate::error::{NoMotionReason, PathAttemptFailure};
 use crate::{Error, Result};
 use rand::Rng;
 use robot::arm_poses::ArmSide;
@@ -296,7 +297,7 @@ pub fn plan_scan_motion(
                 return_move: ReturnMove::Reverse,
             });
         }
-        Err(e @ Error::Unreachable { .. }) => e.to_string(),
+        Err(Error::Unreachable(u)) => u,
         Err(e) => return Err(e),
     };
     if let Some(m) = via_motion(
@@ -333,8 +334,8 @@ pub fn plan_scan_motion(
             rng,
         ) {
             Ok((sol, _)) => sol,
-            Err(Error::Unreachable { .. }) => {
-                why.push("no clear IK solution".to_string());
+            Err(Error::Unreachable(_)) => {
+                why.push(PathAttemptFailure::NoClearGoal);
                 continue;
             }
             Err(e) => return Err(e),
@@ -368,18 +369,15 @@ pub fn plan_scan_motion(
                     return_move: ReturnMove::Reverse,
                 });
             }
-            Err(e @ (Error::NotFound { .. } | Error::StartBlocked | Error::GoalBlocked)) => {
-                why.push(e.to_string())
-            }
-            Err(e) => return Err(e),
+            Err(e) => why.push(PathAttemptFailure::of_path_error(e)?),
         }
     }
     Err(Error::NoMotion {
         target: target.id.clone(),
-        reason: format!(
-            "{direct}; no via pose gives a clear path either; path planner: {}",
-            why.join("; ")
-        ),
+        reason: NoMotionReason {
+            direct,
+            path_attempts: why,
+        },
     })
 }
 
@@ -426,7 +424,7 @@ fn via_motion(
                     return_move: ReturnMove::Reverse,
                 }));
             }
-            Err(Error::Unreachable { .. }) => continue,
+            Err(Error::Unreachable(_)) => continue,
             Err(e) => return Err(e),
         }
     }
@@ -468,7 +466,7 @@ pub fn plan_chained_motion(
     for _ in 0..CHAINED_DIRECT_TRIES {
         let t = match arm.plan(world_from_base, target, q_from_rad, Some(clearance), rng) {
             Ok(t) => t,
-            Err(Error::Unreachable { .. }) => continue,
+            Err(Error::Unreachable(_)) => continue,
             Err(e) => return Err(e),
         };
         if arm.move_is_clear(&world_from_root, &t.q_scan_rad, q_carry, clearance) {

@@ -13,6 +13,7 @@ use super::runner::{Runner, Stop};
 use controller::ArmPhase;
 use controller::arm::ScanTarget;
 use controller::arm_motion::{self, MotionKind, ScanMotion, ScanMotionSettings};
+use controller::error::NoMotionReason;
 use robot::math::Isometry3;
 
 impl Runner<'_> {
@@ -36,7 +37,7 @@ impl Runner<'_> {
         base: &Isometry3<f64>,
         target: &ScanTarget,
         seed_rad: Option<&[f64]>,
-    ) -> InspectionResult<Result<ScanMotion, String>> {
+    ) -> InspectionResult<Result<ScanMotion, NoMotionReason>> {
         let settings = self.motion_settings();
         match arm_motion::plan_scan_motion(
             &self.arm,
@@ -112,7 +113,7 @@ impl Runner<'_> {
                 match self.plan_motion(&base0, target, seed_rad)? {
                     Ok(m) => m,
                     Err(reason) => {
-                        rep.reason = Some(reason);
+                        rep.reason = Some(reason.to_string());
                         return Ok(Ok((rep, None)));
                     }
                 }

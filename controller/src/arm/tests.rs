@@ -259,7 +259,7 @@ fn same_seed_same_solution_and_unreachable_names_the_target() {
         )
         .unwrap_err();
     assert!(
-        matches!(&e, Error::Unreachable { target, .. } if target == "far_away"),
+        matches!(&e, Error::Unreachable(u) if u.target == "far_away"),
         "{e}"
     );
     // A clearance that rejects everything turns a reachable target into a blocked one.
@@ -278,7 +278,54 @@ fn same_seed_same_solution_and_unreachable_names_the_target() {
             &mut ChaCha8Rng::seed_from_u64(3),
         )
         .unwrap_err();
-    assert!(matches!(e, Error::Unreachable { blocked, .. } if blocked > 0));
+    assert!(matches!(e, Error::Unreachable(u) if u.blocked > 0));
+}
+
+#[test]
+fn an_out_of_reach_target_has_no_motion_and_says_why_way_by_way() {
+    use crate::arm_motion::{ScanMotionSettings, plan_scan_motion};
+    use crate::error::PathAttemptFailure;
+    struct Always;
+    impl ArmClearance for Always {
+        fn is_clear(&self, _: &Isometry3<f64>, _: &[f64]) -> bool {
+            true
+        }
+    }
+    let m = model();
+    let arm = right_arm(&m);
+    let far = ScanTarget {
+        id: "far_away".into(),
+        world_from_tool: Isometry3::translation(5.0, 2.0, 0.8),
+        ..reachable_target(&arm, &base(), false)
+    };
+    let settings = ScanMotionSettings::default();
+    let e = plan_scan_motion(
+        &arm,
+        &base(),
+        &far,
+        &[0.0; 7],
+        &Always,
+        None,
+        &settings,
+        &mut ChaCha8Rng::seed_from_u64(3),
+    )
+    .unwrap_err();
+    let Error::NoMotion { target, reason } = &e else {
+        panic!("{e}");
+    };
+    assert_eq!(target, "far_away");
+    assert_eq!(reason.direct.target, "far_away");
+    assert_eq!(
+        reason.path_attempts,
+        vec![PathAttemptFailure::NoClearGoal; settings.path_goal_attempts]
+    );
+    assert!(
+        e.to_string().ends_with(
+            "; no via pose gives a clear path either; path planner: no clear IK solution; no \
+             clear IK solution; no clear IK solution"
+        ),
+        "{e}"
+    );
 }
 
 #[test]
