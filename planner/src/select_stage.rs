@@ -11,6 +11,7 @@ use crate::collision::ParryVehicle;
 use crate::error::Error;
 use crate::ik_sampling::ArmModel;
 use crate::route::arm_moves::ArmMoves;
+use crate::route::geometry::LegEnd;
 use crate::route::time_model::StanceWork;
 use crate::route::{Route, RoutePlanner};
 use crate::selection::baseline::{NaiveCost, naive_cost};
@@ -19,7 +20,7 @@ use crate::selection::{Selection, SelectionInstance, constant_travel_times, heur
 use crate::settings::CostModel;
 use crate::target::{PlanningProblem, Pose2};
 use crate::tolerance_circle::Candidate;
-use crate::travel::TravelMap;
+use crate::travel::{TravelMap, WalkEnd};
 use crate::{Method, Stance};
 use rayon::prelude::*;
 use robot::timing::MoveLimits;
@@ -108,21 +109,27 @@ impl SelectInput<'_> {
             Pose2::new(c.centre_m[0], c.centre_m[1], c.yaw_rad)
         }));
         poses.push(p.end);
-        let dist_m: Vec<Vec<f64>> = poses
+        // Each node prepared once as the end of its m + 1 walks and legs each way.
+        let walks: Vec<WalkEnd> = poses
+            .par_iter()
+            .map(|p| self.travel.walk_end(p.xy()))
+            .collect();
+        let dist_m: Vec<Vec<f64>> = walks
             .par_iter()
             .map(|a| {
-                poses
+                walks
                     .iter()
-                    .map(|b| self.travel.distance_m(a.xy(), b.xy()))
+                    .map(|b| self.travel.distance_between_m(a, b))
                     .collect()
             })
             .collect();
         let rp = self.route_planner();
         let (travel_time_s, stop_time_s, bonus_base_s) = match s.cost_model {
             CostModel::Route => {
-                let times: Vec<Vec<f64>> = poses
+                let ends: Vec<LegEnd> = poses.par_iter().map(|p| rp.leg_end(p)).collect();
+                let times: Vec<Vec<f64>> = ends
                     .par_iter()
-                    .map(|a| poses.iter().map(|b| rp.leg_time_s(a, b)).collect())
+                    .map(|a| ends.iter().map(|b| rp.leg_time_between_s(a, b)).collect())
                     .collect();
                 let stops = self
                     .in_instance

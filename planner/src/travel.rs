@@ -162,6 +162,33 @@ pub struct TravelMap {
     pub obstacle: Vec<[f64; 2]>,
     #[serde(skip)]
     perimeter_prefix: Vec<f64>,
+    /// Length of each edge of `obstacle` (from vertex `k` to `k + 1`), m.
+    #[serde(skip)]
+    edge_m: Vec<f64>,
+}
+
+/// One end of many walks ([`TravelMap::walk_end`]): the point, where it meets the inflated
+/// footprint's boundary when it lies inside, and the obstacle vertices seen from there, so that
+/// the walks between `m` such ends cost `O(m)` visibility tests instead of `O(m^2)`.
+#[derive(Clone, Debug)]
+pub struct WalkEnd {
+    point: [f64; 2],
+    /// The nearest boundary point when `point` is inside the inflated footprint, else `point`.
+    outer: [f64; 2],
+    spur: bool,
+    /// The obstacle vertices the segment from `outer` to them keeps out of the footprint, with
+    /// their distances from `outer` (the walk's first tangent when this end is its start).
+    leaving: Vec<(usize, f64)>,
+    /// The vertices the segment from them to `outer` keeps out, with their distances to
+    /// `outer` (the last tangent when this end is the walk's goal).
+    arriving: Vec<(usize, f64)>,
+}
+
+impl WalkEnd {
+    /// The point itself, m.
+    pub fn point(&self) -> [f64; 2] {
+        self.point
+    }
 }
 
 impl TravelMap {
@@ -179,11 +206,15 @@ impl TravelMap {
             perimeter_prefix[k + 1] =
                 perimeter_prefix[k] + dist(obstacle[k], obstacle[(k + 1) % n]);
         }
+        let edge_m = (0..n)
+            .map(|k| dist(obstacle[k], obstacle[(k + 1) % n]))
+            .collect();
         Self {
             mode,
             footprint,
             obstacle,
             perimeter_prefix,
+            edge_m,
         }
     }
 
@@ -205,8 +236,8 @@ impl TravelMap {
         for k in 0..n {
             let v = self.obstacle[k];
             let w = self.obstacle[(k + 1) % n];
-            let f0 = cross(v, w, a) - tol * dist(v, w);
-            let f1 = cross(v, w, b) - tol * dist(v, w);
+            let f0 = cross(v, w, a) - tol * self.edge_m[k];
+            let f1 = cross(v, w, b) - tol * self.edge_m[k];
             let df = f1 - f0;
             if df.abs() < 1e-15 {
                 if f0 <= 0.0 {
@@ -248,43 +279,90 @@ impl TravelMap {
         }
     }
 
+    /// Where a walk from or to `p` meets the inflated footprint's boundary: `p`, or its nearest
+    /// boundary point when it lies inside (the walk's access spur).
+    fn outer_point(&self, p: [f64; 2]) -> (bool, [f64; 2]) {
+        if self.inside_obstacle(p) {
+            (true, self.nearest_on_boundary(p))
+        } else {
+            (false, p)
+        }
+    }
+
+    /// `p` prepared as the end of many walks ([`TravelMap::path_between`]).
+    pub fn walk_end(&self, p: [f64; 2]) -> WalkEnd {
+        let (spur, outer) = self.outer_point(p);
+        let n = self.obstacle.len();
+        let (mut leaving, mut arriving) = (Vec::new(), Vec::new());
+        if self.mode == TravelDistance::AroundBody && n >= 3 {
+            for (k, &v) in self.obstacle.iter().enumerate() {
+                if !self.segment_blocked(outer, v) {
+                    leaving.push((k, dist(outer, v)));
+                }
+                if !self.segment_blocked(v, outer) {
+                    arriving.push((k, dist(v, outer)));
+                }
+            }
+        }
+        WalkEnd {
+            point: p,
+            outer,
+            spur,
+            leaving,
+            arriving,
+        }
+    }
+
     /// The walk from `a` to `b` as a polyline, m.
     pub fn path(&self, a: [f64; 2], b: [f64; 2]) -> Vec<[f64; 2]> {
-        if self.mode == TravelDistance::StraightLine
-            || self.obstacle.len() < 3
-            || !self.segment_blocked(a, b)
-        {
+        if self.straight(a, b) {
             return vec![a, b];
         }
+        self.path_between(&self.walk_end(a), &self.walk_end(b))
+    }
+
+    /// The walk between two prepared ends ([`TravelMap::walk_end`]), as [`TravelMap::path`]
+    /// gives it for their points, m.
+    pub fn path_between(&self, a: &WalkEnd, b: &WalkEnd) -> Vec<[f64; 2]> {
+        if self.straight(a.point, b.point) {
+            return vec![a.point, b.point];
+        }
+        self.walk_around(
+            (a.point, a.spur, a.outer, &a.leaving),
+            (b.point, b.spur, b.outer, &b.arriving),
+        )
+    }
+
+    /// Whether the walk from `a` to `b` is the straight segment.
+    fn straight(&self, a: [f64; 2], b: [f64; 2]) -> bool {
+        self.mode == TravelDistance::StraightLine
+            || self.obstacle.len() < 3
+            || !self.segment_blocked(a, b)
+    }
+
+    /// The walk round from `a` to `b` (each: the point, whether it has a spur, the outer point,
+    /// the vertices it sees with their distances): the spurs, and between the outer points the
+    /// straight segment or the shortest tangent - boundary arc - tangent.
+    fn walk_around(
+        &self,
+        (a, a_spur, a2, va): ([f64; 2], bool, [f64; 2], &[(usize, f64)]),
+        (b, b_spur, b2, vb): ([f64; 2], bool, [f64; 2], &[(usize, f64)]),
+    ) -> Vec<[f64; 2]> {
         let mut head = vec![a];
         let mut tail = vec![b];
-        let a2 = if self.inside_obstacle(a) {
-            let q = self.nearest_on_boundary(a);
-            head.push(q);
-            q
-        } else {
-            a
-        };
-        let b2 = if self.inside_obstacle(b) {
-            let q = self.nearest_on_boundary(b);
-            tail.push(q);
-            q
-        } else {
-            b
-        };
+        if a_spur {
+            head.push(a2);
+        }
+        if b_spur {
+            tail.push(b2);
+        }
         let mid = if self.segment_blocked(a2, b2) {
             let n = self.obstacle.len();
-            let va: Vec<usize> = (0..n)
-                .filter(|&k| !self.segment_blocked(a2, self.obstacle[k]))
-                .collect();
-            let vb: Vec<usize> = (0..n)
-                .filter(|&k| !self.segment_blocked(self.obstacle[k], b2))
-                .collect();
             let mut best = (f64::INFINITY, 0, 0, 1);
-            for &u in &va {
-                for &w in &vb {
+            for &(u, du) in va {
+                for &(w, dw) in vb {
                     let (arc, dir) = self.arc(u, w);
-                    let d = dist(a2, self.obstacle[u]) + arc + dist(self.obstacle[w], b2);
+                    let d = du + arc + dw;
                     if d < best.0 {
                         best = (d, u, w, dir);
                     }
@@ -315,6 +393,14 @@ impl TravelMap {
     /// Length of the walk from `a` to `b`, m.
     pub fn distance_m(&self, a: [f64; 2], b: [f64; 2]) -> f64 {
         self.path(a, b).windows(2).map(|w| dist(w[0], w[1])).sum()
+    }
+
+    /// Length of the walk between two prepared ends, m (as [`TravelMap::distance_m`]).
+    pub fn distance_between_m(&self, a: &WalkEnd, b: &WalkEnd) -> f64 {
+        self.path_between(a, b)
+            .windows(2)
+            .map(|w| dist(w[0], w[1]))
+            .sum()
     }
 
     /// Heading that faces the raw footprint from outside at its boundary point nearest to `p`
@@ -482,6 +568,90 @@ mod tests {
         }
         let d = m.distance_m(a, b);
         assert!(d > 2.0 * 2.0 + 2.8 - 1e-9, "{d}");
+    }
+
+    /// The walk as it was computed before walk ends: every obstacle vertex tested for sight
+    /// from both outer points on each call.
+    fn path_reference(m: &TravelMap, a: [f64; 2], b: [f64; 2]) -> Vec<[f64; 2]> {
+        if m.mode == TravelDistance::StraightLine
+            || m.obstacle.len() < 3
+            || !m.segment_blocked(a, b)
+        {
+            return vec![a, b];
+        }
+        let (mut head, mut tail) = (vec![a], vec![b]);
+        let a2 = if m.inside_obstacle(a) {
+            head.push(m.nearest_on_boundary(a));
+            m.nearest_on_boundary(a)
+        } else {
+            a
+        };
+        let b2 = if m.inside_obstacle(b) {
+            tail.push(m.nearest_on_boundary(b));
+            m.nearest_on_boundary(b)
+        } else {
+            b
+        };
+        if m.segment_blocked(a2, b2) {
+            let n = m.obstacle.len();
+            let va: Vec<usize> = (0..n)
+                .filter(|&k| !m.segment_blocked(a2, m.obstacle[k]))
+                .collect();
+            let vb: Vec<usize> = (0..n)
+                .filter(|&k| !m.segment_blocked(m.obstacle[k], b2))
+                .collect();
+            let mut best = (f64::INFINITY, 0, 0, 1);
+            for &u in &va {
+                for &w in &vb {
+                    let (arc, dir) = m.arc(u, w);
+                    let d = dist(a2, m.obstacle[u]) + arc + dist(m.obstacle[w], b2);
+                    if d < best.0 {
+                        best = (d, u, w, dir);
+                    }
+                }
+            }
+            let (_, u, w, dir) = best;
+            let mut k = u;
+            head.push(m.obstacle[u]);
+            while k != w {
+                k = if dir > 0 {
+                    (k + 1) % n
+                } else {
+                    (k + n - 1) % n
+                };
+                head.push(m.obstacle[k]);
+            }
+        }
+        tail.reverse();
+        head.extend(tail);
+        head.dedup();
+        head
+    }
+
+    #[test]
+    fn walks_between_prepared_ends_are_the_reference_walks_bit_for_bit() {
+        let m = TravelMap::new(&car(), 0.4, TravelDistance::AroundBody);
+        // A grid round the car, inside the band and beyond it, and points on the car's axes.
+        let mut points: Vec<[f64; 2]> = Vec::new();
+        for i in 0..13 {
+            for j in 0..9 {
+                points.push([-3.3 + 0.55 * i as f64, -2.2 + 0.55 * j as f64]);
+            }
+        }
+        points.extend([[0.0, 1.2], [0.0, -1.2], [2.3, 0.0], [-2.3, 0.1]]);
+        let ends: Vec<WalkEnd> = points.iter().map(|&p| m.walk_end(p)).collect();
+        let mut round = 0;
+        for (a, ea) in points.iter().zip(&ends) {
+            for (b, eb) in points.iter().zip(&ends) {
+                let reference = path_reference(&m, *a, *b);
+                round += usize::from(reference.len() > 2);
+                assert_eq!(m.path_between(ea, eb), reference, "{a:?} to {b:?}");
+                assert_eq!(m.path(*a, *b), reference);
+                let length: f64 = reference.windows(2).map(|w| dist(w[0], w[1])).sum();
+                assert_eq!(m.distance_between_m(ea, eb).to_bits(), length.to_bits());
+            }
+        }
+        assert!(round > 1000, "{round} walks round the car");
     }
 
     #[test]

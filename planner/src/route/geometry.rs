@@ -19,7 +19,7 @@
 //! takes whichever of these its time parametrisation finds fastest.
 
 use super::trajectory::PathPose;
-use crate::travel::TravelMap;
+use crate::travel::{TravelMap, WalkEnd};
 use crate::{Pose2, settings::RouteSettings};
 use serde::{Deserialize, Serialize};
 
@@ -57,7 +57,15 @@ impl LegKind {
 
 /// `b - a` wrapped to `(-pi, pi]`.
 pub(crate) fn angle_diff(b: f64, a: f64) -> f64 {
-    let d = (b - a).rem_euclid(std::f64::consts::TAU);
+    let tau = std::f64::consts::TAU;
+    let raw = b - a;
+    // `rem_euclid` without its `fmod` for the common case of less than a turn (the remainder
+    // is then `raw` itself, so the result is the same).
+    let d = if raw.abs() < tau {
+        if raw < 0.0 { raw + tau } else { raw }
+    } else {
+        raw.rem_euclid(tau)
+    };
     if d > std::f64::consts::PI {
         d - std::f64::consts::TAU
     } else {
@@ -185,11 +193,33 @@ fn turn_on_spot(
     }
 }
 
-/// Headings along the walk round `pts` (arc lengths `s`) for `kind`, from `from_rad` at the first
-/// point to a heading equivalent to `to_rad` at the last (returned unwrapped).
+/// The path's own headings at the points of the polyline `pts` (arc lengths `s`): the direction
+/// of the chord over `TANGENT_CHORD_M` of path centred on each point, so the heading turns
+/// smoothly round the corners of the inflated footprint instead of in steps at its vertices
+/// (wrapped; empty for a path of less than two points or of no length).
+fn chord_headings(pts: &[[f64; 2]], s: &[f64]) -> Vec<f64> {
+    let n = pts.len();
+    if n < 2 || s[n - 1] <= 0.0 {
+        return Vec::new();
+    }
+    let total = s[n - 1];
+    (0..n)
+        .map(|k| {
+            let a = point_at(pts, s, (s[k] - 0.5 * TANGENT_CHORD_M).max(0.0));
+            let b = point_at(pts, s, (s[k] + 0.5 * TANGENT_CHORD_M).min(total));
+            (b[1] - a[1]).atan2(b[0] - a[0])
+        })
+        .collect()
+}
+
+/// Headings along the walk round `pts` (arc lengths `s`, path headings `chord` from
+/// [`chord_headings`]) for `kind`, from `from_rad` at the first point to a heading equivalent to
+/// `to_rad` at the last (returned unwrapped).
+#[allow(clippy::too_many_arguments)]
 fn around_headings(
     pts: &[[f64; 2]],
     s: &[f64],
+    chord: &[f64],
     kind: LegKind,
     from_rad: f64,
     to_rad: f64,
@@ -214,14 +244,11 @@ fn around_headings(
         LegKind::DiagonalRight => diagonal_rad,
         _ => 0.0,
     };
-    // The path's own headings, unwrapped along it, starting near `from_rad`: the direction of the
-    // chord over `TANGENT_CHORD_M` of path centred on each point, so the heading turns smoothly
-    // round the corners of the inflated footprint instead of in steps at its vertices.
+    // The path's headings turned by the kind's offset, unwrapped along it, starting near
+    // `from_rad`.
     let mut h = Vec::with_capacity(n);
-    for k in 0..n {
-        let a = point_at(pts, s, (s[k] - 0.5 * TANGENT_CHORD_M).max(0.0));
-        let b = point_at(pts, s, (s[k] + 0.5 * TANGENT_CHORD_M).min(total));
-        let raw = (b[1] - a[1]).atan2(b[0] - a[0]) + flip;
+    for &c in chord {
+        let raw = c + flip;
         let reference = h.last().copied().unwrap_or(from_rad);
         h.push(reference + angle_diff(raw, reference));
     }
@@ -269,6 +296,158 @@ fn direct_allowed(travel: &TravelMap, a: &Pose2, b: &Pose2, settings: &RouteSett
     })
 }
 
+/// A pose prepared as an end of many legs ([`LegShapes`]): where leaving it (or approaching
+/// it) along its [`way_out`] crosses the band's edge, and that point prepared for the walks
+/// round the car.
+#[derive(Clone, Debug)]
+pub struct LegEnd {
+    /// The stance (or start, or end) pose.
+    pub pose: Pose2,
+    /// Where the leave ends and the approach starts.
+    exit: [f64; 2],
+    walk: WalkEnd,
+}
+
+impl LegEnd {
+    /// Prepares `pose`.
+    pub fn new(travel: &TravelMap, pose: &Pose2) -> Self {
+        let p = pose.xy();
+        let exit = band_exit(travel, p, way_out(travel, p, pose.yaw_rad));
+        Self {
+            pose: *pose,
+            exit,
+            walk: travel.walk_end(exit),
+        }
+    }
+}
+
+/// The legs of every kind from one end to another, built on the parts all kinds but the direct
+/// shift share: the leave, the walk round with its path headings, and the approach.
+pub struct LegShapes<'a> {
+    travel: &'a TravelMap,
+    settings: &'a RouteSettings,
+    a: &'a Pose2,
+    b: &'a Pose2,
+    diagonal_rad: f64,
+    /// The leave's points after the stance.
+    leave: Vec<[f64; 2]>,
+    /// The walk round, densified, with its arc lengths and path headings.
+    middle: Vec<[f64; 2]>,
+    s: Vec<f64>,
+    chord: Vec<f64>,
+    /// The approach's points after the band's edge.
+    approach: Vec<[f64; 2]>,
+}
+
+impl<'a> LegShapes<'a> {
+    /// The shared parts of the legs from `a` to `b`; `diagonal_rad` is the diagonal kinds'
+    /// angle between heading and path.
+    pub fn new(
+        travel: &'a TravelMap,
+        a: &'a LegEnd,
+        b: &'a LegEnd,
+        settings: &'a RouteSettings,
+        diagonal_rad: f64,
+    ) -> Self {
+        let spacing = settings.pose_spacing_m;
+        let (pa, pb) = (a.pose.xy(), b.pose.xy());
+        let mut leave = densify(&[pa, a.exit], spacing);
+        leave.remove(0);
+        let mut middle = densify(&travel.path_between(&a.walk, &b.walk), spacing);
+        if middle.is_empty() {
+            middle.push(a.exit);
+        }
+        let s = arc_lengths(&middle);
+        let chord = chord_headings(&middle, &s);
+        let mut approach = densify(&[b.exit, pb], spacing);
+        approach.remove(0);
+        Self {
+            travel,
+            settings,
+            a: &a.pose,
+            b: &b.pose,
+            diagonal_rad,
+            leave,
+            middle,
+            s,
+            chord,
+            approach,
+        }
+    }
+
+    /// The poses of the leg of `kind`, or `None` when that kind is not allowed here (a direct
+    /// shift that is too long, turns too much or comes too close to the car).
+    pub fn poses(&self, kind: LegKind) -> Option<Vec<PathPose>> {
+        let (a, b, settings) = (self.a, self.b, self.settings);
+        let (pa, pb) = (a.xy(), b.xy());
+        let mut out = vec![PathPose {
+            x_m: pa[0],
+            y_m: pa[1],
+            yaw_rad: a.yaw_rad,
+        }];
+        if kind == LegKind::Direct {
+            if !direct_allowed(self.travel, a, b, settings) {
+                return None;
+            }
+            let pts = densify(&[pa, pb], settings.pose_spacing_m);
+            let s = arc_lengths(&pts);
+            let yaws = around_headings(&pts, &s, &[], kind, a.yaw_rad, b.yaw_rad, 0.0, 0.0);
+            if pts.len() < 2 {
+                turn_on_spot(&mut out, pa, a.yaw_rad, yaws[0], settings.turn_spacing_rad);
+            }
+            out.extend(pts.iter().zip(&yaws).skip(1).map(|(p, &y)| PathPose {
+                x_m: p[0],
+                y_m: p[1],
+                yaw_rad: y,
+            }));
+            return Some(out);
+        }
+        // Leave at the stance's heading.
+        out.extend(self.leave.iter().map(|p| PathPose {
+            x_m: p[0],
+            y_m: p[1],
+            yaw_rad: a.yaw_rad,
+        }));
+        // Around, with the kind's headings.
+        let middle = &self.middle;
+        let yaws = around_headings(
+            middle,
+            &self.s,
+            &self.chord,
+            kind,
+            a.yaw_rad,
+            b.yaw_rad,
+            settings.turn_blend_m_per_rad,
+            self.diagonal_rad,
+        );
+        if middle.len() < 2 {
+            let end = a.yaw_rad + angle_diff(b.yaw_rad, a.yaw_rad);
+            turn_on_spot(
+                &mut out,
+                middle[0],
+                a.yaw_rad,
+                end,
+                settings.turn_spacing_rad,
+            );
+        } else {
+            out.extend(middle.iter().zip(&yaws).skip(1).map(|(p, &y)| PathPose {
+                x_m: p[0],
+                y_m: p[1],
+                yaw_rad: y,
+            }));
+        }
+        // Approach at the stance's heading (unwrapped to continue the walk round).
+        let end_yaw = out.last().map_or(b.yaw_rad, |p| p.yaw_rad);
+        out.extend(self.approach.iter().map(|p| PathPose {
+            x_m: p[0],
+            y_m: p[1],
+            yaw_rad: end_yaw,
+        }));
+        out.dedup();
+        Some(out)
+    }
+}
+
 /// The poses of one leg of `kind` from `a` to `b`, or `None` when that kind is not allowed here
 /// (a direct shift that is too long, turns too much or comes too close to the car).
 /// `diagonal_rad` is the diagonal kinds' angle between heading and path.
@@ -280,82 +459,8 @@ pub fn leg_poses(
     settings: &RouteSettings,
     diagonal_rad: f64,
 ) -> Option<Vec<PathPose>> {
-    let spacing = settings.pose_spacing_m;
-    let (pa, pb) = (a.xy(), b.xy());
-    let mut out = vec![PathPose {
-        x_m: pa[0],
-        y_m: pa[1],
-        yaw_rad: a.yaw_rad,
-    }];
-    if kind == LegKind::Direct {
-        if !direct_allowed(travel, a, b, settings) {
-            return None;
-        }
-        let pts = densify(&[pa, pb], spacing);
-        let s = arc_lengths(&pts);
-        let yaws = around_headings(&pts, &s, kind, a.yaw_rad, b.yaw_rad, 0.0, 0.0);
-        if pts.len() < 2 {
-            turn_on_spot(&mut out, pa, a.yaw_rad, yaws[0], settings.turn_spacing_rad);
-        }
-        out.extend(pts.iter().zip(&yaws).skip(1).map(|(p, &y)| PathPose {
-            x_m: p[0],
-            y_m: p[1],
-            yaw_rad: y,
-        }));
-        return Some(out);
-    }
-    let leave_end = band_exit(travel, pa, way_out(travel, pa, a.yaw_rad));
-    let approach_start = band_exit(travel, pb, way_out(travel, pb, b.yaw_rad));
-    // Leave at the stance's heading.
-    for p in densify(&[pa, leave_end], spacing).into_iter().skip(1) {
-        out.push(PathPose {
-            x_m: p[0],
-            y_m: p[1],
-            yaw_rad: a.yaw_rad,
-        });
-    }
-    // Around, with the kind's headings.
-    let mut middle = densify(&travel.path(leave_end, approach_start), spacing);
-    if middle.is_empty() {
-        middle.push(leave_end);
-    }
-    let s = arc_lengths(&middle);
-    let yaws = around_headings(
-        &middle,
-        &s,
-        kind,
-        a.yaw_rad,
-        b.yaw_rad,
-        settings.turn_blend_m_per_rad,
-        diagonal_rad,
-    );
-    if middle.len() < 2 {
-        let end = a.yaw_rad + angle_diff(b.yaw_rad, a.yaw_rad);
-        turn_on_spot(
-            &mut out,
-            middle[0],
-            a.yaw_rad,
-            end,
-            settings.turn_spacing_rad,
-        );
-    } else {
-        out.extend(middle.iter().zip(&yaws).skip(1).map(|(p, &y)| PathPose {
-            x_m: p[0],
-            y_m: p[1],
-            yaw_rad: y,
-        }));
-    }
-    // Approach at the stance's heading (unwrapped to continue the walk round).
-    let end_yaw = out.last().map_or(b.yaw_rad, |p| p.yaw_rad);
-    for p in densify(&[approach_start, pb], spacing).into_iter().skip(1) {
-        out.push(PathPose {
-            x_m: p[0],
-            y_m: p[1],
-            yaw_rad: end_yaw,
-        });
-    }
-    out.dedup();
-    Some(out)
+    let (a, b) = (LegEnd::new(travel, a), LegEnd::new(travel, b));
+    LegShapes::new(travel, &a, &b, settings, diagonal_rad).poses(kind)
 }
 
 #[cfg(test)]

@@ -17,11 +17,12 @@ pub mod trajectory;
 use crate::settings::RouteSettings;
 use crate::target::Pose2;
 use crate::travel::TravelMap;
-use geometry::{LegKind, leg_poses};
+use geometry::{LegEnd, LegKind, LegShapes};
 use serde::Serialize;
 use time_model::{StanceWork, TimeModel};
 use trajectory::{
-    Arrival, TrajectorySample, WalkingLimits, duration_s, resample, time_parametrize,
+    Arrival, PathPose, TrajectorySample, WalkingLimits, duration_s, parametrized_duration_below_s,
+    resample, time_parametrize,
 };
 
 /// One walk of the route.
@@ -80,6 +81,17 @@ impl Route {
     }
 }
 
+/// The order in which [`RoutePlanner`] tries the kinds of a leg: most often fastest first (on
+/// random sets round the sedan, the diagonal walks are the fastest kind of 3 legs in 4).
+const TRY_ORDER: [LegKind; 6] = [
+    LegKind::Direct,
+    LegKind::DiagonalLeft,
+    LegKind::DiagonalRight,
+    LegKind::Sideways,
+    LegKind::Forward,
+    LegKind::Backward,
+];
+
 /// Builds legs and predicts their times: the travel map, the route settings, the walking limits
 /// and the time model together.
 #[derive(Clone, Copy, Debug)]
@@ -95,35 +107,71 @@ pub struct RoutePlanner<'a> {
 }
 
 impl RoutePlanner<'_> {
-    /// The fastest allowed leg from `a` to `b`: its kind and its full-resolution trajectory (one
-    /// sample per pose). Ties go to the kind listed first in [`LegKind::ALL`].
-    pub fn fastest(&self, a: &Pose2, b: &Pose2) -> (LegKind, Vec<TrajectorySample>) {
-        let mut best: Option<(LegKind, Vec<TrajectorySample>)> = None;
-        let diagonal_rad = (self.settings.diagonal_sideways_share * self.limits.sideways_mps)
-            .atan2(self.limits.forward_mps);
-        for kind in LegKind::ALL {
-            let Some(poses) = leg_poses(self.travel, a, b, kind, self.settings, diagonal_rad)
+    /// The diagonal kinds' angle between heading and path, rad.
+    fn diagonal_rad(&self) -> f64 {
+        (self.settings.diagonal_sideways_share * self.limits.sideways_mps)
+            .atan2(self.limits.forward_mps)
+    }
+
+    fn arrival(&self) -> Arrival {
+        Arrival {
+            distance_m: self.settings.arrival_distance_m,
+            speed_mps: self.settings.arrival_speed_mps,
+        }
+    }
+
+    /// `pose` prepared as an end of many legs ([`RoutePlanner::leg_time_between_s`]).
+    pub fn leg_end(&self, pose: &Pose2) -> LegEnd {
+        LegEnd::new(self.travel, pose)
+    }
+
+    /// The fastest allowed kind of leg between two prepared ends, its poses and its
+    /// trajectory's duration, s. Ties go to the kind listed first in [`LegKind::ALL`]. The kinds
+    /// are tried most often fastest first, so that the lower bound of the others' durations
+    /// mostly rules them out before their timing.
+    fn fastest_kind(&self, a: &LegEnd, b: &LegEnd) -> (LegKind, Vec<PathPose>, f64) {
+        let shapes = LegShapes::new(self.travel, a, b, self.settings, self.diagonal_rad());
+        let rank = |k: LegKind| LegKind::ALL.iter().position(|&x| x == k);
+        let mut best: Option<(LegKind, Vec<PathPose>, f64)> = None;
+        for kind in TRY_ORDER {
+            let Some(poses) = shapes.poses(kind) else {
+                continue;
+            };
+            let beat_s = best.as_ref().map_or(f64::INFINITY, |b| b.2);
+            let arrival = Some(self.arrival());
+            let Some(d) = parametrized_duration_below_s(&poses, self.limits, arrival, beat_s)
             else {
                 continue;
             };
-            let arrival = Arrival {
-                distance_m: self.settings.arrival_distance_m,
-                speed_mps: self.settings.arrival_speed_mps,
-            };
-            let tr = time_parametrize(&poses, self.limits, Some(arrival));
-            if best
+            let better = best
                 .as_ref()
-                .is_none_or(|(_, b)| duration_s(&tr) < duration_s(b))
-            {
-                best = Some((kind, tr));
+                .is_none_or(|(k, _, b)| d < *b || (d == *b && rank(kind) < rank(*k)));
+            if better {
+                best = Some((kind, poses, d));
             }
         }
         best.expect("the walk round is always allowed")
     }
 
+    /// The fastest allowed leg from `a` to `b`: its kind and its full-resolution trajectory (one
+    /// sample per pose). Ties go to the kind listed first in [`LegKind::ALL`].
+    pub fn fastest(&self, a: &Pose2, b: &Pose2) -> (LegKind, Vec<TrajectorySample>) {
+        let (kind, poses, _) = self.fastest_kind(&self.leg_end(a), &self.leg_end(b));
+        (
+            kind,
+            time_parametrize(&poses, self.limits, Some(self.arrival())),
+        )
+    }
+
     /// The predicted time of the fastest leg from `a` to `b`, s.
     pub fn leg_time_s(&self, a: &Pose2, b: &Pose2) -> f64 {
-        self.time_model.leg_s(duration_s(&self.fastest(a, b).1))
+        self.leg_time_between_s(&self.leg_end(a), &self.leg_end(b))
+    }
+
+    /// The predicted time of the fastest leg between two prepared ends, s (as
+    /// [`RoutePlanner::leg_time_s`] gives it for their poses).
+    pub fn leg_time_between_s(&self, a: &LegEnd, b: &LegEnd) -> f64 {
+        self.time_model.leg_s(self.fastest_kind(a, b).2)
     }
 
     /// The fastest leg from `a` to `b`, resampled for the plan.
@@ -174,7 +222,7 @@ mod tests {
     use crate::TravelDistance;
     use robot::math::{Isometry3, Vector3};
     use robot::{Geometry, PlacedShape};
-    use std::f64::consts::FRAC_PI_2;
+    use std::f64::consts::{FRAC_PI_2, PI};
 
     fn box_car() -> TravelMap {
         let car = [PlacedShape {
@@ -184,6 +232,52 @@ mod tests {
             },
         }];
         TravelMap::new(&car, 0.5, TravelDistance::AroundBody)
+    }
+
+    #[test]
+    fn the_fastest_kind_is_the_one_every_kind_timed_in_full_gives() {
+        let travel = box_car();
+        let settings = RouteSettings::default();
+        let limits = WalkingLimits::default();
+        let model = TimeModel::default();
+        let rp = RoutePlanner {
+            travel: &travel,
+            settings: &settings,
+            limits: &limits,
+            time_model: &model,
+        };
+        let diagonal = rp.diagonal_rad();
+        let mut poses = Vec::new();
+        for k in 0..16 {
+            let a = std::f64::consts::TAU * k as f64 / 16.0;
+            let (r, yaw) = (1.6 + 0.3 * (k % 3) as f64, a + PI + 0.4 * (k % 2) as f64);
+            poses.push(Pose2::new(r * 1.3 * a.cos(), r * 0.8 * a.sin(), yaw));
+        }
+        let mut kinds = std::collections::BTreeSet::new();
+        for a in &poses {
+            for b in &poses {
+                // Every allowed kind timed in full; the first of the fastest.
+                let mut best: Option<(LegKind, f64)> = None;
+                for kind in LegKind::ALL {
+                    let Some(p) = geometry::leg_poses(&travel, a, b, kind, &settings, diagonal)
+                    else {
+                        continue;
+                    };
+                    let d = duration_s(&time_parametrize(&p, &limits, Some(rp.arrival())));
+                    if best.is_none_or(|(_, t)| d < t) {
+                        best = Some((kind, d));
+                    }
+                }
+                let (kind, d) = best.expect("the walk round is always allowed");
+                let (fast_kind, tr) = rp.fastest(a, b);
+                assert_eq!(fast_kind, kind);
+                assert_eq!(duration_s(&tr).to_bits(), d.to_bits());
+                let t = rp.leg_time_between_s(&rp.leg_end(a), &rp.leg_end(b));
+                assert_eq!(t.to_bits(), model.leg_s(d).to_bits());
+                kinds.insert(format!("{kind:?}"));
+            }
+        }
+        assert!(kinds.len() >= 3, "{kinds:?}");
     }
 
     #[test]

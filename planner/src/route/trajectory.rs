@@ -185,20 +185,15 @@ pub struct Arrival {
     pub speed_mps: f64,
 }
 
-/// The fastest timing of `poses` (the first and the last at rest) within `limits` and the
-/// `arrival` speed limit: one sample per pose, with the time of arrival and the velocity there
-/// (the mean of the two pieces' velocities at a pose between them). Duplicate consecutive poses
-/// take no time.
-pub fn time_parametrize(
+/// The largest rate `sigma_dot` at each pose of `poses` (not empty; its pieces `ps`), the first
+/// and the last at rest, within `limits` and the `arrival` speed limit.
+fn rate_profile(
     poses: &[PathPose],
+    ps: &[Piece],
     limits: &WalkingLimits,
     arrival: Option<Arrival>,
-) -> Vec<TrajectorySample> {
+) -> Vec<f64> {
     let n = poses.len();
-    if n == 0 {
-        return Vec::new();
-    }
-    let ps = pieces(poses, limits);
     // Rate bounds at the poses, then the forward and backward passes on sigma_dot^2.
     let mut u = vec![1.0f64; n];
     u[0] = 0.0;
@@ -230,13 +225,35 @@ pub fn time_parametrize(
         let reach = (u[k + 1] * u[k + 1] + 2.0 * ps[k].accel_bound * ps[k].full_speed_s).sqrt();
         u[k] = u[k].min(reach);
     }
+    u
+}
+
+/// The time of arrival at each pose after the first, summed piece by piece in path order.
+fn arrival_times_s(ps: &[Piece], u: &[f64]) -> impl Iterator<Item = f64> {
+    ps.iter().enumerate().scan(0.0, move |t, (k, p)| {
+        *t += piece_time_s(p.full_speed_s, u[k], u[k + 1], p.accel_bound);
+        Some(*t)
+    })
+}
+
+/// The fastest timing of `poses` (the first and the last at rest) within `limits` and the
+/// `arrival` speed limit: one sample per pose, with the time of arrival and the velocity there
+/// (the mean of the two pieces' velocities at a pose between them). Duplicate consecutive poses
+/// take no time.
+pub fn time_parametrize(
+    poses: &[PathPose],
+    limits: &WalkingLimits,
+    arrival: Option<Arrival>,
+) -> Vec<TrajectorySample> {
+    let n = poses.len();
+    if n == 0 {
+        return Vec::new();
+    }
+    let ps = pieces(poses, limits);
+    let u = rate_profile(poses, &ps, limits, arrival);
+    let times = std::iter::once(0.0).chain(arrival_times_s(&ps, &u));
     let mut out = Vec::with_capacity(n);
-    let mut t = 0.0;
-    for k in 0..n {
-        if k > 0 {
-            let p = &ps[k - 1];
-            t += piece_time_s(p.full_speed_s, u[k - 1], u[k], p.accel_bound);
-        }
+    for (k, t) in times.enumerate() {
         let rate = match (k.checked_sub(1).map(|i| &ps[i]), ps.get(k)) {
             (Some(a), Some(b)) => [0, 1, 2].map(|i| 0.5 * (a.rate[i] + b.rate[i])),
             (Some(a), None) => a.rate,
@@ -254,6 +271,28 @@ pub fn time_parametrize(
         });
     }
     out
+}
+
+/// The duration of [`time_parametrize`]'s timing of `poses`, without its samples, s (the same
+/// bits: the same sum in the same order); `None` when it is certainly above `beat_s`, seen from
+/// its lower bound, the sum of the pieces' full-speed times (the rate is at most 1).
+pub fn parametrized_duration_below_s(
+    poses: &[PathPose],
+    limits: &WalkingLimits,
+    arrival: Option<Arrival>,
+    beat_s: f64,
+) -> Option<f64> {
+    if poses.is_empty() {
+        return Some(0.0);
+    }
+    let ps = pieces(poses, limits);
+    let lower_s: f64 = ps.iter().map(|p| p.full_speed_s).sum();
+    // A margin far above the rounding of the sums.
+    if lower_s > beat_s + 1e-9 * beat_s.abs().max(1.0) {
+        return None;
+    }
+    let u = rate_profile(poses, &ps, limits, arrival);
+    Some(arrival_times_s(&ps, &u).last().unwrap_or(0.0))
 }
 
 /// Duration of a timed path, s (0 for an empty one).
@@ -397,6 +436,40 @@ mod tests {
         }
         assert!(duration_s(&slow) > duration_s(&fast) + 1.0);
         assert!(duration_s(&slow) < duration_s(&fast) + 0.3 / 0.1);
+    }
+
+    #[test]
+    fn the_duration_alone_is_the_timed_paths_and_its_bound_rules_out_only_slower_paths() {
+        let lim = WalkingLimits::default();
+        let arrival = Some(Arrival {
+            distance_m: 0.2,
+            speed_mps: 0.15,
+        });
+        // A walk round a corner with a turning heading, and a turn on the spot.
+        let mut poses = line([0.0, 0.0], [1.5, 0.0], 0.3, 0.05);
+        let mut second = line([1.5, 0.0], [1.5, 1.0], 0.3, 0.05);
+        second.remove(0);
+        poses.extend(second);
+        for (k, p) in poses.iter_mut().enumerate() {
+            p.yaw_rad += 0.02 * k as f64;
+        }
+        let spin: Vec<PathPose> = (0..=20).map(|k| pose(0.0, 0.0, 0.1 * k as f64)).collect();
+        for path in [poses, spin, vec![pose(1.0, 1.0, 0.0)], Vec::new()] {
+            let full = duration_s(&time_parametrize(&path, &lim, arrival));
+            let alone = parametrized_duration_below_s(&path, &lim, arrival, f64::INFINITY);
+            assert_eq!(alone.map(f64::to_bits), Some(full.to_bits()));
+            assert_eq!(
+                parametrized_duration_below_s(&path, &lim, arrival, full),
+                Some(full)
+            );
+            // Ruled out only below its lower bound, which is below the duration.
+            if let Some(d) = parametrized_duration_below_s(&path, &lim, arrival, 0.5 * full) {
+                assert_eq!(d, full);
+            }
+            if full > 0.0 {
+                assert!(parametrized_duration_below_s(&path, &lim, arrival, 0.01 * full).is_none());
+            }
+        }
     }
 
     #[test]
