@@ -291,6 +291,31 @@ mod tests {
     }
 
     #[test]
+    fn with_a_gap_allowed_the_route_is_within_it_of_the_optimum_and_the_bound_below() {
+        for seed in 0..8 {
+            let inst = asymmetric(random_instance(9, 7, 300 + seed), seed);
+            let exact = brute_force::solve(&inst).unwrap();
+            let h = heuristic::solve(&inst).unwrap();
+            for gap in [1e-3, 2e-2] {
+                let limits = MipLimits {
+                    time_limit_s: 30.0,
+                    relative_gap: gap,
+                };
+                let s = solve(&inst, Formulation::CutLoop, Some(&h.route), &limits).unwrap();
+                assert!(inst.covers_all(&s.route) && s.proven_optimal);
+                assert!(
+                    s.objective <= exact.objective * (1.0 + gap) + 1e-9,
+                    "seed {seed}"
+                );
+                assert!(
+                    s.bound <= exact.objective + 1e-6 && s.gap <= gap,
+                    "seed {seed}"
+                );
+            }
+        }
+    }
+
+    #[test]
     fn out_of_time_the_start_route_comes_back_unproven() {
         let inst = random_instance(30, 24, 5);
         let h = heuristic::solve(&inst).unwrap();

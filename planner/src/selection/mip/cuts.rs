@@ -1,6 +1,6 @@
-//! The cuts of the cut-loop MIP ([`super::cut_loop`]) beyond the minimum-cut GSECs of
-//! [`super::subtour`]: their rows, their slack at a point, and the separation of 2-set GSECs and
-//! blossoms.
+//! The cuts of the cut-loop MIP ([`super::cut_loop`]) beyond the minimum-cut GSECs and cover
+//! cuts of [`super::subtour`]: their rows, their slack at a point, and the separation of 2-set
+//! GSECs and blossoms.
 
 use super::model::Links;
 use super::subtour::{LinkValue, SubtourCut};
@@ -21,6 +21,32 @@ pub(super) enum Cut {
         handle: Vec<usize>,
         teeth: Vec<usize>,
     },
+    /// A cover cut `x(delta_in(S)) >= 1` (`x(delta(S)) >= 2` over edges) for a set `S` of
+    /// candidates (sorted) that holds every candidate serving some target: a route stops at one
+    /// of them, so it enters `S` (Gendreau, Laporte and Semet, "The covering tour problem",
+    /// 1997). Stronger than the GSECs of `S` when the target's candidates share its cover.
+    Cover(Vec<usize>),
+}
+
+/// The live links inside the candidate set `s` (each edge once when undirected) and those into
+/// it (across its boundary, for edges).
+fn set_columns(links: &Links, x: &[Option<Col>], s: &[usize]) -> (Vec<Col>, Vec<Col>) {
+    let mut in_set = vec![false; links.nodes];
+    s.iter().for_each(|&v| in_set[v] = true);
+    let live = |a: usize, b: usize| links.link(a, b).and_then(|l| x[l]);
+    let inside = s
+        .iter()
+        .flat_map(|&a| s.iter().map(move |&b| (a, b)))
+        .filter(|&(a, b)| a != b && (links.directed || a < b))
+        .filter_map(|(a, b)| live(a, b))
+        .collect();
+    let across = s
+        .iter()
+        .flat_map(|&b| (0..links.nodes).map(move |a| (a, b)))
+        .filter(|&(a, _)| !in_set[a])
+        .filter_map(|(a, b)| live(a, b))
+        .collect();
+    (inside, across)
 }
 
 /// A GSEC row in the form with fewer terms: the links inside `S` at most `z(S) - z_k`, or the
@@ -34,22 +60,7 @@ pub(super) fn add_cut(
 ) {
     let s = &cut.set;
     let r = model.add_row();
-    let mut in_set = vec![false; links.nodes];
-    s.iter().for_each(|&v| in_set[v] = true);
-    // Live links inside S and into (across) it.
-    let live = |a: usize, b: usize| links.link(a, b).and_then(|l| x[l]);
-    let inside_cols: Vec<Col> = s
-        .iter()
-        .flat_map(|&a| s.iter().map(move |&b| (a, b)))
-        .filter(|&(a, b)| a != b && (links.directed || a < b))
-        .filter_map(|(a, b)| live(a, b))
-        .collect();
-    let across_cols: Vec<Col> = s
-        .iter()
-        .flat_map(|&b| (0..links.nodes).map(move |a| (a, b)))
-        .filter(|&(a, _)| !in_set[a])
-        .filter_map(|(a, b)| live(a, b))
-        .collect();
+    let (inside_cols, across_cols) = set_columns(links, x, s);
     let (inside, across) = (inside_cols.len(), across_cols.len());
     if cut.k == 0 {
         model.set_row_upper(r, (s.len() - 1) as f64);
@@ -84,6 +95,35 @@ pub(super) fn add_cut(
     }
 }
 
+/// A cover cut's row in the form with fewer terms: the links inside `S` at most `z(S) - 1`, or
+/// the links into (across) it at least 1 (2).
+pub(super) fn add_cover(
+    model: &mut Model,
+    links: &Links,
+    z: &[Option<Col>],
+    x: &[Option<Col>],
+    s: &[usize],
+) {
+    let r = model.add_row();
+    let (inside_cols, across_cols) = set_columns(links, x, s);
+    if inside_cols.len() <= across_cols.len() {
+        model.set_row_upper(r, -1.0);
+        for c in inside_cols {
+            model.set_weight(r, c, 1.0);
+        }
+        for &a in s {
+            if let Some(c) = z[a - 1] {
+                model.set_weight(r, c, -1.0);
+            }
+        }
+    } else {
+        model.set_row_lower(r, if links.directed { 1.0 } else { 2.0 });
+        for c in across_cols {
+            model.set_weight(r, c, 1.0);
+        }
+    }
+}
+
 /// Each link's value at a point (0 for the links not in `vals`).
 pub(super) fn link_values(links: &Links, vals: &[LinkValue]) -> Vec<f64> {
     let mut xv = vec![0.0; links.pairs.len()];
@@ -111,6 +151,7 @@ pub(super) fn cut_slack(cut: &Cut, links: &Links, z: &[f64], xv: &[f64]) -> f64 
     match cut {
         Cut::Gsec(c) if c.k == 0 => (c.set.len() - 1) as f64 - inside(&c.set),
         Cut::Gsec(c) => c.set.iter().map(|&v| z[v - 1]).sum::<f64>() - z[c.k - 1] - inside(&c.set),
+        Cut::Cover(set) => set.iter().map(|&v| z[v - 1]).sum::<f64>() - 1.0 - inside(set),
         Cut::Blossom { handle, teeth } => {
             handle.iter().map(|&v| z[v - 1]).sum::<f64>() + ((teeth.len() - 1) / 2) as f64
                 - inside(handle)

@@ -1,7 +1,7 @@
 //! The cut-loop MIP's model on CBC ([`super::cut_loop`]): the route's links (edges or arcs),
 //! the rows, one solve, and fixing by reduced cost.
 
-use super::cuts::{Cut, add_blossom, add_cut};
+use super::cuts::{Cut, add_blossom, add_cover, add_cut};
 use super::subtour::LinkValue;
 use crate::selection::SelectionInstance;
 use coin_cbc::{Col, Model, Sense};
@@ -180,6 +180,7 @@ pub(super) fn build(
         match cut {
             Cut::Gsec(c) => add_cut(&mut model, links, &z, &x, c),
             Cut::Blossom { handle, teeth } => add_blossom(&mut model, links, &z, &x, handle, teeth),
+            Cut::Cover(set) => add_cover(&mut model, links, &z, &x, set),
         }
     }
     Built {

@@ -33,6 +33,7 @@ const VIOLATION: f64 = 1e-6;
 const SUPPORT: f64 = 1e-9;
 
 /// Residual graph for the maximum flow (Dinic's algorithm on adjacency lists).
+#[derive(Clone)]
 struct FlowGraph {
     head: Vec<usize>,
     cap: Vec<f64>,
@@ -142,20 +143,7 @@ impl FlowGraph {
 /// One cut per candidate at most (the minimum cut from the start to it), deduplicated.
 pub fn separate(nodes: usize, z: &[f64], links: &[LinkValue], directed: bool) -> Vec<SubtourCut> {
     let end = nodes - 1;
-    // Undirected: the end merged into the start.
-    let node = |v: usize| if !directed && v == end { 0 } else { v };
-    let mut g = FlowGraph::new(nodes);
-    for l in links.iter().filter(|l| l.value > SUPPORT) {
-        let (a, b) = (node(l.from), node(l.to));
-        if a == b {
-            continue;
-        }
-        if directed {
-            g.add(a, b, l.value, 0.0);
-        } else {
-            g.add(a, b, l.value, l.value);
-        }
-    }
+    let mut g = support_graph(nodes, 0, links, directed);
     let need = if directed { 1.0 } else { 2.0 };
     let mut cuts = std::collections::BTreeSet::new();
     for k in 1..end {
@@ -170,6 +158,57 @@ pub fn separate(nodes: usize, z: &[f64], links: &[LinkValue], directed: bool) ->
         }
     }
     cuts.into_iter().collect()
+}
+
+/// The support graph of the links' values over `nodes` nodes and `extra` more (with no links);
+/// undirected, the end is merged into the start.
+fn support_graph(nodes: usize, extra: usize, links: &[LinkValue], directed: bool) -> FlowGraph {
+    let end = nodes - 1;
+    let node = |v: usize| if !directed && v == end { 0 } else { v };
+    let mut g = FlowGraph::new(nodes + extra);
+    for l in links.iter().filter(|l| l.value > SUPPORT) {
+        let (a, b) = (node(l.from), node(l.to));
+        if a == b {
+            continue;
+        }
+        if directed {
+            g.add(a, b, l.value, 0.0);
+        } else {
+            g.add(a, b, l.value, l.value);
+        }
+    }
+    g
+}
+
+/// The violated cover cuts at a point ([`super::cuts::Cut::Cover`]): for each target served
+/// by two candidates or more (`covers`: each target's candidate nodes), the set `S` holding
+/// them whose links in carry less than 1 (whose boundary less than 2, undirected), from the
+/// minimum cut between the start and all of them at once (the smallest such `S`),
+/// deduplicated. A target with one candidate needs none: its stop is forced and its GSECs say
+/// the same.
+pub fn separate_covers(
+    nodes: usize,
+    covers: &[Vec<usize>],
+    links: &[LinkValue],
+    directed: bool,
+) -> Vec<Vec<usize>> {
+    let end = nodes - 1;
+    // One more node, the sink, that every candidate of the target feeds without limit.
+    let g = support_graph(nodes, 1, links, directed);
+    let sink = nodes;
+    let need = if directed { 1.0 } else { 2.0 };
+    let mut out = std::collections::BTreeSet::new();
+    for c in covers.iter().filter(|c| c.len() >= 2) {
+        let mut h = g.clone();
+        for &k in c {
+            h.add(k, sink, f64::INFINITY, 0.0);
+        }
+        let (flow, sink_side) = h.min_cut(0, sink);
+        if flow < need - VIOLATION {
+            out.insert((1..end).filter(|&v| sink_side[v]).collect::<Vec<usize>>());
+        }
+    }
+    out.into_iter().collect()
 }
 
 /// The sub-tours of an integer point: the connected components of its support graph that
@@ -257,6 +296,44 @@ mod tests {
         assert!(separate(6, &z, &full, false).is_empty());
         assert!(separate(6, &z, &full, true).is_empty());
         assert!(subtours(6, &full).is_empty());
+    }
+
+    #[test]
+    fn a_target_whose_candidates_share_a_weak_entry_gets_a_cover_cut() {
+        // Start 0 -> 1 -> end 4; target served by candidates 2 and 3 (z = 1/2 each), reached
+        // only from 1 by links of 1/4: each GSEC x(in(S)) >= z_k = 1/2 holds at 1/2, but the
+        // route must enter {2, 3}, and only 1/2 does.
+        let z = [1.0, 0.5, 0.5];
+        let links = [
+            link(0, 1, 1.0),
+            link(1, 4, 1.0),
+            link(1, 2, 0.25),
+            link(1, 3, 0.25),
+            link(2, 3, 0.25),
+            link(3, 2, 0.25),
+            link(2, 1, 0.25),
+            link(3, 1, 0.25),
+        ];
+        assert!(separate(5, &z, &links, true).is_empty());
+        let covers = [vec![1], vec![2, 3]];
+        assert_eq!(separate_covers(5, &covers, &links, true), vec![vec![2, 3]]);
+        // A target with one candidate has no cover cut; one entered by a full link neither.
+        let entered = [
+            link(0, 2, 1.0),
+            link(2, 4, 1.0),
+            link(1, 3, 0.5),
+            link(3, 1, 0.5),
+        ];
+        assert!(separate_covers(5, &covers, &entered, true).is_empty());
+        // Undirected, the boundary must carry 2: the edges 1-2 and 1-3 at 1/2 carry 1.
+        let edges = [
+            link(0, 1, 1.0),
+            link(1, 4, 1.0),
+            link(1, 2, 0.5),
+            link(1, 3, 0.5),
+            link(2, 3, 0.5),
+        ];
+        assert_eq!(separate_covers(5, &covers, &edges, false), vec![vec![2, 3]]);
     }
 
     #[test]
