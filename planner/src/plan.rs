@@ -376,7 +376,7 @@ fn overlap_stage(regions: &[Region]) -> (Vec<Arrangement>, Vec<EdgePolygon>) {
         .map(|&g| Arrangement::new(regions, g))
         .collect();
     let polygons = regions
-        .iter()
+        .par_iter()
         .map(|r| EdgePolygon::of_mask(&r.mask))
         .collect();
     (arrangements, polygons)

@@ -248,38 +248,58 @@ impl SelectInput<'_> {
             time_limit_s: s.mip_time_limit_s,
             relative_gap: s.mip_relative_gap,
         };
-        let naive = self.naive_cost();
-        let h = heuristic::solve(&inst)?;
-        let (stances, objective, bound, gap, proven_optimal, mip_solves) = match self.method {
-            Method::Naive => {
-                // The MIP's bound certifies how far the naive plan is from the optimum.
-                let best = mip::solve(&inst, Formulation::CutLoop, Some(&h.route), &limits)?;
-                let sel = Selection::new(Vec::new(), naive.objective, best.bound, false, "naive");
-                (
-                    self.naive_stances(),
-                    naive.objective,
-                    sel.bound,
-                    sel.gap,
-                    false,
-                    best.solves,
-                )
-            }
-            method => {
-                let sel = match method {
-                    Method::Heuristic => h,
-                    Method::MipMtz => mip::solve(&inst, Formulation::Mtz, Some(&h.route), &limits)?,
-                    _ => mip::solve(&inst, Formulation::CutLoop, Some(&h.route), &limits)?,
+        // The naive baseline's cost is independent of the selection: it is computed on the
+        // other core while CBC (single-threaded) solves.
+        let (naive, selected) = rayon::join(
+            || self.naive_cost(),
+            || -> Result<(Selection, Option<Selection>), Error> {
+                let h = heuristic::solve(&inst)?;
+                let exact = match self.method {
+                    Method::Heuristic => None,
+                    Method::MipMtz => Some(mip::solve(
+                        &inst,
+                        Formulation::Mtz,
+                        Some(&h.route),
+                        &limits,
+                    )?),
+                    // The naive plan gets the MIP's bound: how far it is from the optimum.
+                    Method::Mip | Method::Naive => Some(mip::solve(
+                        &inst,
+                        Formulation::CutLoop,
+                        Some(&h.route),
+                        &limits,
+                    )?),
                 };
-                (
-                    self.selected_stances(&sel),
-                    sel.objective,
-                    sel.bound,
-                    sel.gap,
-                    sel.proven_optimal,
-                    sel.solves,
-                )
-            }
-        };
+                Ok((h, exact))
+            },
+        );
+        let (h, exact) = selected?;
+        let (stances, objective, bound, gap, proven_optimal, mip_solves) =
+            match (self.method, exact) {
+                (Method::Naive, Some(best)) => {
+                    let sel =
+                        Selection::new(Vec::new(), naive.objective, best.bound, false, "naive");
+                    (
+                        self.naive_stances(),
+                        naive.objective,
+                        sel.bound,
+                        sel.gap,
+                        false,
+                        best.solves,
+                    )
+                }
+                (_, exact) => {
+                    let sel = exact.unwrap_or(h);
+                    (
+                        self.selected_stances(&sel),
+                        sel.objective,
+                        sel.bound,
+                        sel.gap,
+                        sel.proven_optimal,
+                        sel.solves,
+                    )
+                }
+            };
         let visits: Vec<(Pose2, StanceWork)> = stances
             .iter()
             .map(|st| {
