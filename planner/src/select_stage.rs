@@ -11,6 +11,7 @@ use crate::collision::ParryVehicle;
 use crate::error::Error;
 use crate::ik_sampling::ArmModel;
 use crate::route::arm_moves::ArmMoves;
+use crate::route::geometry::LegEnd;
 use crate::route::time_model::StanceWork;
 use crate::route::{Route, RoutePlanner};
 use crate::selection::baseline::{NaiveCost, naive_cost};
@@ -19,7 +20,7 @@ use crate::selection::{Selection, SelectionInstance, constant_travel_times, heur
 use crate::settings::CostModel;
 use crate::target::PlanningProblem;
 use crate::tolerance_circle::Candidate;
-use crate::travel::TravelMap;
+use crate::travel::{TravelMap, WalkEnd};
 use crate::{Method, Stance};
 use rayon::prelude::*;
 use robot::planar::Pose2;
@@ -109,21 +110,27 @@ impl SelectInput<'_> {
             Pose2::new(c.centre_m[0], c.centre_m[1], c.yaw_rad)
         }));
         poses.push(p.end);
-        let dist_m: Vec<Vec<f64>> = poses
+        // Each node prepared once as the end of its m + 1 walks and legs each way.
+        let walks: Vec<WalkEnd> = poses
+            .par_iter()
+            .map(|p| self.travel.walk_end(p.xy()))
+            .collect();
+        let dist_m: Vec<Vec<f64>> = walks
             .par_iter()
             .map(|a| {
-                poses
+                walks
                     .iter()
-                    .map(|b| self.travel.distance_m(a.xy(), b.xy()))
+                    .map(|b| self.travel.distance_between_m(a, b))
                     .collect()
             })
             .collect();
         let rp = self.route_planner();
         let (travel_time_s, stop_time_s, bonus_base_s) = match s.cost_model {
             CostModel::Route => {
-                let times: Vec<Vec<f64>> = poses
+                let ends: Vec<LegEnd> = poses.par_iter().map(|p| rp.leg_end(p)).collect();
+                let times: Vec<Vec<f64>> = ends
                     .par_iter()
-                    .map(|a| poses.iter().map(|b| rp.leg_time_s(a, b)).collect())
+                    .map(|a| ends.iter().map(|b| rp.leg_time_between_s(a, b)).collect())
                     .collect();
                 let stops = self
                     .in_instance
@@ -242,38 +249,58 @@ impl SelectInput<'_> {
             time_limit_s: s.mip_time_limit_s,
             relative_gap: s.mip_relative_gap,
         };
-        let naive = self.naive_cost();
-        let h = heuristic::solve(&inst)?;
-        let (stances, objective, bound, gap, proven_optimal, mip_solves) = match self.method {
-            Method::Naive => {
-                // The MIP's bound certifies how far the naive plan is from the optimum.
-                let best = mip::solve(&inst, Formulation::CutLoop, Some(&h.route), &limits)?;
-                let sel = Selection::new(Vec::new(), naive.objective, best.bound, false, "naive");
-                (
-                    self.naive_stances(),
-                    naive.objective,
-                    sel.bound,
-                    sel.gap,
-                    false,
-                    best.solves,
-                )
-            }
-            method => {
-                let sel = match method {
-                    Method::Heuristic => h,
-                    Method::MipMtz => mip::solve(&inst, Formulation::Mtz, Some(&h.route), &limits)?,
-                    _ => mip::solve(&inst, Formulation::CutLoop, Some(&h.route), &limits)?,
+        // The naive baseline's cost is independent of the selection: it is computed on the
+        // other core while CBC (single-threaded) solves.
+        let (naive, selected) = rayon::join(
+            || self.naive_cost(),
+            || -> Result<(Selection, Option<Selection>), Error> {
+                let h = heuristic::solve(&inst)?;
+                let exact = match self.method {
+                    Method::Heuristic => None,
+                    Method::MipMtz => Some(mip::solve(
+                        &inst,
+                        Formulation::Mtz,
+                        Some(&h.route),
+                        &limits,
+                    )?),
+                    // The naive plan gets the MIP's bound: how far it is from the optimum.
+                    Method::Mip | Method::Naive => Some(mip::solve(
+                        &inst,
+                        Formulation::CutLoop,
+                        Some(&h.route),
+                        &limits,
+                    )?),
                 };
-                (
-                    self.selected_stances(&sel),
-                    sel.objective,
-                    sel.bound,
-                    sel.gap,
-                    sel.proven_optimal,
-                    sel.solves,
-                )
-            }
-        };
+                Ok((h, exact))
+            },
+        );
+        let (h, exact) = selected?;
+        let (stances, objective, bound, gap, proven_optimal, mip_solves) =
+            match (self.method, exact) {
+                (Method::Naive, Some(best)) => {
+                    let sel =
+                        Selection::new(Vec::new(), naive.objective, best.bound, false, "naive");
+                    (
+                        self.naive_stances(),
+                        naive.objective,
+                        sel.bound,
+                        sel.gap,
+                        false,
+                        best.solves,
+                    )
+                }
+                (_, exact) => {
+                    let sel = exact.unwrap_or(h);
+                    (
+                        self.selected_stances(&sel),
+                        sel.objective,
+                        sel.bound,
+                        sel.gap,
+                        sel.proven_optimal,
+                        sel.solves,
+                    )
+                }
+            };
         let visits: Vec<(Pose2, StanceWork)> = stances
             .iter()
             .map(|st| {
