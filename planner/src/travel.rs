@@ -20,6 +20,10 @@ fn dist(a: [f64; 2], b: [f64; 2]) -> f64 {
     (a[0] - b[0]).hypot(a[1] - b[1])
 }
 
+/// One end of a walk round: the point, whether it has a spur, the outer point, and the
+/// obstacle's vertices it sees with their distances.
+type WalkRoundEnd<'a> = ([f64; 2], bool, [f64; 2], &'a [(usize, f64)]);
+
 /// Distance from `p` to the closed polygon `ring` and its nearest boundary point, m (infinite
 /// and `p` for an empty ring).
 fn nearest_on_ring(ring: &[[f64; 2]], p: [f64; 2]) -> (f64, [f64; 2]) {
@@ -345,8 +349,8 @@ impl TravelMap {
     /// straight segment or the shortest tangent - boundary arc - tangent.
     fn walk_around(
         &self,
-        (a, a_spur, a2, va): ([f64; 2], bool, [f64; 2], &[(usize, f64)]),
-        (b, b_spur, b2, vb): ([f64; 2], bool, [f64; 2], &[(usize, f64)]),
+        (a, a_spur, a2, va): WalkRoundEnd<'_>,
+        (b, b_spur, b2, vb): WalkRoundEnd<'_>,
     ) -> Vec<[f64; 2]> {
         let mut head = vec![a];
         let mut tail = vec![b];
