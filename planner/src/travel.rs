@@ -20,10 +20,6 @@ fn dist(a: [f64; 2], b: [f64; 2]) -> f64 {
     (a[0] - b[0]).hypot(a[1] - b[1])
 }
 
-/// One end of a walk round: the point, whether it has a spur, the outer point, and the
-/// obstacle's vertices it sees with their distances.
-type WalkRoundEnd<'a> = ([f64; 2], bool, [f64; 2], &'a [(usize, f64)]);
-
 /// Distance from `p` to the closed polygon `ring` and its nearest boundary point, m (infinite
 /// and `p` for an empty ring).
 fn nearest_on_ring(ring: &[[f64; 2]], p: [f64; 2]) -> (f64, [f64; 2]) {
@@ -331,10 +327,7 @@ impl TravelMap {
         if self.straight(a.point, b.point) {
             return vec![a.point, b.point];
         }
-        self.walk_around(
-            (a.point, a.spur, a.outer, &a.leaving),
-            (b.point, b.spur, b.outer, &b.arriving),
-        )
+        self.walk_around(a, b)
     }
 
     /// Whether the walk from `a` to `b` is the straight segment.
@@ -344,27 +337,23 @@ impl TravelMap {
             || !self.segment_blocked(a, b)
     }
 
-    /// The walk round from `a` to `b` (each: the point, whether it has a spur, the outer point,
-    /// the vertices it sees with their distances): the spurs, and between the outer points the
-    /// straight segment or the shortest tangent - boundary arc - tangent.
-    fn walk_around(
-        &self,
-        (a, a_spur, a2, va): WalkRoundEnd<'_>,
-        (b, b_spur, b2, vb): WalkRoundEnd<'_>,
-    ) -> Vec<[f64; 2]> {
-        let mut head = vec![a];
-        let mut tail = vec![b];
-        if a_spur {
+    /// The walk round from `a` to `b`: the spurs, and between the outer points the straight
+    /// segment or the shortest tangent - boundary arc - tangent.
+    fn walk_around(&self, a: &WalkEnd, b: &WalkEnd) -> Vec<[f64; 2]> {
+        let (a2, b2) = (a.outer, b.outer);
+        let mut head = vec![a.point];
+        let mut tail = vec![b.point];
+        if a.spur {
             head.push(a2);
         }
-        if b_spur {
+        if b.spur {
             tail.push(b2);
         }
         let mid = if self.segment_blocked(a2, b2) {
             let n = self.obstacle.len();
             let mut best = (f64::INFINITY, 0, 0, 1);
-            for &(u, du) in va {
-                for &(w, dw) in vb {
+            for &(u, du) in &a.leaving {
+                for &(w, dw) in &b.arriving {
                     let (arc, dir) = self.arc(u, w);
                     let d = du + arc + dw;
                     if d < best.0 {
