@@ -8,9 +8,12 @@
 use crate::fall::FallDetector;
 use crate::observer::{Scene, Tap, TrialObserver};
 use anyhow::Context;
+use controller::saturation::SaturationStats;
 use controller::{ControllerSettings, Pose2, StateEstimate, VelocityCommand, WalkingController};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
+use robot::Model;
+use robot::actuators::{ActuatorProfile, Actuators};
 use robot::math::{DVector, Isometry3, Translation3, UnitQuaternion};
 use serde::Serialize;
 use sim::{SimSettings, SimWorld};
@@ -65,6 +68,59 @@ impl WalkTrialConfig {
             controller: ControllerSettings::default(),
             sim: SimSettings::default(),
             trace_every: 0,
+        }
+    }
+}
+
+/// How often and how long a trial's commands asked for more torque than the drives give (load
+/// ratios before the clamp, at the controller's state estimate; see `controller::saturation`).
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct SaturationReport {
+    /// The actuator profile whose limits the drives enforce (`hardware` or `wbc`).
+    pub actuators: ActuatorProfile,
+    /// Control ticks on which some joint's command was above its drive's limit.
+    pub saturated_ticks: usize,
+    /// Those ticks' time, s.
+    pub saturated_s: f64,
+    /// Longest run of consecutive saturated ticks, s.
+    pub longest_run_s: f64,
+    /// Joint of the largest load ratio (empty before the first tick).
+    pub worst_joint: String,
+    /// Largest commanded torque over the drive's limit, before the clamp (an ankle's is its
+    /// linkage's share of the two motors).
+    pub worst_ratio: f64,
+    /// When the largest ratio was commanded, s.
+    pub worst_t_s: f64,
+    /// The joints that saturated, most saturated ticks first: (joint, ticks).
+    pub saturated_joints: Vec<(String, usize)>,
+}
+
+impl SaturationReport {
+    /// The report of `stats` counted at control period `dt_s` for `model`'s joints.
+    pub fn new(model: &Model, actuators: &Actuators, stats: &SaturationStats, dt_s: f64) -> Self {
+        let name = |k: usize| {
+            model
+                .joints
+                .get(k)
+                .map_or(String::new(), |j| j.name.clone())
+        };
+        let mut saturated_joints: Vec<(String, usize)> = stats
+            .saturated_ticks_by_joint
+            .iter()
+            .enumerate()
+            .filter(|(_, n)| **n > 0)
+            .map(|(k, n)| (name(k), *n))
+            .collect();
+        saturated_joints.sort_by(|a, b| b.1.cmp(&a.1).then_with(|| a.0.cmp(&b.0)));
+        Self {
+            actuators: actuators.profile,
+            saturated_ticks: stats.saturated_ticks,
+            saturated_s: stats.saturated_ticks as f64 * dt_s,
+            longest_run_s: stats.longest_run_ticks as f64 * dt_s,
+            worst_joint: stats.worst_joint.map_or(String::new(), name),
+            worst_ratio: stats.worst_ratio,
+            worst_t_s: stats.worst_t_s,
+            saturated_joints,
         }
     }
 }
@@ -137,10 +193,8 @@ pub struct WalkTrialReport {
     pub max_impact_friction_ratio: f64,
     /// The MPC's friction coefficient.
     pub mpc_mu: f64,
-    /// Largest `|commanded torque| / limit` before the actuator clamp.
-    pub max_effort_ratio: f64,
-    /// Largest `|applied torque| / limit` measured by the simulator.
-    pub max_applied_effort_ratio: f64,
+    /// How often and how long the commands asked for more torque than the drives give.
+    pub saturation: SaturationReport,
     /// Steps taken.
     pub steps: usize,
     /// Simulated time over wall time of the whole loop.
@@ -261,8 +315,10 @@ fn walk_rig(
     world
         .set_configuration(q.as_slice(), v.as_slice())
         .context("setting the start state")?;
-    let mut ctl =
-        WalkingController::new(model, cfg.controller.clone()).context("building the controller")?;
+    let actuators = Actuators::new(model, cfg.sim.actuators).context("actuator limits")?;
+    let mut ctl = WalkingController::new(model, cfg.controller.clone())
+        .and_then(|c| c.with_actuators(actuators))
+        .context("building the controller")?;
     match &cfg.task {
         WalkTask::Goal(g) => ctl.set_goal(*g),
         WalkTask::Velocity(c) => ctl.set_velocity_command(*c),
@@ -295,12 +351,10 @@ pub fn run_observed_walk_trial(
     let mut fell = false;
     let mut reached_at: Option<f64> = None;
     let mut contacts = ContactForces::default();
-    let mut max_applied: f64 = 0.0;
     let mut speed_err_sum = 0.0;
     let mut speed_err_n = 0usize;
     let mut trace = Vec::new();
     let max_ticks = (cfg.max_time_s / dt).ceil() as usize;
-    let efforts: Vec<f64> = model.joints.iter().map(|j| j.effort_nm).collect();
     let mut tap = Tap::new(observer, dt);
     tap.scene(|| Scene::open_ground(&model, &cfg.task));
     for tick in 0..max_ticks {
@@ -311,11 +365,6 @@ pub fn run_observed_walk_trial(
         est.q.copy_from(&st.q);
         est.v.copy_from(&st.v);
         contacts.record(st);
-        for (j, tau) in st.tau_applied_nm.iter().enumerate() {
-            if efforts[j] > 0.0 {
-                max_applied = max_applied.max(tau.abs() / efforts[j]);
-            }
-        }
         let pose = st.world_from_base();
         if FallDetector::DEFAULT.has_fallen(&pose) {
             fell = true;
@@ -375,8 +424,7 @@ pub fn run_observed_walk_trial(
         max_friction_ratio: contacts.max_friction_ratio,
         max_impact_friction_ratio: contacts.max_impact_friction_ratio,
         mpc_mu: ctl.mpc_settings().mu,
-        max_effort_ratio: stats.max_effort_ratio,
-        max_applied_effort_ratio: max_applied,
+        saturation: SaturationReport::new(&model, ctl.actuators(), &stats.saturation, dt),
         steps: stats.steps,
         real_time_factor: est.t_s / wall_s.max(1e-9),
         wall_s,

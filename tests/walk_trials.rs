@@ -1,6 +1,7 @@
 //! Walking trials in the simulator (release mode): the Kuavo 4Pro under the centroidal MPC walks to
 //! goals (velocity mode, then single steps onto the goal) and tracks a velocity, within the
-//! friction cone and the torque limits.
+//! friction cone and the torque limits, and the hardware's limits are counted when a walk asks
+//! for more.
 
 use controller::{Pose2, VelocityCommand};
 use inspect::trial::{WalkTask, WalkTrialConfig, WalkTrialReport, run_walk_trial};
@@ -19,11 +20,16 @@ fn check_common(r: &WalkTrialReport) {
         r.mpc_mu,
         r.max_impact_friction_ratio
     );
+    // Under the URDF's (whole-body-controller) limits these walks stay within the drives but for
+    // brief touches of the stance ankle (20 ticks at 1.02-1.03x on the 3 m walk): the ratio is
+    // taken before the clamp, at the controller's state, so a controller that asked for much
+    // more, or for long, fails here.
+    let sat = &r.saturation;
     assert!(
-        r.max_applied_effort_ratio <= 1.0 + 1e-9,
-        "a joint exceeded its torque limit: {}",
-        r.max_applied_effort_ratio
+        sat.saturated_s <= 0.05 && sat.longest_run_s <= 0.02 && sat.worst_ratio <= 1.1,
+        "commands above the drives' limits: {sat:#?}"
     );
+    assert!(sat.worst_ratio > 0.0, "{sat:#?}");
 }
 
 fn goal(x: f64, y: f64, yaw: f64, max_time_s: f64) -> WalkTrialReport {
@@ -129,4 +135,32 @@ fn same_seed_same_trial() {
     let b = goal(0.3, 0.0, 0.0, 2.0);
     assert_eq!(a.final_base, b.final_base);
     assert_eq!(a.steps, b.steps);
+}
+
+/// A walk that asks for more than the hardware gives, on purpose: 0.4 m/s from standing (the
+/// speed-up loads the stance ankle past its linkage's two motors). Saturation is counted before
+/// the clamp, the drives hold the applied torques to the limits, and the robot walks on.
+#[test]
+fn hardware_limits_saturate_and_are_counted() {
+    let mut cfg = WalkTrialConfig::new(WalkTask::Velocity(VelocityCommand {
+        vx_mps: 0.4,
+        vy_mps: 0.0,
+        yaw_rate_radps: 0.0,
+    }));
+    cfg.seed = 1;
+    cfg.max_time_s = 6.0;
+    cfg.sim.actuators = robot::actuators::ActuatorProfile::Hardware;
+    let hw = run_walk_trial(&cfg).expect("trial runs");
+    cfg.sim.actuators = robot::actuators::ActuatorProfile::Wbc;
+    let wbc = run_walk_trial(&cfg).expect("trial runs");
+    let (s, w) = (&hw.saturation, &wbc.saturation);
+    eprintln!("hardware {s:#?}\nwbc {w:#?}");
+    assert!(!hw.fell && !wbc.fell);
+    assert!(s.saturated_ticks > 0 && s.worst_ratio > 1.0, "{s:#?}");
+    assert!(s.worst_ratio > w.worst_ratio);
+    assert!(!s.worst_joint.is_empty());
+    assert!(s.longest_run_s > 0.0 && s.longest_run_s <= s.saturated_s + 1e-12);
+    let per_joint: usize = s.saturated_joints.iter().map(|(_, n)| n).sum();
+    assert!(per_joint >= s.saturated_ticks);
+    assert!(s.saturated_joints.iter().any(|(j, _)| *j == s.worst_joint));
 }

@@ -8,6 +8,7 @@
 //! - [`mpc`]: the convex centroidal MPC on Clarabel (50 Hz, 10 x 0.1 s);
 //! - [`single_step`]: the single-step planner near a stance goal (footholds onto the exact pose);
 //! - [`wbc`]: the 1 kHz low level (stance torques `-J^T W` + RNEA feed-forward + joint PD);
+//! - [`saturation`]: the drives' limits on the final commands, and saturation counts;
 //! - [`navigation`]: the route follower that tracks the planner's timed legs (omnidirectional);
 //! - [`walking`]: [`WalkingController`], which runs them all from a [`StateEstimate`];
 //! - [`arm`]: arm reaching at a stance (IK from the measured base, min-jerk move, hold, return);
@@ -24,6 +25,7 @@ pub mod gait;
 pub mod leg_ik;
 pub mod mpc;
 pub mod navigation;
+pub mod saturation;
 pub mod settings;
 pub mod single_step;
 pub mod swing;

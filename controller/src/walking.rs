@@ -18,12 +18,14 @@ use crate::mpc::{
     CentroidalProblem, MpcNode, MpcSettings, MpcSolution, MpcSolver, MpcStats, MpcWeights, NX,
 };
 use crate::navigation::{CommandLimits, RouteFollower};
+use crate::saturation::{DriveLimiter, SaturationStats};
 use crate::settings::ControllerSettings;
 use crate::single_step::{Footstep, SingleStepPlanner, SingleStepSettings, StandingFeet};
 use crate::swing::SwingTrajectory;
 use crate::types::{Foot, StateEstimate, VelocityCommand, wrap_angle_rad};
 use crate::velocity_planner::{VelocityPlanner, VelocityPlannerSettings};
-use crate::wbc::{LowLevelGains, LowLevelInput, TorqueReport, joint_commands};
+use crate::wbc::{LowLevelGains, LowLevelInput, joint_commands};
+use robot::actuators::{ActuatorProfile, Actuators};
 use robot::math::{Isometry3, Translation3, UnitQuaternion, Vector3, Vector6};
 use robot::na::Vector2;
 use robot::planar::Pose2;
@@ -38,10 +40,9 @@ pub struct WalkingStats {
     pub mpc: MpcStats,
     /// Control ticks run.
     pub ticks: usize,
-    /// Ticks on which some feed-forward torque was clamped to its limit.
-    pub ticks_ff_clamped: usize,
-    /// Largest `|commanded torque| / limit` seen (at the measured state, before the actuator clamp).
-    pub max_effort_ratio: f64,
+    /// How often and how long the commands asked for more than the drives give (ratios before
+    /// the clamp, at the estimate).
+    pub saturation: SaturationStats,
     /// Steps (swings) completed.
     pub steps: usize,
 }
@@ -127,6 +128,7 @@ pub struct WalkingController {
     yaw_ref_rad: Option<f64>,
     arm_q_ref: Vec<f64>,
     stats: WalkingStats,
+    limiter: DriveLimiter,
     last_problem: Option<CentroidalProblem>,
     mode: GoalMode,
     route: Option<RouteFollower>,
@@ -267,6 +269,7 @@ impl WalkingController {
             yaw_ref_rad: None,
             arm_q_ref: vec![0.0; 14],
             stats: WalkingStats::default(),
+            limiter: DriveLimiter::new(Actuators::new(model, ActuatorProfile::Wbc)?),
             last_problem: None,
             mode: GoalMode::Velocity,
             route: None,
@@ -415,8 +418,35 @@ impl WalkingController {
         })
     }
 
-    /// One control tick: returns the 26 joint commands (model joint order).
+    /// One control tick: returns the 26 joint commands (model joint order) within the drives'
+    /// limits.
     pub fn step(&mut self, est: &StateEstimate) -> crate::Result<Vec<JointCommand>> {
+        let mut commands = self.desired_commands(est)?;
+        self.limit_commands(est, &mut commands);
+        Ok(commands)
+    }
+
+    /// The drives' limits the commands are held to.
+    pub fn actuators(&self) -> &Actuators {
+        self.limiter.actuators()
+    }
+
+    /// Holds the commands to `actuators`' limits instead of the model's URDF limits (the
+    /// default).
+    pub fn with_actuators(mut self, actuators: Actuators) -> crate::Result<Self> {
+        if actuators.len() != self.model.n_joints() {
+            return Err(crate::Error::DimensionMismatch {
+                what: "actuators",
+                expected: self.model.n_joints(),
+                got: actuators.len(),
+            });
+        }
+        self.limiter = DriveLimiter::new(actuators);
+        Ok(self)
+    }
+
+    /// One control tick before the drives' limits: the 26 joint commands the controller wants.
+    pub fn desired_commands(&mut self, est: &StateEstimate) -> crate::Result<Vec<JointCommand>> {
         est.check(self.model.nq, self.model.nv)?;
         let t = est.t_s;
         let kin = self.kinematics(est)?;
@@ -449,14 +479,17 @@ impl WalkingController {
             q_ref_rad: refs.q_ref,
             qd_ref_radps: refs.qd_ref,
         };
-        let (cmds, report): (Vec<JointCommand>, TorqueReport) =
-            joint_commands(&self.model, &input, &self.gains, q, v);
         self.stats.ticks += 1;
-        if report.clamped_ff > 0 {
-            self.stats.ticks_ff_clamped += 1;
-        }
-        self.stats.max_effort_ratio = self.stats.max_effort_ratio.max(report.max_effort_ratio);
-        Ok(cmds)
+        Ok(joint_commands(&self.model, &input, &self.gains))
+    }
+
+    /// Applies the drives' limits to a tick's final commands (the walking controller's, with any
+    /// arm commands written over them) and counts their saturation at the estimate
+    /// ([`crate::saturation`]). [`WalkingController::step`] calls it; a caller that edits the
+    /// commands of [`WalkingController::desired_commands`] calls it once per tick itself.
+    pub fn limit_commands(&mut self, est: &StateEstimate, commands: &mut [JointCommand]) {
+        self.limiter
+            .apply(&self.model, est, commands, &mut self.stats.saturation);
     }
 
     /// On the first tick: the standing feet and CoM offset the single steps and the MPC's

@@ -2,8 +2,9 @@
 //!
 //! `tau_ff = h(q, v)_j - sum_{stance i} J_i^T W_i` (RNEA with zero acceleration gives gravity and
 //! Coriolis; `W_i` is the wrench the ground must exert on sole `i`, `J_i` its sole Jacobian in
-//! world-aligned axes), clamped to the torque limits, plus joint PD about the references (swing
-//! foot by IK, stance legs toward the upright torso at its nominal height, arms at a nominal pose).
+//! world-aligned axes), plus joint PD about the references (swing foot by IK, stance legs toward
+//! the upright torso at its nominal height, arms at a nominal pose). The drives' limits are applied
+//! afterwards, to the tick's final commands ([`crate::saturation`]).
 //! A weighted QP whole-body controller is the next step (DESIGN.md section 5).
 
 use robot::math::{DVector, Matrix6xX, Vector6};
@@ -58,26 +59,15 @@ pub struct LowLevelInput {
     pub qd_ref_radps: Vec<f64>,
 }
 
-/// Per-tick torque bookkeeping.
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct TorqueReport {
-    /// Joints whose feed-forward torque had to be clamped.
-    pub clamped_ff: usize,
-    /// Largest `|tau_total| / effort` over the joints at the measured state (before the actuator clamp).
-    pub max_effort_ratio: f64,
-}
-
 /// Leg joint ranges in model joint order: left 0..6, right 6..12; arms 12..26.
 const LEG_JOINTS: usize = 6;
 
-/// Builds the 26 joint commands. `q`, `v` are the measured state (for the torque report).
+/// Builds the 26 joint commands (before the drives' limits).
 pub fn joint_commands(
     model: &Model,
     input: &LowLevelInput,
     gains: &LowLevelGains,
-    q: &[f64],
-    v: &[f64],
-) -> (Vec<JointCommand>, TorqueReport) {
+) -> Vec<JointCommand> {
     let nj = model.joints.len();
     let mut tau_ff: Vec<f64> = (0..nj)
         .map(|j| input.nonlinear_effects[model.joints[j].idx_v])
@@ -89,9 +79,8 @@ pub fn joint_commands(
             tau_ff[j] -= col.dot(w);
         }
     }
-    let mut report = TorqueReport::default();
     let mut out = Vec::with_capacity(nj);
-    for (j, joint) in model.joints.iter().enumerate() {
+    for (j, &ff) in tau_ff.iter().enumerate() {
         let (kp, kd) = if j < 2 * LEG_JOINTS {
             let leg = j / LEG_JOINTS;
             let k = j % LEG_JOINTS;
@@ -103,27 +92,13 @@ pub fn joint_commands(
         } else {
             (gains.kp_arm, gains.kd_arm)
         };
-        let lim = joint.effort_nm;
-        let ff = if lim > 0.0 {
-            tau_ff[j].clamp(-lim, lim)
-        } else {
-            tau_ff[j]
-        };
-        if ff != tau_ff[j] {
-            report.clamped_ff += 1;
-        }
-        let cmd = JointCommand {
+        out.push(JointCommand {
             tau_ff_nm: ff,
             q_ref_rad: input.q_ref_rad[j],
             qd_ref_radps: input.qd_ref_radps[j],
             kp_nm_per_rad: kp,
             kd_nm_s_per_rad: kd,
-        };
-        if lim > 0.0 {
-            let tau = cmd.torque_nm(q[joint.idx_q], v[joint.idx_v]);
-            report.max_effort_ratio = report.max_effort_ratio.max(tau.abs() / lim);
-        }
-        out.push(cmd);
+        });
     }
-    (out, report)
+    out
 }

@@ -1,6 +1,7 @@
 //! [`SimSettings`]: time step, solver, contact and actuator parameters of a [`crate::SimWorld`].
 
 use crate::error::Error;
+use robot::actuators::ActuatorProfile;
 use robot::math::Vector3;
 
 /// Parameters of the simulated world. Public fields with units and defaults; [`SimSettings::validate`]
@@ -28,6 +29,8 @@ pub struct SimSettings {
     pub contact_threshold_n: f64,
     /// Frame reported as the end effector (the scanner's mount). Default `zarm_r7_end_effector`.
     pub end_effector_frame: String,
+    /// The drives' torque and velocity limits. Default the URDF's (`wbc`).
+    pub actuators: ActuatorProfile,
 }
 
 impl Default for SimSettings {
@@ -43,6 +46,7 @@ impl Default for SimSettings {
             allowed_penetration_m: 0.0002,
             contact_threshold_n: 1.0,
             end_effector_frame: robot::arm_poses::ArmSide::Right.hand_frame().to_string(),
+            actuators: ActuatorProfile::Wbc,
         }
     }
 }

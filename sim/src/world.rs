@@ -12,6 +12,7 @@ use crate::robot_builder::{
 use crate::sensors::{FootContact, SimState, VehicleContact};
 use crate::settings::SimSettings;
 use rapier3d_f64::prelude::*;
+use robot::actuators::Actuators;
 use robot::math::{DVector, Isometry3, Vector3, Vector6};
 use robot::na::Vector2;
 use robot::{JointCommand, Model, PlacedShape};
@@ -32,8 +33,13 @@ pub struct SimWorld {
     vehicle: Vec<ColliderHandle>,
     ee_frame: usize,
     commands: Vec<JointCommand>,
+    /// The drives' torque and velocity limits.
+    actuators: Actuators,
     /// Feed-forward torque actually applied in the last step (after the clamp), N m.
     tau_ff_applied_nm: Vec<f64>,
+    /// Bound of each joint's PD motor in the last step, N m (what the feed-forward, the ankle
+    /// linkage and the velocity limit left of the drive's peak).
+    pd_bound_nm: Vec<f64>,
     base_force_n: Vector3<f64>,
     t_s: f64,
     state: SimState,
@@ -43,10 +49,12 @@ impl SimWorld {
     /// Builds the world: ground with the settings' friction and the robot of `model` (one rigid body
     /// per model body with its inertia and collision primitives, multibody revolute joints with
     /// position limits, self-contacts off, `can_sleep(false)`, armature and damping from the
-    /// settings). The robot starts at the neutral configuration one metre up; call
-    /// [`SimWorld::set_configuration`] before stepping.
+    /// settings) and its drives' limits from the settings' actuator profile. The robot starts at
+    /// the neutral configuration one metre up; call [`SimWorld::set_configuration`] before
+    /// stepping.
     pub fn new(model: &Model, settings: &SimSettings) -> Result<SimWorld, Error> {
         settings.validate()?;
+        let actuators = Actuators::new(model, settings.actuators)?;
         let ee_frame = model.frame_id(&settings.end_effector_frame)?;
         let mut physics = PhysicsWorld {
             gravity: to_glam(&settings.gravity_mps2),
@@ -83,7 +91,9 @@ impl SimWorld {
             vehicle: Vec::new(),
             ee_frame,
             commands: vec![JointCommand::default(); n],
+            actuators,
             tau_ff_applied_nm: vec![0.0; n],
+            pd_bound_nm: vec![0.0; n],
             base_force_n: Vector3::zeros(),
             t_s: 0.0,
             state: empty_state(model),
@@ -239,6 +249,7 @@ impl SimWorld {
             gv[self.robot.dofs[k]] = v[j.idx_v];
         }
         self.tau_ff_applied_nm.fill(0.0);
+        self.pd_bound_nm.fill(0.0);
         self.state = self.measure(false);
         Ok(())
     }
@@ -255,11 +266,16 @@ impl SimWorld {
 
     /// Advances one physics step of `dt_s` under `commands` (one per model joint, model order).
     ///
-    /// Each joint gets its feed-forward torque, clamped to `effort_nm`, as an equal and opposite
-    /// pair of torques on its child and parent link, plus Rapier's implicit (backward-Euler)
-    /// ForceBased PD motor `kp (q_ref - q) + kd (qd_ref - qd)` whose bound is what the
-    /// feed-forward leaves of the limit, `effort_nm - |tau_ff|`, so that the total never exceeds
-    /// the joint's torque limit. With `kp = kd = 0` the motor axis is removed (pure torque).
+    /// Each joint gets its feed-forward torque, clamped into its drive's limits
+    /// ([`Actuators::clamp_torques`]: the peak torque, and each ankle linkage's shared budget), as
+    /// an equal and opposite pair of torques on its child and parent link, plus Rapier's implicit
+    /// (backward-Euler) ForceBased PD motor `kp (q_ref - q) + kd (qd_ref - qd)` whose bound is what
+    /// the feed-forward leaves of the limit (`peak - |tau_ff|`; an ankle pair splits what is left
+    /// of its budget evenly), so that the total never exceeds what the drives give. A joint at or
+    /// past its velocity limit gets no torque that would speed it further: a feed-forward in the
+    /// direction of motion is dropped, and so is the motor when its torque at the state measured
+    /// before the step pushes that way. With `kp = kd = 0` the motor axis is removed (pure
+    /// torque).
     pub fn step(&mut self, commands: &[JointCommand]) -> Result<&SimState, Error> {
         check_len("commands", commands.len(), self.model.n_joints())?;
         for c in commands {
@@ -291,12 +307,11 @@ impl SimWorld {
             rb.reset_torques(false);
             rb.reset_forces(false);
         }
+        self.drive_limits(commands);
         // Feed-forward torques as child/parent pairs; motors for the PD part.
         for (k, j) in self.model.joints.iter().enumerate() {
             let c = &commands[k];
-            let limit = j.effort_nm.abs();
-            let ff = c.tau_ff_nm.clamp(-limit, limit);
-            self.tau_ff_applied_nm[k] = ff;
+            let ff = self.tau_ff_applied_nm[k];
             let child = self.robot.bodies[j.body];
             let parent = self.robot.bodies[self.model.bodies[j.body].parent.expect("parent")];
             let axis = rot_from_glam(*self.physics.bodies[child].rotation()) * j.axis.into_inner();
@@ -318,7 +333,7 @@ impl SimWorld {
                         c.kp_nm_per_rad,
                         c.kd_nm_s_per_rad,
                     )
-                    .set_motor_max_force(JointAxis::AngX, (limit - ff.abs()).max(0.0));
+                    .set_motor_max_force(JointAxis::AngX, self.pd_bound_nm[k]);
             } else {
                 data.motor_axes.remove(JointAxesMask::ANG_X);
             }
@@ -331,6 +346,43 @@ impl SimWorld {
         self.t_s += self.settings.dt_s;
         self.state = self.measure(true);
         Ok(&self.state)
+    }
+
+    /// Fills the feed-forward torques and the PD motors' bounds of the next step from
+    /// `commands` and the drives' limits (see [`SimWorld::step`]).
+    fn drive_limits(&mut self, commands: &[JointCommand]) {
+        let act = &self.actuators;
+        for (ff, c) in self.tau_ff_applied_nm.iter_mut().zip(commands) {
+            *ff = c.tau_ff_nm;
+        }
+        act.clamp_torques(&mut self.tau_ff_applied_nm);
+        for (k, bound) in self.pd_bound_nm.iter_mut().enumerate() {
+            *bound = (act.peak_torque_nm[k] - self.tau_ff_applied_nm[k].abs()).max(0.0);
+        }
+        for a in &act.ankles {
+            let (p, r) = (a.pitch_joint, a.roll_joint);
+            let used = self.tau_ff_applied_nm[p].abs() + self.tau_ff_applied_nm[r].abs();
+            let each = (0.5 * (2.0 * a.motor_peak_nm - used)).max(0.0);
+            self.pd_bound_nm[p] = self.pd_bound_nm[p].min(each);
+            self.pd_bound_nm[r] = self.pd_bound_nm[r].min(each);
+        }
+        let (q, v) = (&self.state.q, &self.state.v);
+        for (k, j) in self.model.joints.iter().enumerate() {
+            let qd = v[j.idx_v];
+            if qd.abs() < act.velocity_radps[k] {
+                continue;
+            }
+            let ff = &mut self.tau_ff_applied_nm[k];
+            if *ff * qd > 0.0 {
+                *ff = 0.0;
+            }
+            let c = &commands[k];
+            let pd = c.kp_nm_per_rad * (c.q_ref_rad - q[j.idx_q])
+                + c.kd_nm_s_per_rad * (c.qd_ref_radps - qd);
+            if pd * qd > 0.0 {
+                self.pd_bound_nm[k] = 0.0;
+            }
+        }
     }
 
     /// The state measured after the last step (or after the last `set_configuration`).
@@ -401,7 +453,7 @@ impl SimWorld {
             v[j.idx_v] = vk;
             let c = &self.commands[k];
             let ff = self.tau_ff_applied_nm[k];
-            let bound = (j.effort_nm.abs() - ff.abs()).max(0.0);
+            let bound = self.pd_bound_nm[k];
             let pd = if c.kp_nm_per_rad > 0.0 || c.kd_nm_s_per_rad > 0.0 {
                 (c.kp_nm_per_rad * (c.q_ref_rad - qk) + c.kd_nm_s_per_rad * (c.qd_ref_radps - vk))
                     .clamp(-bound, bound)

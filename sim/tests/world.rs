@@ -320,3 +320,56 @@ fn crossed_lower_legs_touch_and_standing_legs_do_not() {
     assert!(s.shanks_in_contact);
     assert!(w.shanks_in_contact());
 }
+
+/// The hardware profile's drives: an ankle's pitch and roll share two motors (|pitch| + |roll| <=
+/// 54 N m), a wrist has its 14.1 N m peak, and a joint past its velocity limit gets no torque that
+/// would speed it further, while a braking torque still acts.
+#[test]
+fn hardware_drives_couple_the_ankle_and_cut_torque_past_the_velocity_limit() {
+    let m = kuavo();
+    let settings = SimSettings {
+        gravity_mps2: Vector3::zeros(),
+        actuators: robot::actuators::ActuatorProfile::Hardware,
+        ..Default::default()
+    };
+    let mut w = SimWorld::new(&m, &settings).unwrap();
+    let mut q = robot::neutral(&m);
+    q[2] = 3.0;
+    w.set_configuration(q.as_slice(), &vec![0.0; m.nv]).unwrap();
+    let pitch = m.joint_id("leg_l5_joint").unwrap();
+    let roll = m.joint_id("leg_l6_joint").unwrap();
+    let wrist = m.joint_id("zarm_r5_joint").unwrap();
+    let mut cmds = vec![JointCommand::default(); m.n_joints()];
+    cmds[pitch].tau_ff_nm = 40.0;
+    cmds[roll].tau_ff_nm = -40.0;
+    cmds[wrist].tau_ff_nm = 100.0;
+    let s = w.step(&cmds).unwrap().clone();
+    assert!((s.tau_applied_nm[pitch] - 27.0).abs() < 1e-12);
+    assert!((s.tau_applied_nm[roll] + 27.0).abs() < 1e-12);
+    assert_eq!(s.tau_applied_nm[wrist], 14.1);
+    // The same wrist moving at 11 rad/s, past its 10 rad/s limit.
+    let mut v = vec![0.0; m.nv];
+    v[m.joints[wrist].idx_v] = 11.0;
+    w.set_configuration(q.as_slice(), &v).unwrap();
+    let mut cmds = vec![JointCommand::default(); m.n_joints()];
+    cmds[wrist].tau_ff_nm = 5.0;
+    let s = w.step(&cmds).unwrap().clone();
+    assert_eq!(s.tau_applied_nm[wrist], 0.0, "no torque with the motion");
+    w.set_configuration(q.as_slice(), &v).unwrap();
+    cmds[wrist].tau_ff_nm = -5.0;
+    let s = w.step(&cmds).unwrap().clone();
+    assert_eq!(s.tau_applied_nm[wrist], -5.0, "braking torque acts");
+    // The URDF profile lets the same joint be driven at 11 rad/s (its limit is 21.7 rad/s).
+    let mut w = SimWorld::new(
+        &m,
+        &SimSettings {
+            gravity_mps2: Vector3::zeros(),
+            ..Default::default()
+        },
+    )
+    .unwrap();
+    w.set_configuration(q.as_slice(), &v).unwrap();
+    cmds[wrist].tau_ff_nm = 5.0;
+    let s = w.step(&cmds).unwrap().clone();
+    assert_eq!(s.tau_applied_nm[wrist], 5.0);
+}

@@ -63,3 +63,21 @@ mod tests {
         assert!(check_simulated_time("max-time", 60.0).is_ok());
     }
 }
+
+/// `--actuators`: which limits the drives enforce.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum ActuatorArg {
+    /// The URDF's limits (Leju's whole-body-controller torques, the URDF's velocities).
+    Wbc,
+    /// The hardware's peak torques and velocity limits, each ankle on two motors.
+    Hardware,
+}
+
+impl From<ActuatorArg> for robot::actuators::ActuatorProfile {
+    fn from(a: ActuatorArg) -> Self {
+        match a {
+            ActuatorArg::Wbc => Self::Wbc,
+            ActuatorArg::Hardware => Self::Hardware,
+        }
+    }
+}

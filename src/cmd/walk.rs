@@ -1,8 +1,8 @@
-//! `inspect walk --to X,Y[,YAW] [--seed S] [--json] [--single-step | --no-single-step] [--record
-//! FILE.rrd]`: a headless walking trial from the standing start to a goal, in velocity mode with
-//! (by default) the single-step planner near the goal.
+//! `inspect walk --to X,Y[,YAW] [--seed S] [--json] [--single-step | --no-single-step]
+//! [--actuators wbc|hardware] [--record FILE.rrd]`: a headless walking trial from the standing
+//! start to a goal, in velocity mode with (by default) the single-step planner near the goal.
 
-use super::args::{check_simulated_time, parse_pose};
+use super::args::{ActuatorArg, check_simulated_time, parse_pose};
 use inspect::trial::{WalkTask, WalkTrialConfig, run_observed_walk_trial};
 use std::process::ExitCode;
 
@@ -31,6 +31,10 @@ pub struct Args {
     /// Velocity mode only: stop wherever the gait comes to rest (the ablation's baseline).
     #[arg(long, overrides_with = "single_step")]
     pub no_single_step: bool,
+    /// Actuator limits the drives enforce: the URDF's whole-body-controller limits, or the
+    /// hardware's peak torques, velocity limits and ankle linkages.
+    #[arg(long, value_enum, default_value = "wbc")]
+    pub actuators: ActuatorArg,
     /// Write a 3D recording of the trial for the Rerun viewer to this file (`rerun FILE.rrd`);
     /// needs a build with `--features rerun`.
     #[arg(long, value_name = "FILE.rrd")]
@@ -46,6 +50,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     cfg.max_time_s = args.max_time;
     cfg.trace_every = args.trace_every;
     cfg.controller.single_step_enabled = !args.no_single_step;
+    cfg.sim.actuators = args.actuators.into();
     let mut recorder = super::record::open(args.record.as_deref(), "walk")?;
     let r = run_observed_walk_trial(&cfg, super::record::observer(&mut recorder))?;
     let recorded = super::record::finish(recorder, args.record.as_deref())?;
@@ -75,9 +80,16 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
             "contact         max |f_t|/f_n {:.3} sustained, {:.3} in touch-down impacts (MPC mu {})",
             r.max_friction_ratio, r.max_impact_friction_ratio, r.mpc_mu
         );
+        let sat = &r.saturation;
         println!(
-            "torque          max |tau|/limit commanded {:.2}, applied {:.2}",
-            r.max_effort_ratio, r.max_applied_effort_ratio
+            "torque          {} limits: {} saturated ticks ({:.3} s, longest {:.3} s); worst {:.2}x on {} at {:.2} s",
+            sat.actuators,
+            sat.saturated_ticks,
+            sat.saturated_s,
+            sat.longest_run_s,
+            sat.worst_ratio,
+            sat.worst_joint,
+            sat.worst_t_s
         );
         println!(
             "real-time       {:.2}x ({:.1} s wall)",

@@ -315,6 +315,7 @@ fn rig<'a>(
     // The simulator reports the scanner's hand, so the errors are measured on the arm that scans.
     let sim_settings = SimSettings {
         end_effector_frame: hand.to_string(),
+        actuators: sc.robot.actuators,
         ..s.sim.clone()
     };
     let mut world = SimWorld::new(model, &sim_settings)?;
@@ -336,7 +337,8 @@ fn rig<'a>(
     robot::configuration::set_base_pose(q.as_mut_slice(), &base);
     let v = DVector::zeros(model.nv);
     world.set_configuration(q.as_slice(), v.as_slice())?;
-    let ctl = WalkingController::new(&loaded, ctl_settings.clone())?;
+    let actuators = robot::actuators::Actuators::new(model, sc.robot.actuators)?;
+    let ctl = WalkingController::new(&loaded, ctl_settings.clone())?.with_actuators(actuators)?;
     let arm_settings = ArmReachSettings::from_controller(&ctl_settings);
     let arm = ArmReach::new(model, hand, hand_from_tool, arm_settings.clone())?;
     let commander = ArmCommander::new(loaded.clone(), arm.joints(), &arm_settings)?;
@@ -765,6 +767,12 @@ pub fn execute_observed_trial(
             median_s: stats.mpc.solve_time_quantile_s(0.5),
             p99_s: stats.mpc.solve_time_quantile_s(0.99),
         },
+        saturation: crate::trial::SaturationReport::new(
+            model,
+            r.ctl.actuators(),
+            &stats.saturation,
+            cfg.settings.sim.dt_s,
+        ),
         steps: stats.steps,
         sim_time_s: r.est.t_s,
         real_time_factor: r.est.t_s / loop_wall_s.max(1e-9),

@@ -252,6 +252,8 @@ pub struct InspectionReport {
     pub body_contacts: ContactReport,
     /// MPC statistics.
     pub mpc: MpcReport,
+    /// How often and how long the commands asked for more torque than the drives give.
+    pub saturation: crate::trial::SaturationReport,
     /// Steps taken.
     pub steps: usize,
     /// Simulated time, s.

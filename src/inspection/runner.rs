@@ -127,7 +127,7 @@ impl Runner<'_> {
         if self.tick >= self.max_ticks {
             return Ok(Err(Stop::TimeLimit));
         }
-        let mut cmds: Vec<JointCommand> = self.ctl.step(&self.est)?;
+        let mut cmds: Vec<JointCommand> = self.ctl.desired_commands(&self.est)?;
         if let Some(sample) = arm {
             self.commander.write_commands(
                 self.est.q.as_slice(),
@@ -136,6 +136,7 @@ impl Runner<'_> {
                 &mut cmds,
             )?;
         }
+        self.ctl.limit_commands(&self.est, &mut cmds);
         let st = self.world.step(&cmds)?;
         self.tick += 1;
         self.tap.after_step(self.tick, st, &self.ctl, self.stance);

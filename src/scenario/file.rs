@@ -6,6 +6,7 @@ use super::types::{
 };
 use controller::ControllerSettings;
 use planner::PlannerSettings;
+use robot::actuators::ActuatorProfile;
 use robot::arm_poses::ArmSide;
 use robot::na::Vector3;
 use robot::planar::Pose2;
@@ -218,6 +219,12 @@ pub(crate) struct RobotFile {
     pub scanner_mass_kg: f64,
     #[serde(default = "default_tool_file")]
     pub tool_offset: PoseFile,
+    #[serde(default, skip_serializing_if = "is_wbc")]
+    pub actuators: ActuatorProfile,
+}
+
+fn is_wbc(p: &ActuatorProfile) -> bool {
+    *p == ActuatorProfile::Wbc
 }
 
 /// `[robot]` with every key optional, decoded key by key so that each bad key is reported.
@@ -230,6 +237,7 @@ pub(crate) struct RobotFileLoose {
     pub scanner_arm: Option<ArmSide>,
     pub scanner_mass_kg: Option<f64>,
     pub tool_offset: Option<PoseFile>,
+    pub actuators: Option<ActuatorProfile>,
 }
 
 /// `[[targets]]` with every key optional (for key-by-key error reports).
@@ -325,6 +333,7 @@ impl RobotSetup {
             scanner_arm: self.scanner_arm,
             scanner_mass_kg: self.scanner_mass_kg,
             tool_offset: PoseFile::from(&self.tool_offset),
+            actuators: self.actuators,
         }
     }
 }

@@ -569,6 +569,7 @@ impl Loader<'_, '_, '_> {
             tool_offset: loose
                 .tool_offset
                 .unwrap_or_else(|| PoseFile::from(&default_tool_offset())),
+            actuators: loose.actuators.unwrap_or_default(),
         };
         let urdf_path = self.base_dir.join(&rf.urdf);
         if urdf_given && let Err(problem) = check_regular(&urdf_path, MAX_URDF_FILE_BYTES) {
@@ -610,6 +611,7 @@ impl Loader<'_, '_, '_> {
             scanner_arm: rf.scanner_arm,
             scanner_mass_kg: rf.scanner_mass_kg,
             tool_offset: tool,
+            actuators: rf.actuators,
         })
     }
 }
@@ -630,5 +632,6 @@ fn placeholder_robot() -> RobotSetup {
         scanner_arm: Default::default(),
         scanner_mass_kg: 0.0,
         tool_offset: super::file::default_tool_offset(),
+        actuators: Default::default(),
     }
 }

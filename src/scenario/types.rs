@@ -241,6 +241,8 @@ pub struct RobotSetup {
     pub scanner_mass_kg: f64,
     /// Scanner tool frame in the hand frame ([`RobotSetup::hand_frame`]).
     pub tool_offset: Pose3,
+    /// Actuator limits the drives enforce (`actuators = "wbc"`, the default, or `"hardware"`).
+    pub actuators: robot::actuators::ActuatorProfile,
 }
 
 impl RobotSetup {
