@@ -52,6 +52,64 @@ pub struct WalkTrialConfig {
     pub sim: SimSettings,
     /// Record a trace sample every this many ticks (0 = no trace). Default 0.
     pub trace_every: usize,
+    /// Pushes on the base during the trial (disturbances). Default none.
+    pub pushes: Vec<Push>,
+    /// The simulated robot's link masses and rotational inertias are this multiple of the
+    /// model's, while the controller keeps the nominal model (a mass error). Default 1.
+    pub mass_scale: f64,
+    /// An unmodelled payload in the right hand (frame [`PAYLOAD_FRAME`], at the scanner's
+    /// offset [`crate::scenario::default_tool_offset`]), kg; the controller does not know it.
+    /// Default 0 (none).
+    pub payload_kg: f64,
+    /// [`WalkTrialReport::mean_velocity_heading`] averages from this simulated time on, s.
+    /// Default 2.
+    pub velocity_window_start_s: f64,
+}
+
+/// The frame the payload of [`WalkTrialConfig::payload_kg`] hangs on: the right hand.
+pub const PAYLOAD_FRAME: &str = "zarm_r7_end_effector";
+
+/// The frame a push's force is given in.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum PushFrame {
+    /// The world frame.
+    World,
+    /// The base's heading frame (x forward, y left, z up), rotated with the base's yaw at each
+    /// tick of the push.
+    Heading,
+}
+
+/// A constant force on the base's centre of mass over an interval of the trial.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, serde::Deserialize)]
+pub struct Push {
+    /// Simulated time at which the push starts, s.
+    pub start_s: f64,
+    /// How long it lasts, s.
+    pub duration_s: f64,
+    /// The force, N, in `frame`.
+    pub force_n: [f64; 3],
+    /// The frame of `force_n`.
+    pub frame: PushFrame,
+}
+
+impl Push {
+    /// Whether the push acts on the physics step that starts at `t_s`.
+    pub fn active_at(&self, t_s: f64) -> bool {
+        t_s >= self.start_s && t_s < self.start_s + self.duration_s
+    }
+
+    /// The force in the world for a base heading of `yaw_rad`, N.
+    pub fn force_in_world_n(&self, yaw_rad: f64) -> robot::math::Vector3<f64> {
+        let [x, y, z] = self.force_n;
+        match self.frame {
+            PushFrame::World => robot::math::Vector3::new(x, y, z),
+            PushFrame::Heading => {
+                let (s, c) = yaw_rad.sin_cos();
+                robot::math::Vector3::new(c * x - s * y, s * x + c * y, z)
+            }
+        }
+    }
 }
 
 impl WalkTrialConfig {
@@ -68,8 +126,46 @@ impl WalkTrialConfig {
             controller: ControllerSettings::default(),
             sim: SimSettings::default(),
             trace_every: 0,
+            pushes: Vec::new(),
+            mass_scale: 1.0,
+            payload_kg: 0.0,
+            velocity_window_start_s: 2.0,
         }
     }
+
+    /// Checks the disturbance fields (pushes, mass scale, payload, velocity window).
+    fn check_disturbances(&self) -> anyhow::Result<()> {
+        if !(self.mass_scale.is_finite() && self.mass_scale > 0.0) {
+            anyhow::bail!("mass_scale {}: must be finite and > 0", self.mass_scale);
+        }
+        if !(self.payload_kg.is_finite() && self.payload_kg >= 0.0) {
+            anyhow::bail!("payload_kg {}: must be finite and >= 0", self.payload_kg);
+        }
+        if !self.velocity_window_start_s.is_finite() {
+            anyhow::bail!("velocity_window_start_s must be finite");
+        }
+        for p in &self.pushes {
+            let finite = p.start_s.is_finite()
+                && p.duration_s.is_finite()
+                && p.duration_s >= 0.0
+                && p.force_n.iter().all(|f| f.is_finite());
+            if !finite {
+                anyhow::bail!("push {p:?}: times and force must be finite, duration >= 0");
+            }
+        }
+        Ok(())
+    }
+}
+
+/// `model` with every body's mass and rotational inertia scaled by `scale` (centres of mass
+/// kept): the simulated robot of a mass error.
+pub fn scaled_mass_model(model: &Model, scale: f64) -> Model {
+    let mut m = model.clone();
+    for b in &mut m.bodies {
+        b.inertia.mass_kg *= scale;
+        b.inertia.inertia_about_com *= scale;
+    }
+    m
 }
 
 /// How often and how long a trial's commands asked for more torque than the drives give (load
@@ -178,6 +274,10 @@ pub struct WalkTrialReport {
     pub fell: bool,
     /// Mean forward speed error over the window `[2 s, end]` for velocity tasks, m/s.
     pub mean_speed_error_mps: f64,
+    /// Mean base velocity in its heading frame over the window
+    /// `[WalkTrialConfig::velocity_window_start_s, end]`: forward (m/s), lateral (m/s, left
+    /// positive), yaw rate (rad/s); zeros when the window is empty.
+    pub mean_velocity_heading: [f64; 3],
     /// MPC solves.
     pub mpc_solves: usize,
     /// Failed MPC solves (fallback used).
@@ -286,13 +386,66 @@ fn trace_sample(est: &StateEstimate, st: &sim::SimState, ctl: &WalkingController
     }
 }
 
+/// The total force of the pushes acting on the step that starts at `t_s`, in the world, N,
+/// at the base heading of configuration `q`.
+fn push_force_n(pushes: &[Push], t_s: f64, q: &DVector<f64>) -> robot::math::Vector3<f64> {
+    let yaw = planar(q)[2];
+    pushes
+        .iter()
+        .filter(|p| p.active_at(t_s))
+        .map(|p| p.force_in_world_n(yaw))
+        .sum()
+}
+
+/// Running mean of the base velocity in its heading frame (forward, lateral, yaw rate).
+#[derive(Default)]
+struct VelocityMean {
+    sum: [f64; 3],
+    n: usize,
+}
+
+impl VelocityMean {
+    /// Adds a sample: heading `yaw` (rad), linear and angular velocity in the world.
+    fn add(
+        &mut self,
+        yaw: f64,
+        v_world: &robot::math::Vector3<f64>,
+        w_world: &robot::math::Vector3<f64>,
+    ) {
+        let (s, c) = yaw.sin_cos();
+        self.sum[0] += c * v_world.x + s * v_world.y;
+        self.sum[1] += -s * v_world.x + c * v_world.y;
+        self.sum[2] += w_world.z;
+        self.n += 1;
+    }
+
+    fn mean(&self) -> [f64; 3] {
+        if self.n == 0 {
+            return [0.0; 3];
+        }
+        self.sum.map(|x| x / self.n as f64)
+    }
+}
+
 /// The walking trial's rig: the simulator with the robot standing at the start (the explicit
 /// pose, or the seeded jitter around the origin) and the controller given its task.
 fn walk_rig(
     cfg: &WalkTrialConfig,
     model: &robot::Model,
 ) -> anyhow::Result<(SimWorld, WalkingController, DVector<f64>)> {
-    let mut world = SimWorld::new(model, &cfg.sim).context("building the simulator")?;
+    cfg.check_disturbances()?;
+    let mut world = if cfg.mass_scale == 1.0 {
+        SimWorld::new(model, &cfg.sim)
+    } else {
+        SimWorld::new(&scaled_mass_model(model, cfg.mass_scale), &cfg.sim)
+    }
+    .context("building the simulator")?;
+    if cfg.payload_kg > 0.0 {
+        let offset = crate::scenario::default_tool_offset().position;
+        world
+            .attach_payload(PAYLOAD_FRAME, cfg.payload_kg, offset)
+            .context("attaching the payload")?;
+    }
     let mut q = sim::standing_configuration(model, cfg.controller.base_height_m)
         .context("standing configuration")?;
     let (dx, dy, dyaw) = match cfg.start {
@@ -357,8 +510,14 @@ pub fn run_observed_walk_trial(
     let max_ticks = (cfg.max_time_s / dt).ceil() as usize;
     let mut tap = Tap::new(observer, dt);
     tap.scene(|| Scene::open_ground(&model, &cfg.task));
+    let mut velocity = VelocityMean::default();
     for tick in 0..max_ticks {
         let cmds = ctl.step(&est).context("controller tick")?;
+        if !cfg.pushes.is_empty() {
+            world
+                .set_base_force(push_force_n(&cfg.pushes, est.t_s, &est.q))
+                .context("pushing the base")?;
+        }
         let st = world.step(&cmds).context("physics step")?;
         tap.after_step(tick + 1, st, &ctl, 0);
         est.t_s = st.t_s;
@@ -374,6 +533,13 @@ pub fn run_observed_walk_trial(
         let vb = robot::math::Vector3::new(st.v[0], st.v[1], st.v[2]);
         let vw = pose.rotation * vb;
         let vx_heading = yaw.cos() * vw.x + yaw.sin() * vw.y;
+        if est.t_s >= cfg.velocity_window_start_s {
+            velocity.add(
+                yaw,
+                &vw,
+                &(pose.rotation * robot::math::Vector3::new(st.v[3], st.v[4], st.v[5])),
+            );
+        }
         if let WalkTask::Velocity(c) = &cfg.task
             && est.t_s >= 2.0
         {
@@ -417,6 +583,7 @@ pub fn run_observed_walk_trial(
         } else {
             0.0
         },
+        mean_velocity_heading: velocity.mean(),
         mpc_solves: stats.mpc.solves,
         mpc_failures: stats.mpc.failures,
         mpc_median_s: stats.mpc.solve_time_quantile_s(0.5),
