@@ -14,4 +14,5 @@ pub mod results_log;
 pub mod scenario;
 pub mod shard;
 pub mod study;
+pub mod sweep;
 pub mod trial;

@@ -34,6 +34,9 @@ enum Command {
     /// The paper's time-versus-targets study: random target sets of each size, planned and walked
     /// with each plan; resumable and shardable (`--shard I/N`).
     Study(cmd::study::Args),
+    /// Robustness sweeps of walking trials: pushes, friction, mass errors, payloads and the
+    /// command grid; per-cell survival rates; resumable and shardable (`--shard I/N`).
+    Sweep(cmd::sweep::Args),
     /// Merge the results directories of a sharded study or ablation into one.
     Merge(cmd::merge::Args),
     /// Fit the route's time model to measured trials and write it as `[planner.time_model]`.
@@ -58,6 +61,7 @@ fn main() -> ExitCode {
         Command::Compare(a) => cmd::compare::run(a),
         Command::Ablate(a) => cmd::ablate::run(a),
         Command::Study(a) => cmd::study::run(a),
+        Command::Sweep(a) => cmd::sweep::run(a),
         Command::Merge(a) => cmd::merge::run(a),
         Command::Calibrate(a) => cmd::calibrate::run(a),
     };

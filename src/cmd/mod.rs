@@ -13,6 +13,7 @@ pub mod run;
 pub mod scenario;
 pub mod sim;
 pub mod study;
+pub mod sweep;
 pub mod walk;
 
 /// The error and its causes on one line, each said once: a cause whose text the message already

@@ -1,0 +1,159 @@
+//! `inspect sweep [--suite walking|all] [--seed S] [--actuators wbc|hardware] [--only CELL]...
+//! [--require CELL=RATE]... [--max-time S] [--shard I/N] --out DIR`: robustness sweeps of walking
+//! trials, see [`inspect::sweep`]. Runs the cells' trials in parallel and appends each finished
+//! one to `DIR/results.jsonl` (a rerun with the same arguments resumes), then writes
+//! `DIR/sweep.json` (every trial, per-cell survival rates and error statistics; deterministic
+//! but for its `timing` object) and `DIR/sweep.svg`, and prints the summary table. A shard
+//! (`--shard I/N`) writes only its results.
+//!
+//! Exit code 0 when every cell named by `--require` reaches its rate, 1 when one does not, 2 on
+//! bad input or an error.
+
+use super::args::ActuatorArg;
+use super::progress::{RunTrials, run_batch};
+use super::run::write_files_atomically;
+use super::study::pretty;
+use anyhow::Context;
+use inspect::results_log::{Keyed, Manifest};
+use inspect::shard::Shard;
+use inspect::sweep::summary::{
+    Requirement, parse_requirement, report_from_records, shortfalls, table,
+};
+use inspect::sweep::{
+    Suite, SweepConfig, SweepKey, SweepRecord, run_sweep_trials, svg, trial_keys,
+};
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+/// The batch kind recorded in the manifest.
+pub const KIND: &str = "sweep";
+
+/// `--suite`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum SuiteArg {
+    /// Pushes, friction, mass errors, payloads and the command grid.
+    Walking,
+    /// `walking` and the stress cells beyond its envelope.
+    All,
+}
+
+/// Arguments of `inspect sweep`.
+#[derive(clap::Args)]
+pub struct Args {
+    /// Which cells the sweep holds.
+    #[arg(long, value_enum, default_value = "walking")]
+    pub suite: SuiteArg,
+    /// Seed of every trial's seed (start jitter).
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
+    /// Actuator limits the drives enforce.
+    #[arg(long, value_enum, default_value = "wbc")]
+    pub actuators: ActuatorArg,
+    /// Run only this cell (repeatable; a trailing `*` matches a prefix: `--only 'friction=*'`).
+    #[arg(long, value_name = "CELL")]
+    pub only: Vec<String>,
+    /// Exit with code 1 when cell CELL (or each cell a `*` pattern matches) passes fewer than
+    /// RATE (in [0, 1]) of its trials (repeatable): `--require push_lateral=100N=0.9`.
+    #[arg(long, value_name = "CELL=RATE")]
+    pub require: Vec<String>,
+    /// Cap every trial's simulated time, s (a capped command trial holds its command this long
+    /// and measures over the last three quarters); default: each task's own length.
+    #[arg(long, value_name = "S")]
+    pub max_time: Option<f64>,
+    /// Run only shard I of N (0 <= I < N): every N-th trial, starting at the I-th.
+    #[arg(long, value_name = "I/N", default_value = "0/1")]
+    pub shard: Shard,
+    /// Results directory (created if missing; a rerun resumes it).
+    #[arg(long)]
+    pub out: PathBuf,
+}
+
+fn describe(r: &SweepRecord) -> String {
+    let t = &r.trial;
+    let what = match (&t.error, &t.outcome) {
+        (Some(e), _) => format!("error: {e}"),
+        (None, Some(o)) => format!(
+            "{}{}{}",
+            if o.passed { "passed" } else { "not passed" },
+            if o.fell { ", fell" } else { "" },
+            o.goal_error_m
+                .map_or_else(String::new, |e| format!(", goal error {:.1} cm", e * 100.0))
+        ),
+        (None, None) => "no outcome".to_string(),
+    };
+    format!("{} ({}): {what}", r.key(), t.label)
+}
+
+/// Runs `inspect sweep`.
+pub fn run(args: Args) -> anyhow::Result<ExitCode> {
+    let cfg = SweepConfig {
+        suite: match args.suite {
+            SuiteArg::Walking => Suite::Walking,
+            SuiteArg::All => Suite::All,
+        },
+        seed: args.seed,
+        actuators: args.actuators.into(),
+        max_time_s: args.max_time,
+        only: args.only.clone(),
+        ..SweepConfig::new(Suite::Walking)
+    };
+    let cells = cfg.cells()?;
+    let requirements: Vec<Requirement> = args
+        .require
+        .iter()
+        .map(|r| parse_requirement(r, &cells))
+        .collect::<Result<_, _>>()?;
+    let all_keys = trial_keys(&cells);
+    let batch: Vec<SweepKey> = args.shard.select(&all_keys);
+    let manifest = Manifest::new(KIND, cfg.args(), args.shard);
+    let label = format!(
+        "sweep ({} suite): {} cells, {} trials",
+        cfg.suite.name(),
+        cells.len(),
+        all_keys.len()
+    );
+    let run: RunTrials<'_, SweepRecord, SweepKey> = &|todo, keep_going, on_done| {
+        run_sweep_trials(&cfg, &cells, todo, keep_going, on_done);
+        Ok(())
+    };
+    let records = run_batch(
+        &args.out,
+        &manifest,
+        &batch,
+        &label,
+        run,
+        &|r: &SweepRecord| !r.trial.passed(),
+        &describe,
+    )?;
+    if !args.shard.is_all() {
+        return Ok(ExitCode::SUCCESS);
+    }
+    let gait_period_s = 2.0 * cfg.controller.step_duration_s;
+    let report = report_from_records(&manifest.args, gait_period_s, &cells, &records)
+        .context("a trial is missing from results.jsonl")?;
+    write_files_atomically(
+        &args.out,
+        &[
+            ("sweep.json", pretty(&report)?),
+            ("sweep.svg", svg::render(&report)),
+        ],
+    )?;
+    print!("{}", table(&report));
+    eprintln!(
+        "wrote {} and {}",
+        args.out.join("sweep.json").display(),
+        args.out.join("sweep.svg").display()
+    );
+    let short = shortfalls(&report, &requirements);
+    for s in &short {
+        println!(
+            "required: {} survival {:.2} is below {:.2}",
+            s.cell, s.rate, s.required
+        );
+    }
+    Ok(if short.is_empty() {
+        ExitCode::SUCCESS
+    } else {
+        ExitCode::from(1)
+    })
+}

@@ -1,0 +1,734 @@
+//! Robustness sweeps of walking trials (`inspect sweep`): a grid of disturbances and commands,
+//! each cell a set of walking trials ([`crate::trial::run_walk_trial`]), and per cell the share of
+//! trials that passed and the error statistics ([`summary`]).
+//!
+//! # Cells
+//!
+//! A cell is named by what it varies (the name is its key): `push_lateral=100N`,
+//! `push_sagittal=150N`, `friction=0.4`, `mass=-10%`, `payload=2kg`,
+//! `cmd=vx0.2,vy-0.2,yaw0.4`. The `walking` suite ([`cells`]) holds:
+//!
+//! - pushes on the base of 0.1 s ([`PUSH_DURATION_S`]), lateral 50, 100 and 150 N and sagittal
+//!   150 N, each while walking to the goal [`GOAL`] and while walking forward at
+//!   [`FORWARD_VX_MPS`], in both directions (left and right, forward and backward), starting at
+//!   [`PUSH_START_S`] plus each of the four phases [`PUSH_PHASES`] of a gait cycle (two steps of
+//!   `ControllerSettings::step_duration_s`): 16 trials a cell;
+//! - the ground's friction coefficient in {0.3, 0.4, 0.5, 0.7, 1.0} on the goal walk;
+//! - a mass error of -15, -10, -5, +5, +10 and +15 %: the simulated robot's link masses and
+//!   inertias scaled, the controller keeping the nominal model, on the goal walk;
+//! - an unmodelled payload of 0, 1, 2 and 3 kg in the right hand, on the goal walk;
+//!   (these three families: [`SEEDS_PER_CELL`] seeds a cell);
+//! - the constant command grid vx in {-0.2, 0, 0.2, 0.4} m/s x vy in {-0.2, 0, 0.2} m/s x yaw
+//!   rate in {-0.4, 0, 0.4} rad/s, each held [`COMMAND_HOLD_S`] ([`COMMAND_SEEDS`] seeds a cell).
+//!
+//! The `all` suite adds stress cells beyond that envelope (pushes of 200 and 250 N, friction
+//! 0.2, mass errors of +-20 %, payloads of 4 and 5 kg). Sensor noise and latency cells wait for
+//! the state estimator: the trials feed the controller the true state, so there is nothing to
+//! add noise or delay to yet.
+//!
+//! # Passing
+//!
+//! A goal walk passes when the robot does not fall and stands at the goal within the time limit;
+//! a forward walk when it does not fall; a command cell's trial when it does not fall and its
+//! mean velocity in the heading frame over the last three quarters of the hold (the last 15 s of
+//! 20 s) is within [`TRACKING_TOLERANCE`] of the command on each axis (m/s, and rad/s for yaw).
+//!
+//! # Determinism
+//!
+//! Every trial's seed (its start jitter) is a hash of the sweep's seed, the cell and the trial
+//! index ([`trial_seed`]), and every trial is deterministic, so a record is a function of the
+//! arguments but for its `timing` object; the report is built from the records in key order.
+
+pub mod summary;
+pub mod svg;
+
+use crate::results_log::Keyed;
+use crate::trial::{Push, PushFrame, WalkTask, WalkTrialConfig, run_walk_trial};
+use controller::{ControllerSettings, Pose2, VelocityCommand};
+use rayon::prelude::*;
+use robot::actuators::ActuatorProfile;
+use serde::{Deserialize, Serialize};
+use std::fmt;
+
+/// The goal of the goal walks: 1.5 m straight ahead.
+pub const GOAL: Pose2 = Pose2 {
+    x_m: 1.5,
+    y_m: 0.0,
+    yaw_rad: 0.0,
+};
+/// Simulated time limit of a goal walk, s.
+pub const GOAL_MAX_TIME_S: f64 = 25.0;
+/// Speed of the forward walk of the push cells, m/s.
+pub const FORWARD_VX_MPS: f64 = 0.3;
+/// Simulated time of the forward walk, s.
+pub const FORWARD_TIME_S: f64 = 8.0;
+/// A push starts this long after the start (the gait has settled) plus its phase, s.
+pub const PUSH_START_S: f64 = 2.0;
+/// Duration of a push, s.
+pub const PUSH_DURATION_S: f64 = 0.1;
+/// Phases of a push within a gait cycle (fractions of the cycle).
+pub const PUSH_PHASES: [f64; 4] = [0.0, 0.25, 0.5, 0.75];
+/// How long a command cell holds its command, s.
+pub const COMMAND_HOLD_S: f64 = 20.0;
+/// Largest mean velocity error of a passing command trial, per axis (m/s; rad/s for yaw).
+pub const TRACKING_TOLERANCE: f64 = 0.03;
+/// Seeds of each friction, mass and payload cell.
+pub const SEEDS_PER_CELL: usize = 5;
+/// Seeds of each command cell.
+pub const COMMAND_SEEDS: usize = 2;
+/// Longest simulated time cap (`--max-time`), s.
+pub const MAX_TIME_CAP_S: f64 = 3600.0;
+
+/// Why a sweep cannot run.
+#[derive(Debug, thiserror::Error, PartialEq)]
+#[non_exhaustive]
+pub enum SweepError {
+    /// An argument is out of range or names nothing.
+    #[error("--{flag}: {problem}")]
+    Argument {
+        /// The command-line flag.
+        flag: &'static str,
+        /// What is wrong and how to fix it.
+        problem: String,
+    },
+}
+
+/// Result alias of this module.
+pub type Result<T> = std::result::Result<T, SweepError>;
+
+/// Which cells a sweep holds.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Suite {
+    /// Pushes, friction, mass errors, payloads and the command grid (over 200 trials).
+    Walking,
+    /// `walking` and the stress cells beyond its envelope.
+    All,
+}
+
+impl Suite {
+    /// The name the CLI uses.
+    pub fn name(self) -> &'static str {
+        match self {
+            Suite::Walking => "walking",
+            Suite::All => "all",
+        }
+    }
+}
+
+/// What a cell varies.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Family {
+    /// Pushes on the base.
+    Push,
+    /// Ground friction.
+    Friction,
+    /// Mass error of the simulated robot.
+    Mass,
+    /// Unmodelled payload in the hand.
+    Payload,
+    /// A constant velocity command.
+    Command,
+}
+
+/// The walk a trial does.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum TrialTask {
+    /// Walk to [`GOAL`] and stop.
+    Goal,
+    /// Walk forward at [`FORWARD_VX_MPS`] for [`FORWARD_TIME_S`].
+    Forward,
+    /// Hold the velocity command `[vx (m/s), vy (m/s), yaw rate (rad/s)]`.
+    Command([f64; 3]),
+}
+
+/// The disturbance of a cell, applied to every one of its trials.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Disturbance {
+    /// None beyond the trial's own (a push trial carries its push).
+    None,
+    /// Ground friction coefficient.
+    Friction(f64),
+    /// Multiple of the nominal link masses and inertias in the simulator.
+    MassScale(f64),
+    /// Payload in the right hand, kg.
+    Payload(f64),
+}
+
+/// One trial of a cell.
+#[derive(Clone, Debug, PartialEq)]
+pub struct TrialSpec {
+    /// Index within the cell, 0-based.
+    pub index: usize,
+    /// What distinguishes it within the cell (`goal, left, phase 0.25`, `seed 3`).
+    pub label: String,
+    /// The walk.
+    pub task: TrialTask,
+    /// The push, if any.
+    pub push: Option<Push>,
+}
+
+/// A cell of the sweep: a named disturbance and its trials.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Cell {
+    /// The cell's name (its key).
+    pub name: String,
+    /// What it varies.
+    pub family: Family,
+    /// The disturbance of every trial.
+    pub disturbance: Disturbance,
+    /// The trials.
+    pub trials: Vec<TrialSpec>,
+}
+
+/// A number as cell names write it: the shortest form that reads back (`0.2`, `-0.2`, `0`).
+fn num(x: f64) -> String {
+    format!("{}", x + 0.0)
+}
+
+fn seeded(task: TrialTask, n: usize) -> Vec<TrialSpec> {
+    (0..n)
+        .map(|index| TrialSpec {
+            index,
+            label: format!("seed {index}"),
+            task,
+            push: None,
+        })
+        .collect()
+}
+
+/// A push cell: both tasks, both directions along `axis` (0 sagittal, 1 lateral), every phase.
+fn push_cell(axis: usize, force_n: f64, gait_period_s: f64) -> Cell {
+    let (prefix, dirs) = if axis == 1 {
+        ("push_lateral", ["left", "right"])
+    } else {
+        ("push_sagittal", ["forward", "backward"])
+    };
+    let mut trials = Vec::new();
+    for (task, task_label) in [(TrialTask::Goal, "goal"), (TrialTask::Forward, "forward")] {
+        for (d, dir) in dirs.iter().enumerate() {
+            for phase in PUSH_PHASES {
+                let mut force_n_vec = [0.0; 3];
+                force_n_vec[axis] = if d == 0 { force_n } else { -force_n };
+                trials.push(TrialSpec {
+                    index: trials.len(),
+                    label: format!("{task_label}, {dir}, phase {phase}"),
+                    task,
+                    push: Some(Push {
+                        start_s: PUSH_START_S + phase * gait_period_s,
+                        duration_s: PUSH_DURATION_S,
+                        force_n: force_n_vec,
+                        frame: PushFrame::Heading,
+                    }),
+                });
+            }
+        }
+    }
+    Cell {
+        name: format!("{prefix}={}N", num(force_n)),
+        family: Family::Push,
+        disturbance: Disturbance::None,
+        trials,
+    }
+}
+
+fn disturbance_cell(name: String, family: Family, disturbance: Disturbance) -> Cell {
+    Cell {
+        name,
+        family,
+        disturbance,
+        trials: seeded(TrialTask::Goal, SEEDS_PER_CELL),
+    }
+}
+
+/// The cells of `suite` in report order (module docs), for the gait of `controller`.
+pub fn cells(suite: Suite, controller: &ControllerSettings) -> Vec<Cell> {
+    let period_s = 2.0 * controller.step_duration_s;
+    let stress = suite == Suite::All;
+    let mut out = Vec::new();
+    let lateral: &[f64] = if stress {
+        &[50.0, 100.0, 150.0, 200.0, 250.0]
+    } else {
+        &[50.0, 100.0, 150.0]
+    };
+    out.extend(lateral.iter().map(|&f| push_cell(1, f, period_s)));
+    let sagittal: &[f64] = if stress { &[150.0, 250.0] } else { &[150.0] };
+    out.extend(sagittal.iter().map(|&f| push_cell(0, f, period_s)));
+    let friction: &[f64] = if stress {
+        &[0.2, 0.3, 0.4, 0.5, 0.7, 1.0]
+    } else {
+        &[0.3, 0.4, 0.5, 0.7, 1.0]
+    };
+    for &mu in friction {
+        let name = format!("friction={}", num(mu));
+        out.push(disturbance_cell(
+            name,
+            Family::Friction,
+            Disturbance::Friction(mu),
+        ));
+    }
+    let mass: &[f64] = if stress {
+        &[-20.0, -15.0, -10.0, -5.0, 5.0, 10.0, 15.0, 20.0]
+    } else {
+        &[-15.0, -10.0, -5.0, 5.0, 10.0, 15.0]
+    };
+    for &pct in mass {
+        let name = format!("mass={}{}%", if pct > 0.0 { "+" } else { "" }, num(pct));
+        let scale = 1.0 + pct / 100.0;
+        out.push(disturbance_cell(
+            name,
+            Family::Mass,
+            Disturbance::MassScale(scale),
+        ));
+    }
+    let payload: &[f64] = if stress {
+        &[0.0, 1.0, 2.0, 3.0, 4.0, 5.0]
+    } else {
+        &[0.0, 1.0, 2.0, 3.0]
+    };
+    for &kg in payload {
+        let name = format!("payload={}kg", num(kg));
+        out.push(disturbance_cell(
+            name,
+            Family::Payload,
+            Disturbance::Payload(kg),
+        ));
+    }
+    for vx in [-0.2, 0.0, 0.2, 0.4] {
+        for vy in [-0.2, 0.0, 0.2] {
+            for yaw in [-0.4, 0.0, 0.4] {
+                out.push(Cell {
+                    name: command_cell_name([vx, vy, yaw]),
+                    family: Family::Command,
+                    disturbance: Disturbance::None,
+                    trials: seeded(TrialTask::Command([vx, vy, yaw]), COMMAND_SEEDS),
+                });
+            }
+        }
+    }
+    out
+}
+
+/// The name of the command cell of `[vx (m/s), vy (m/s), yaw rate (rad/s)]`:
+/// `cmd=vx0.2,vy-0.2,yaw0.4`.
+pub fn command_cell_name(c: [f64; 3]) -> String {
+    format!("cmd=vx{},vy{},yaw{}", num(c[0]), num(c[1]), num(c[2]))
+}
+
+/// Whether cell `name` matches `pattern`: equal, or, for a pattern ending in `*`, starting with
+/// what comes before the `*`.
+pub fn matches(pattern: &str, name: &str) -> bool {
+    match pattern.strip_suffix('*') {
+        Some(prefix) => name.starts_with(prefix),
+        None => pattern == name,
+    }
+}
+
+/// The cells a list of names reads as, for error messages.
+pub fn name_list(cells: &[Cell]) -> String {
+    cells
+        .iter()
+        .map(|c| c.name.as_str())
+        .collect::<Vec<_>>()
+        .join(", ")
+}
+
+/// The cells of `all` matched by some pattern of `only` (every cell when `only` is empty), in
+/// `all`'s order.
+///
+/// Errors: [`SweepError::Argument`] (`only`) naming a pattern that matches no cell, with the
+/// list of cell names.
+pub fn select(all: Vec<Cell>, only: &[String]) -> Result<Vec<Cell>> {
+    if let Some(p) = only
+        .iter()
+        .find(|p| !all.iter().any(|c| matches(p, &c.name)))
+    {
+        return Err(SweepError::Argument {
+            flag: "only",
+            problem: format!(
+                "`{p}` matches no cell (a trailing * matches a prefix); the cells are: {}",
+                name_list(&all)
+            ),
+        });
+    }
+    Ok(all
+        .into_iter()
+        .filter(|c| only.is_empty() || only.iter().any(|p| matches(p, &c.name)))
+        .collect())
+}
+
+/// What a sweep runs.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SweepConfig {
+    /// The suite.
+    pub suite: Suite,
+    /// Seed of every trial's seed ([`trial_seed`]).
+    pub seed: u64,
+    /// The drives' limits in the simulator.
+    pub actuators: ActuatorProfile,
+    /// Cap on every trial's simulated time, s (`None`: each task's own length). A capped
+    /// command trial holds its command for the cap and measures over its last three quarters.
+    pub max_time_s: Option<f64>,
+    /// `--only` patterns (empty: every cell of the suite).
+    pub only: Vec<String>,
+    /// Controller settings of every trial.
+    pub controller: ControllerSettings,
+}
+
+impl SweepConfig {
+    /// A sweep of `suite` with seed 0, the default actuators and controller, no cap, every cell.
+    pub fn new(suite: Suite) -> Self {
+        Self {
+            suite,
+            seed: 0,
+            actuators: ActuatorProfile::default(),
+            max_time_s: None,
+            only: Vec::new(),
+            controller: ControllerSettings::default(),
+        }
+    }
+
+    /// The selected cells in report order.
+    ///
+    /// Errors: [`SweepError::Argument`] for a bad cap or an `--only` pattern matching nothing.
+    pub fn cells(&self) -> Result<Vec<Cell>> {
+        if let Some(t) = self.max_time_s
+            && !(t.is_finite() && t > 0.0 && t <= MAX_TIME_CAP_S)
+        {
+            return Err(SweepError::Argument {
+                flag: "max-time",
+                problem: format!(
+                    "{t}: must be a number of simulated seconds in (0, {MAX_TIME_CAP_S}]"
+                ),
+            });
+        }
+        select(cells(self.suite, &self.controller), &self.only)
+    }
+
+    /// The arguments that decide the results, as the results directory's manifest records them.
+    pub fn args(&self) -> serde_json::Value {
+        serde_json::json!({
+            "suite": self.suite.name(),
+            "seed": self.seed,
+            "actuators": self.actuators.name(),
+            "max_time_s": self.max_time_s,
+            "only": self.only,
+        })
+    }
+}
+
+/// Every trial of `cells` in batch order: cell, then index.
+pub fn trial_keys(cells: &[Cell]) -> Vec<SweepKey> {
+    cells
+        .iter()
+        .flat_map(|c| {
+            c.trials.iter().map(|t| SweepKey {
+                cell: c.name.clone(),
+                index: t.index,
+            })
+        })
+        .collect()
+}
+
+/// The seed of trial `index` of cell `cell` in a sweep seeded `seed`: FNV-1a (64 bit) of
+/// `"{seed}/{cell}/{index}"`.
+pub fn trial_seed(seed: u64, cell: &str, index: usize) -> u64 {
+    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+    for b in format!("{seed}/{cell}/{index}").bytes() {
+        h ^= u64::from(b);
+        h = h.wrapping_mul(0x0000_0100_0000_01b3);
+    }
+    h
+}
+
+/// The identity of a sweep trial: its cell and its index there.
+#[derive(Clone, Debug, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize, Deserialize)]
+pub struct SweepKey {
+    /// Cell name.
+    pub cell: String,
+    /// Index within the cell.
+    pub index: usize,
+}
+
+impl fmt::Display for SweepKey {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "{}#{}", self.cell, self.index)
+    }
+}
+
+/// What a trial measured.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct SweepOutcome {
+    /// Whether the trial passed (module docs).
+    pub passed: bool,
+    /// Whether the robot fell.
+    pub fell: bool,
+    /// Goal walks: whether the robot stood at the goal.
+    pub reached: bool,
+    /// Simulated time until the robot stood at the goal, or of the whole trial, s.
+    pub time_s: f64,
+    /// Final base pose `[x (m), y (m), yaw (rad)]`.
+    pub final_base: [f64; 3],
+    /// Goal walks: final distance to the goal, m.
+    pub goal_error_m: Option<f64>,
+    /// Mean base velocity in the heading frame over the measuring window: forward (m/s),
+    /// lateral (m/s), yaw rate (rad/s).
+    pub mean_velocity: [f64; 3],
+    /// Command trials: the mean velocity minus the command, per axis.
+    pub tracking_error: Option<[f64; 3]>,
+    /// Steps taken.
+    pub steps: usize,
+    /// Failed MPC solves.
+    pub mpc_failures: usize,
+    /// Control ticks with a saturated drive command.
+    pub saturated_ticks: usize,
+}
+
+/// The wall-clock figures of a trial.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct SweepTiming {
+    /// Wall time of the trial, s.
+    pub wall_s: f64,
+    /// Simulated over wall time.
+    pub real_time_factor: f64,
+}
+
+/// A trial as the report lists it: everything but the wall clock.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct SweepTrial {
+    /// Cell name.
+    pub cell: String,
+    /// Index within the cell.
+    pub index: usize,
+    /// What distinguishes it within the cell.
+    pub label: String,
+    /// The trial's seed.
+    pub seed: u64,
+    /// Why the trial could not run, if it could not (it counts as not passed).
+    pub error: Option<String>,
+    /// The outcome (absent when it could not run).
+    pub outcome: Option<SweepOutcome>,
+}
+
+impl SweepTrial {
+    /// Whether the trial ran and passed.
+    pub fn passed(&self) -> bool {
+        self.outcome.as_ref().is_some_and(|o| o.passed)
+    }
+}
+
+/// One line of `results.jsonl`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct SweepRecord {
+    /// The trial.
+    #[serde(flatten)]
+    pub trial: SweepTrial,
+    /// Wall-clock figures.
+    pub timing: SweepTiming,
+}
+
+impl Keyed for SweepRecord {
+    type Key = SweepKey;
+    fn key(&self) -> SweepKey {
+        SweepKey {
+            cell: self.trial.cell.clone(),
+            index: self.trial.index,
+        }
+    }
+}
+
+/// The simulated length of `task` under the cap `max_time_s`, s.
+pub fn task_time_s(task: TrialTask, max_time_s: Option<f64>) -> f64 {
+    let own = match task {
+        TrialTask::Goal => GOAL_MAX_TIME_S,
+        TrialTask::Forward => FORWARD_TIME_S,
+        TrialTask::Command(_) => COMMAND_HOLD_S,
+    };
+    max_time_s.map_or(own, |cap| own.min(cap))
+}
+
+/// The walking trial of `spec` in `cell` (seeded `seed`).
+pub fn walk_config(cfg: &SweepConfig, cell: &Cell, spec: &TrialSpec, seed: u64) -> WalkTrialConfig {
+    let task = match spec.task {
+        TrialTask::Goal => WalkTask::Goal(GOAL),
+        TrialTask::Forward => WalkTask::Velocity(VelocityCommand {
+            vx_mps: FORWARD_VX_MPS,
+            vy_mps: 0.0,
+            yaw_rate_radps: 0.0,
+        }),
+        TrialTask::Command([vx_mps, vy_mps, yaw_rate_radps]) => {
+            WalkTask::Velocity(VelocityCommand {
+                vx_mps,
+                vy_mps,
+                yaw_rate_radps,
+            })
+        }
+    };
+    let mut w = WalkTrialConfig::new(task);
+    w.seed = seed;
+    w.max_time_s = task_time_s(spec.task, cfg.max_time_s);
+    w.velocity_window_start_s = w.max_time_s / 4.0;
+    w.controller = cfg.controller.clone();
+    w.sim.actuators = cfg.actuators;
+    w.pushes = spec.push.into_iter().collect();
+    match cell.disturbance {
+        Disturbance::None => {}
+        Disturbance::Friction(mu) => w.sim.ground_friction = mu,
+        Disturbance::MassScale(s) => w.mass_scale = s,
+        Disturbance::Payload(kg) => w.payload_kg = kg,
+    }
+    w
+}
+
+/// Runs trial `spec` of `cell`; a trial that cannot run is recorded with its error.
+pub fn run_sweep_trial(cfg: &SweepConfig, cell: &Cell, spec: &TrialSpec) -> SweepRecord {
+    let seed = trial_seed(cfg.seed, &cell.name, spec.index);
+    let walk = walk_config(cfg, cell, spec, seed);
+    let mut trial = SweepTrial {
+        cell: cell.name.clone(),
+        index: spec.index,
+        label: spec.label.clone(),
+        seed,
+        error: None,
+        outcome: None,
+    };
+    let mut timing = SweepTiming::default();
+    match run_walk_trial(&walk) {
+        Ok(r) => {
+            let tracking_error = match spec.task {
+                TrialTask::Command(c) => Some([0, 1, 2].map(|i| r.mean_velocity_heading[i] - c[i])),
+                _ => None,
+            };
+            let passed = !r.fell
+                && match spec.task {
+                    TrialTask::Goal => r.reached,
+                    TrialTask::Forward => true,
+                    TrialTask::Command(_) => tracking_error
+                        .is_some_and(|e| e.iter().all(|x| x.abs() <= TRACKING_TOLERANCE)),
+                };
+            trial.outcome = Some(SweepOutcome {
+                passed,
+                fell: r.fell,
+                reached: r.reached,
+                time_s: r.time_s,
+                final_base: r.final_base,
+                goal_error_m: matches!(spec.task, TrialTask::Goal).then_some(r.error_m),
+                mean_velocity: r.mean_velocity_heading,
+                tracking_error,
+                steps: r.steps,
+                mpc_failures: r.mpc_failures,
+                saturated_ticks: r.saturation.saturated_ticks,
+            });
+            timing = SweepTiming {
+                wall_s: r.wall_s,
+                real_time_factor: r.real_time_factor,
+            };
+        }
+        Err(e) => trial.error = Some(format!("{e:#}")),
+    }
+    SweepRecord { trial, timing }
+}
+
+/// Runs the trials `keys` of `cells` in parallel (rayon; the longest tasks first, so that the
+/// last trials running are short), calling `on_done` with each record as it finishes (from
+/// worker threads, in completion order). A trial starts only while `keep_going()` is true; a key
+/// naming no trial of `cells` is skipped.
+pub fn run_sweep_trials(
+    cfg: &SweepConfig,
+    cells: &[Cell],
+    keys: &[SweepKey],
+    keep_going: &(dyn Fn() -> bool + Sync),
+    on_done: &(dyn Fn(SweepRecord) + Sync),
+) {
+    let mut todo: Vec<(&Cell, &TrialSpec)> = keys
+        .iter()
+        .filter_map(|k| {
+            let cell = cells.iter().find(|c| c.name == k.cell)?;
+            Some((cell, cell.trials.iter().find(|t| t.index == k.index)?))
+        })
+        .collect();
+    todo.sort_by(|a, b| {
+        let (ta, tb) = (
+            task_time_s(a.1.task, cfg.max_time_s),
+            task_time_s(b.1.task, cfg.max_time_s),
+        );
+        tb.total_cmp(&ta)
+    });
+    todo.into_par_iter()
+        .with_max_len(1)
+        .for_each(|(cell, spec)| {
+            if keep_going() {
+                on_done(run_sweep_trial(cfg, cell, spec));
+            }
+        });
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_walking_suite_has_the_cells_and_over_200_trials() {
+        let c = cells(Suite::Walking, &ControllerSettings::default());
+        let n: usize = c.iter().map(|c| c.trials.len()).sum();
+        assert!(n >= 200, "{n} trials");
+        let names: Vec<&str> = c.iter().map(|c| c.name.as_str()).collect();
+        for want in [
+            "push_lateral=100N",
+            "push_sagittal=150N",
+            "friction=0.4",
+            "mass=-10%",
+            "mass=+5%",
+            "payload=2kg",
+            "payload=0kg",
+            "cmd=vx0.2,vy-0.2,yaw0.4",
+            "cmd=vx0,vy0,yaw0",
+        ] {
+            assert!(names.contains(&want), "{want} missing from {names:?}");
+        }
+        assert_eq!(c.iter().filter(|c| c.family == Family::Command).count(), 36);
+        let mut sorted = names.clone();
+        sorted.sort_unstable();
+        sorted.dedup();
+        assert_eq!(sorted.len(), names.len(), "cell names are unique");
+        let all = cells(Suite::All, &ControllerSettings::default());
+        assert!(all.len() > c.len());
+    }
+
+    #[test]
+    fn pushes_cover_the_gait_cycle() {
+        let s = ControllerSettings::default();
+        let c = push_cell(1, 100.0, 2.0 * s.step_duration_s);
+        assert_eq!(c.trials.len(), 16);
+        let p = c.trials[1].push.unwrap();
+        assert!((p.start_s - (PUSH_START_S + 0.25 * 2.0 * s.step_duration_s)).abs() < 1e-12);
+        assert_eq!(p.force_n, [0.0, 100.0, 0.0]);
+        assert_eq!(c.trials[4].push.unwrap().force_n, [0.0, -100.0, 0.0]);
+    }
+
+    #[test]
+    fn only_patterns_select_and_refuse() {
+        let all = || cells(Suite::Walking, &ControllerSettings::default());
+        let s = select(all(), &["friction=*".into(), "mass=+5%".into()]).unwrap();
+        assert_eq!(s.len(), 6);
+        assert_eq!(s[0].name, "friction=0.3");
+        let e = select(all(), &["friction=9".into()]).unwrap_err();
+        let text = e.to_string();
+        assert!(
+            text.contains("--only") && text.contains("friction=0.4"),
+            "{text}"
+        );
+        assert_eq!(trial_keys(&s).len(), 6 * SEEDS_PER_CELL);
+    }
+
+    #[test]
+    fn seeds_depend_on_every_part_of_the_key() {
+        let a = trial_seed(0, "friction=0.4", 1);
+        assert_ne!(a, trial_seed(1, "friction=0.4", 1));
+        assert_ne!(a, trial_seed(0, "friction=0.5", 1));
+        assert_ne!(a, trial_seed(0, "friction=0.4", 2));
+        assert_eq!(a, trial_seed(0, "friction=0.4", 1));
+    }
+}
