@@ -269,3 +269,33 @@ pub fn render(report: &SweepReport) -> String {
     s.push_str("</svg>\n");
     s
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::sweep::summary::summarise_cell;
+    use crate::sweep::{Suite, cells};
+    use controller::ControllerSettings;
+
+    #[test]
+    fn the_walking_suite_draws_the_whole_command_grid_and_a_bar_per_other_cell() {
+        let cells = cells(Suite::Walking, &ControllerSettings::default());
+        let report = SweepReport {
+            config: serde_json::json!({}),
+            gait_period_s: 1.02,
+            trials: 0,
+            passed: 0,
+            cells: cells.iter().map(|c| summarise_cell(c, &[])).collect(),
+            records: Vec::new(),
+            timing: super::super::summary::ReportTiming {
+                trial_wall_s_total: 0.0,
+                trial_wall_s_max: 0.0,
+            },
+        };
+        let svg = render(&report);
+        assert_eq!(svg.matches(r#"class="heat""#).count(), 36);
+        assert_eq!(svg.matches(r#"class="bar""#).count(), cells.len() - 36);
+        assert!(svg.ends_with("</svg>\n"));
+        assert_eq!(svg, render(&report));
+    }
+}
