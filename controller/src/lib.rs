@@ -8,6 +8,7 @@
 //! - [`mpc`]: the convex centroidal MPC on Clarabel (50 Hz, 10 x 0.1 s);
 //! - [`single_step`]: the single-step planner near a stance goal (footholds onto the exact pose);
 //! - [`wbc`]: the 1 kHz low level (stance torques `-J^T W` + RNEA feed-forward + joint PD);
+//! - [`estimation`]: the state estimate from encoders, IMU and tracker (the sensors' filters);
 //! - [`saturation`]: the drives' limits on the final commands, and saturation counts;
 //! - [`navigation`]: the route follower that tracks the planner's timed legs (omnidirectional);
 //! - [`walking`]: [`WalkingController`], which runs them all from a [`StateEstimate`];
@@ -20,6 +21,7 @@ pub mod arm;
 pub mod arm_motion;
 pub mod arm_path;
 pub mod error;
+pub mod estimation;
 pub mod foothold;
 pub mod gait;
 pub mod leg_ik;
