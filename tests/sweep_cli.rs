@@ -1,7 +1,9 @@
 //! `inspect sweep` end to end: a small sweep (15 short goal walks) writes its report with the
 //! per-cell rates, a rerun resumes to the same bytes, a fresh run gives the same report but for
 //! its timing, `--require` and `--only` refuse bad input with exit code 2, and a cell below its
-//! required rate exits with 1.
+//! required rate exits with 1; the same sweep as 3 shards merged gives the unsharded report but
+//! for its timing and the same figure, and merge refuses missing, doubled, mixed and unfinished
+//! shards.
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
@@ -149,4 +151,119 @@ fn a_pattern_matching_no_cell_is_refused_with_the_cell_list() {
         .unwrap();
     assert_eq!(code(&bad_cap), 2);
     assert!(String::from_utf8_lossy(&bad_cap.stderr).contains("--max-time"));
+}
+
+#[test]
+fn sweep_shards_merge_to_the_unsharded_report() {
+    let base = out_dir("merge");
+    // Two goal-walk cells and one command cell: 12 trials, cut at 1.5 s.
+    let small = |out: &Path, extra: &[&str]| {
+        Command::new(env!("CARGO_BIN_EXE_inspect"))
+            .args([
+                "sweep",
+                "--only",
+                "mass=+5%",
+                "--only",
+                "payload=1kg",
+                "--only",
+                "cmd=vx0.2,vy0,yaw0",
+                "--max-time",
+                "1.5",
+                "--seed",
+                "5",
+                "--out",
+            ])
+            .arg(out)
+            .args(extra)
+            .output()
+            .expect("running inspect")
+    };
+    let merge = |dirs: &[&Path], out: &Path| {
+        Command::new(env!("CARGO_BIN_EXE_inspect"))
+            .arg("merge")
+            .args(dirs)
+            .arg("--out")
+            .arg(out)
+            .output()
+            .expect("running inspect")
+    };
+    let whole = base.join("whole");
+    let o = small(&whole, &[]);
+    assert_eq!(code(&o), 0, "{}", String::from_utf8_lossy(&o.stderr));
+    let whole_table = String::from_utf8_lossy(&o.stdout).into_owned();
+    let json = std::fs::read_to_string(whole.join("sweep.json")).unwrap();
+    let svg = std::fs::read(whole.join("sweep.svg")).unwrap();
+
+    let shards: Vec<PathBuf> = (0..3).map(|i| base.join(format!("s{i}"))).collect();
+    for (i, d) in shards.iter().enumerate() {
+        let o = small(d, &["--shard", &format!("{i}/3")]);
+        assert_eq!(code(&o), 0, "{}", String::from_utf8_lossy(&o.stderr));
+        assert!(!d.join("sweep.json").exists(), "a shard writes no report");
+    }
+    let merged = base.join("merged");
+    // In another order than the shards' indices.
+    let o = merge(&[&shards[2], &shards[0], &shards[1]], &merged);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(code(&o), 0, "{err}");
+    let merged_json = std::fs::read_to_string(merged.join("sweep.json")).unwrap();
+    assert_eq!(without_timing(&merged_json), without_timing(&json));
+    let timing = &serde_json::from_str::<serde_json::Value>(&merged_json).unwrap()["timing"];
+    assert!(
+        timing["trial_wall_s_total"].as_f64().unwrap() > 0.0,
+        "{timing}"
+    );
+    assert!(
+        std::fs::read(merged.join("sweep.svg")).unwrap() == svg,
+        "merged sweep.svg differs"
+    );
+    // The same summary table as the unsharded run prints.
+    let merged_table = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        merged_table.starts_with(&whole_table),
+        "{merged_table}\nvs\n{whole_table}"
+    );
+    assert_eq!(
+        std::fs::read_to_string(merged.join("results.jsonl"))
+            .unwrap()
+            .lines()
+            .count(),
+        12
+    );
+
+    // A shard missing, a shard twice, shards of other arguments, an unfinished shard.
+    let refused = |dirs: &[&Path], says: &str| {
+        let o = merge(dirs, &base.join("refused"));
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(code(&o), 2, "{says}: {err}");
+        assert!(err.contains(says), "{says}: {err}");
+        assert!(!base.join("refused").join("sweep.json").exists());
+    };
+    refused(&[&shards[0], &shards[2]], "1/3 missing");
+    refused(
+        &[&shards[0], &shards[1], &shards[1], &shards[2]],
+        "given twice",
+    );
+    let other = base.join("other");
+    std::fs::create_dir_all(&other).unwrap();
+    let manifest = std::fs::read_to_string(shards[1].join("manifest.json")).unwrap();
+    let mut m: serde_json::Value = serde_json::from_str(&manifest).unwrap();
+    m["args"]["seed"] = 6.into();
+    std::fs::write(other.join("manifest.json"), m.to_string()).unwrap();
+    std::fs::copy(shards[1].join("results.jsonl"), other.join("results.jsonl")).unwrap();
+    refused(&[&shards[0], &other, &shards[2]], "seed: there 5, now 6");
+    let lines = std::fs::read_to_string(shards[1].join("results.jsonl")).unwrap();
+    std::fs::write(
+        other.join("manifest.json"),
+        std::fs::read(shards[1].join("manifest.json")).unwrap(),
+    )
+    .unwrap();
+    std::fs::write(other.join("results.jsonl"), &lines[..lines.len() - 10]).unwrap();
+    refused(&[&shards[0], &other, &shards[2]], "has not finished");
+    let last = lines.trim_end().rfind('\n').map_or(0, |i| i + 1);
+    std::fs::write(other.join("results.jsonl"), &lines[..last]).unwrap();
+    refused(
+        &[&shards[0], &other, &shards[2]],
+        "lack 1 of the run's 12 trials",
+    );
+    let _ = std::fs::remove_dir_all(&base);
 }

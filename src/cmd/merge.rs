@@ -1,8 +1,11 @@
 //! `inspect merge DIR... --out OUT`: combines the results directories of the shards of one
-//! `inspect study` or `inspect ablate` (`--shard I/N`, I = 0..N-1) into `OUT`, as one unsharded
-//! run would have made it: `OUT/results.jsonl` (every trial, in key order), `OUT/manifest.json`
-//! (shard 0/1), and the same summaries and figures, byte for byte where the unsharded run's are
-//! deterministic (`summary.json`, `study.svg`, `ablation.json`, `ablation.svg`).
+//! `inspect study`, `inspect ablate` or `inspect sweep` (`--shard I/N`, I = 0..N-1) into `OUT`,
+//! as one unsharded run would have made it: `OUT/results.jsonl` (every trial, in key order),
+//! `OUT/manifest.json` (shard 0/1), and the same summaries, figures and tables, byte for byte
+//! where the unsharded run's are deterministic (`summary.json`, `study.svg`, `ablation.json`,
+//! `ablation.svg`, `sweep.svg`, and `sweep.json` but for its `timing` object, which, like the
+//! study's `timing.json`, is computed the same way from the shards' wall-clock figures).
+//! `--require` of a sweep is not recorded in its results: check it on the merged `sweep.json`.
 //!
 //! Refused, with the reason: directories of different commands or arguments, a shard missing
 //! or given twice, a shard that has not finished (a torn last line, or trials missing), a trial
@@ -15,6 +18,7 @@ use inspect::results_log::{
 };
 use inspect::shard::Shard;
 use inspect::study::{TrialRecord, batch_keys, layout_of};
+use inspect::sweep::{SweepConfig, SweepRecord, trial_keys};
 use serde::Serialize;
 use serde::de::DeserializeOwned;
 use std::collections::BTreeMap;
@@ -39,7 +43,7 @@ fn check_manifests(dirs: &[PathBuf]) -> anyhow::Result<Manifest> {
     for d in dirs {
         let m = Manifest::read(d)?.with_context(|| {
             format!(
-                "{}: no {MANIFEST_FILE}: not a results directory of `inspect study` or `inspect ablate`",
+                "{}: no {MANIFEST_FILE}: not a results directory of `inspect study`, `inspect ablate` or `inspect sweep`",
                 d.display()
             )
         })?;
@@ -195,6 +199,16 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
             let (_, records) = read_results::<AblationRecord>(&args.out)?;
             let report = report_from_records(&cfg, &records).ok_or_else(bad_args)?;
             super::ablate::write_outputs(&args.out, &report)?;
+        }
+        super::sweep::KIND => {
+            let cfg = SweepConfig::from_args(&manifest.args).ok_or_else(bad_args)?;
+            let cells = cfg
+                .cells()
+                .with_context(|| format!("{}: the recorded arguments", args.dirs[0].display()))?;
+            let records: Vec<SweepRecord> = gather(&args.dirs, &trial_keys(&cells), count)?;
+            write_merged(&args.out, &manifest, &records)?;
+            let (_, records) = read_results::<SweepRecord>(&args.out)?;
+            super::sweep::write_outputs(&args.out, &manifest.args, &cfg, &cells, &records)?;
         }
         other => bail!(
             "{}: results of `inspect {other}`, which merge does not know",

@@ -4,7 +4,7 @@
 //! one to `DIR/results.jsonl` (a rerun with the same arguments resumes), then writes
 //! `DIR/sweep.json` (every trial, per-cell survival rates and error statistics; deterministic
 //! but for its `timing` object) and `DIR/sweep.svg`, and prints the summary table. A shard
-//! (`--shard I/N`) writes only its results.
+//! (`--shard I/N`) writes only its results; `inspect merge` summarises the shards.
 //!
 //! Exit code 0 when every cell named by `--require` reaches its rate, 1 when one does not, 2 on
 //! bad input or an error.
@@ -17,12 +17,12 @@ use anyhow::Context;
 use inspect::results_log::{Keyed, Manifest};
 use inspect::shard::Shard;
 use inspect::sweep::summary::{
-    Requirement, parse_requirement, report_from_records, shortfalls, table,
+    Requirement, SweepReport, parse_requirement, report_from_records, shortfalls, table,
 };
 use inspect::sweep::{
-    Suite, SweepConfig, SweepKey, SweepRecord, run_sweep_trials, svg, trial_keys,
+    Cell, Suite, SweepConfig, SweepKey, SweepRecord, run_sweep_trials, svg, trial_keys,
 };
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 /// The batch kind recorded in the manifest.
@@ -84,6 +84,34 @@ fn describe(r: &SweepRecord) -> String {
     format!("{} ({}): {what}", r.key(), t.label)
 }
 
+/// Writes `sweep.json` and `sweep.svg` of the sweep `cfg` of `cells` (recorded arguments
+/// `args`) from its `records` into `dir`, prints the summary table and returns the report.
+pub(crate) fn write_outputs(
+    dir: &Path,
+    args: &serde_json::Value,
+    cfg: &SweepConfig,
+    cells: &[Cell],
+    records: &[SweepRecord],
+) -> anyhow::Result<SweepReport> {
+    let gait_period_s = 2.0 * cfg.controller.step_duration_s;
+    let report = report_from_records(args, gait_period_s, cells, records)
+        .context("a trial is missing from results.jsonl")?;
+    write_files_atomically(
+        dir,
+        &[
+            ("sweep.json", pretty(&report)?),
+            ("sweep.svg", svg::render(&report)),
+        ],
+    )?;
+    print!("{}", table(&report));
+    eprintln!(
+        "wrote {} and {}",
+        dir.join("sweep.json").display(),
+        dir.join("sweep.svg").display()
+    );
+    Ok(report)
+}
+
 /// Runs `inspect sweep`.
 pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     let cfg = SweepConfig {
@@ -128,22 +156,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     if !args.shard.is_all() {
         return Ok(ExitCode::SUCCESS);
     }
-    let gait_period_s = 2.0 * cfg.controller.step_duration_s;
-    let report = report_from_records(&manifest.args, gait_period_s, &cells, &records)
-        .context("a trial is missing from results.jsonl")?;
-    write_files_atomically(
-        &args.out,
-        &[
-            ("sweep.json", pretty(&report)?),
-            ("sweep.svg", svg::render(&report)),
-        ],
-    )?;
-    print!("{}", table(&report));
-    eprintln!(
-        "wrote {} and {}",
-        args.out.join("sweep.json").display(),
-        args.out.join("sweep.svg").display()
-    );
+    let report = write_outputs(&args.out, &manifest.args, &cfg, &cells, &records)?;
     let short = shortfalls(&report, &requirements);
     for s in &short {
         println!(

@@ -417,6 +417,37 @@ impl SweepConfig {
             "only": self.only,
         })
     }
+
+    /// The sweep whose recorded arguments ([`SweepConfig::args`]) are `args`, with the default
+    /// controller (as `inspect sweep` runs); `None` when `args` are not such arguments.
+    pub fn from_args(args: &serde_json::Value) -> Option<Self> {
+        let suite = match args.get("suite")?.as_str()? {
+            "walking" => Suite::Walking,
+            "all" => Suite::All,
+            _ => return None,
+        };
+        let actuators = args.get("actuators")?.as_str()?;
+        let actuators = [ActuatorProfile::Wbc, ActuatorProfile::Hardware]
+            .into_iter()
+            .find(|a| a.name() == actuators)?;
+        let max_time_s = match args.get("max_time_s")? {
+            serde_json::Value::Null => None,
+            v => Some(v.as_f64()?),
+        };
+        let only = args
+            .get("only")?
+            .as_array()?
+            .iter()
+            .map(|p| p.as_str().map(str::to_string))
+            .collect::<Option<Vec<_>>>()?;
+        Some(Self {
+            seed: args.get("seed")?.as_u64()?,
+            actuators,
+            max_time_s,
+            only,
+            ..Self::new(suite)
+        })
+    }
 }
 
 /// Every trial of `cells` in batch order: cell, then index.
@@ -721,6 +752,25 @@ mod tests {
             "{text}"
         );
         assert_eq!(trial_keys(&s).len(), 6 * SEEDS_PER_CELL);
+    }
+
+    #[test]
+    fn recorded_arguments_read_back() {
+        let mut cfg = SweepConfig::new(Suite::All);
+        cfg.seed = 7;
+        cfg.actuators = ActuatorProfile::Hardware;
+        cfg.max_time_s = Some(1.5);
+        cfg.only = vec!["friction=*".into(), "mass=+5%".into()];
+        assert_eq!(SweepConfig::from_args(&cfg.args()), Some(cfg));
+        let plain = SweepConfig::new(Suite::Walking);
+        assert_eq!(SweepConfig::from_args(&plain.args()), Some(plain));
+        let mut bad = SweepConfig::new(Suite::Walking).args();
+        bad["actuators"] = "steam".into();
+        assert_eq!(SweepConfig::from_args(&bad), None);
+        assert_eq!(
+            SweepConfig::from_args(&serde_json::json!({"seed": 0})),
+            None
+        );
     }
 
     #[test]
