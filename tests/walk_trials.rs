@@ -138,9 +138,8 @@ fn same_seed_same_trial() {
 }
 
 /// A walk that asks for more than the hardware gives, on purpose: 0.4 m/s from standing (the
-/// speed-up asks the hip pitch for more than its 72 N m; the URDF allows 75). Saturation is
-/// counted before the clamp, the drives hold the applied torques to the limits, and the robot
-/// walks on.
+/// speed-up loads the stance ankle past its linkage's two motors). Saturation is counted before
+/// the clamp, the drives hold the applied torques to the limits, and the robot walks on.
 #[test]
 fn hardware_limits_saturate_and_are_counted() {
     let mut cfg = WalkTrialConfig::new(WalkTask::Velocity(VelocityCommand {
@@ -158,6 +157,7 @@ fn hardware_limits_saturate_and_are_counted() {
     eprintln!("hardware {s:#?}\nwbc {w:#?}");
     assert!(!hw.fell && !wbc.fell);
     assert!(s.saturated_ticks > 0 && s.worst_ratio > 1.0, "{s:#?}");
+    assert!(s.worst_ratio > w.worst_ratio);
     assert!(!s.worst_joint.is_empty());
     assert!(s.longest_run_s > 0.0 && s.longest_run_s <= s.saturated_s + 1e-12);
     let per_joint: usize = s.saturated_joints.iter().map(|(_, n)| n).sum();

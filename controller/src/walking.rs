@@ -12,7 +12,6 @@
 use crate::foothold::{FootholdQuery, FootholdSettings, plan_foothold, rot_z};
 use crate::gait::{GaitSchedule, GaitTiming, SwingPhase};
 use crate::leg_ik::{LegIk, SOLE_FRAMES};
-use crate::mpc::constraints::ankle_torque::AnkleTorqueLimits;
 use crate::mpc::dynamics::locked_inertia_about;
 use crate::mpc::problem::layout;
 use crate::mpc::{
@@ -33,9 +32,6 @@ use robot::planar::Pose2;
 use robot::{Data, JointCommand, Model, ReferenceFrame};
 
 mod planning;
-
-/// Share of an ankle linkage's torque budget the MPC may give the sole's wrench.
-const ANKLE_TORQUE_SHARE: f64 = 0.8;
 
 /// Counters of a run.
 #[derive(Clone, Debug, Default, PartialEq)]
@@ -444,13 +440,6 @@ impl WalkingController {
                 expected: self.model.n_joints(),
                 got: actuators.len(),
             });
-        }
-        if let Some(a) = actuators.ankles.first() {
-            // The MPC keeps each sole's wrench within the linkage's budget, less what the stance
-            // leg's PD and the foot's own weight need on top.
-            let budget_nm = ANKLE_TORQUE_SHARE * 2.0 * a.motor_peak_nm;
-            self.mpc_settings.ankle_torque = Some(AnkleTorqueLimits::kuavo(budget_nm));
-            self.mpc = MpcSolver::new(self.mpc_settings.clone())?;
         }
         self.limiter = DriveLimiter::new(actuators);
         Ok(self)

@@ -1,7 +1,6 @@
 //! [`CentroidalProblem`]: the data of one MPC solve (data only, no solver code), and
 //! [`MpcSettings`].
 
-use super::constraints::ankle_torque::AnkleTorqueLimits;
 use robot::math::{Matrix3, Vector3};
 use serde::{Deserialize, Serialize};
 
@@ -73,9 +72,6 @@ pub struct MpcSettings {
     pub max_iterations: u32,
     /// Build a new Clarabel solver for every solve instead of updating one in place. Default false.
     pub rebuild_each_solve: bool,
-    /// The ankles' torque budget ([`crate::mpc::constraints::ankle_torque`]), when the drives
-    /// have one (the hardware profile's linkages). Default none.
-    pub ankle_torque: Option<AnkleTorqueLimits>,
 }
 
 impl Default for MpcSettings {
@@ -93,7 +89,6 @@ impl Default for MpcSettings {
             tolerance: 1e-6,
             max_iterations: 50,
             rebuild_each_solve: false,
-            ankle_torque: None,
         }
     }
 }
@@ -122,17 +117,6 @@ impl MpcSettings {
             if !(v.is_finite() && v > 0.0) {
                 return bad(name, format!("must be a positive number, got {v}"));
             }
-        }
-        if let Some(a) = &self.ankle_torque
-            && !(a.budget_nm.is_finite()
-                && a.budget_nm > 0.0
-                && a.sole_ahead_m.is_finite()
-                && a.sole_above_m.is_finite())
-        {
-            return bad(
-                "mpc.ankle_torque",
-                format!("needs a positive budget and finite offsets, got {a:?}"),
-            );
         }
         if self.cop_margin > 1.0 {
             return bad(

@@ -4,16 +4,15 @@
 //! Variables `z = [u_0, x_1, u_1, x_2, ..., u_{N-1}, x_N]` (inputs and states interleaved, so the
 //! KKT matrix is banded). Rows, in cone order:
 //! 1. `ZeroCone(NX N)`: dynamics `x_{k+1} - A_k x_k - B_k u_k = d_k` (with `x_0` moved to `b`).
-//! 2. `NonnegativeCone(r * 2N)`: per node and foot, the normal-force bound ([`zero_wrench`]), the
-//!    centre-of-pressure and torsion rows ([`cop`]), and with an ankle torque budget its four rows
-//!    ([`ankle_torque`]): `r` = 7, or 11 with the budget.
+//! 2. `NonnegativeCone(7 * 2N)`: per node and foot, the normal-force bound ([`zero_wrench`]) and the
+//!    centre-of-pressure and torsion rows ([`cop`]).
 //! 3. `2N` x `SecondOrderConeT(3)`: the friction cones ([`friction_cone`]).
 //!
 //! The sparsity pattern depends only on `N`: every foot has all its rows at every node, contact or
 //! not, and explicit zeros are kept. So one Clarabel instance can be updated in place.
 #![allow(non_snake_case)]
 
-use super::constraints::{Triplets, ankle_torque, cop, friction_cone, zero_wrench};
+use super::constraints::{Triplets, cop, friction_cone, zero_wrench};
 use super::dynamics::node_dynamics;
 use super::problem::{CentroidalProblem, MpcSettings, NU, NX, layout};
 use clarabel::algebra::CscMatrix;
@@ -22,13 +21,8 @@ use robot::math::Vector3;
 
 /// Variables per node (one input and the following state).
 pub const NZ_NODE: usize = NU + NX;
-/// Nonnegative rows per foot and node without an ankle torque budget.
+/// Nonnegative rows per foot and node.
 pub const NONNEG_ROWS: usize = zero_wrench::ROWS + cop::ROWS;
-
-/// Nonnegative rows per foot and node under `settings`.
-pub fn nonneg_rows(settings: &MpcSettings) -> usize {
-    NONNEG_ROWS + settings.ankle_torque.map_or(0, |_| ankle_torque::ROWS)
-}
 
 /// Column of `u_k`.
 pub fn col_u(k: usize) -> usize {
@@ -116,8 +110,7 @@ pub fn assemble(problem: &CentroidalProblem, settings: &MpcSettings) -> crate::R
 
     // Constraints.
     let n_eq = NX * n;
-    let rows_per_foot = nonneg_rows(settings);
-    let n_nonneg = rows_per_foot * 2 * n;
+    let n_nonneg = NONNEG_ROWS * 2 * n;
     let n_soc = friction_cone::ROWS * 2 * n;
     let m = n_eq + n_nonneg + n_soc;
     let mut t = Triplets::default();
@@ -175,16 +168,10 @@ pub fn assemble(problem: &CentroidalProblem, settings: &MpcSettings) -> crate::R
         }
         for foot in 0..2 {
             let col_f = col_u(k) + layout::force(foot);
-            let r_nn = n_eq + rows_per_foot * (2 * k + foot);
+            let r_nn = n_eq + NONNEG_ROWS * (2 * k + foot);
             zero_wrench::push_rows(&mut t, r_nn, col_f); // eq. (planning_con10)
             b[r_nn] = zero_wrench::bound_n(node.contact[foot], settings.max_normal_force_n);
             cop::push_rows(&mut t, r_nn + 1, col_f, node.foot_yaw_rad[foot], &cop_lim);
-            if let Some(lim) = &settings.ankle_torque {
-                let r_ankle = r_nn + NONNEG_ROWS;
-                let yaw = node.foot_yaw_rad[foot];
-                ankle_torque::push_rows(&mut t, r_ankle, col_f, yaw, lim);
-                b[r_ankle..r_ankle + ankle_torque::ROWS].fill(lim.budget_nm);
-            }
             let r_soc = n_eq + n_nonneg + friction_cone::ROWS * (2 * k + foot);
             friction_cone::push_rows(&mut t, r_soc, col_f, settings.mu); // eq. (planning_con12)
         }
