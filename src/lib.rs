@@ -12,6 +12,7 @@ pub mod planning;
 pub mod recording;
 pub mod results_log;
 pub mod scenario;
+pub mod sensing;
 pub mod shard;
 pub mod study;
 pub mod sweep;

@@ -7,6 +7,7 @@
 
 use crate::fall::FallDetector;
 use crate::observer::{Scene, Tap, TrialObserver};
+use crate::sensing::{EstimateErrorReport, EstimateErrors, SensorSettings, StateSource};
 use anyhow::Context;
 use controller::saturation::SaturationStats;
 use controller::{ControllerSettings, Pose2, StateEstimate, VelocityCommand, WalkingController};
@@ -64,6 +65,9 @@ pub struct WalkTrialConfig {
     /// [`WalkTrialReport::mean_velocity_heading`] averages from this simulated time on, s.
     /// Default 2.
     pub velocity_window_start_s: f64,
+    /// Sensor models and the estimator between the simulator and the controller; `None` (the
+    /// default) gives the controller the simulator's true state.
+    pub sensors: Option<SensorSettings>,
 }
 
 /// The frame the payload of [`WalkTrialConfig::payload_kg`] hangs on: the right hand.
@@ -130,6 +134,7 @@ impl WalkTrialConfig {
             mass_scale: 1.0,
             payload_kg: 0.0,
             velocity_window_start_s: 2.0,
+            sensors: None,
         }
     }
 
@@ -295,6 +300,9 @@ pub struct WalkTrialReport {
     pub mpc_mu: f64,
     /// How often and how long the commands asked for more torque than the drives give.
     pub saturation: SaturationReport,
+    /// How far the controller's estimate was from the truth (with sensors only).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub estimate_error: Option<EstimateErrorReport>,
     /// Steps taken.
     pub steps: usize,
     /// Simulated time over wall time of the whole loop.
@@ -363,7 +371,7 @@ fn trace_sample(est: &StateEstimate, st: &sim::SimState, ctl: &WalkingController
     let mpc = ctl.last_solution();
     TraceSample {
         t_s: est.t_s,
-        base: planar(&est.q),
+        base: planar(&st.q),
         base_z_m: pose.translation.z,
         vx_mps: yaw.cos() * vw.x + yaw.sin() * vw.y,
         cmd_vx_mps: ctl.command().vx_mps,
@@ -511,18 +519,25 @@ pub fn run_observed_walk_trial(
     let mut tap = Tap::new(observer, dt);
     tap.scene(|| Scene::open_ground(&model, &cfg.task));
     let mut velocity = VelocityMean::default();
+    let mut estimate_errors = EstimateErrors::default();
+    let mut source = StateSource::new(cfg.sensors.as_ref(), &est, dt, cfg.seed)
+        .map_err(|e| anyhow::anyhow!(e))
+        .context("sensors")?;
     for tick in 0..max_ticks {
-        let cmds = ctl.step(&est).context("controller tick")?;
+        let cmds = source.delay_commands(ctl.step(&est).context("controller tick")?);
         if !cfg.pushes.is_empty() {
-            world
-                .set_base_force(push_force_n(&cfg.pushes, est.t_s, &est.q))
-                .context("pushing the base")?;
+            let force = push_force_n(&cfg.pushes, world.state().t_s, &world.state().q);
+            world.set_base_force(force).context("pushing the base")?;
         }
         let st = world.step(&cmds).context("physics step")?;
         tap.after_step(tick + 1, st, &ctl, 0);
-        est.t_s = st.t_s;
-        est.q.copy_from(&st.q);
-        est.v.copy_from(&st.v);
+        source
+            .observe(st, &mut est)
+            .map_err(|e| anyhow::anyhow!(e))
+            .context("state estimate")?;
+        if cfg.sensors.is_some() {
+            estimate_errors.add(st, &est);
+        }
         contacts.record(st);
         let pose = st.world_from_base();
         if FallDetector::DEFAULT.has_fallen(&pose) {
@@ -561,7 +576,8 @@ pub fn run_observed_walk_trial(
         }
     }
     let wall_s = wall.elapsed().as_secs_f64();
-    let final_base = planar(&est.q);
+    // Scored on the true state.
+    let final_base = planar(&world.state().q);
     let (error_m, error_yaw_rad) = match &cfg.task {
         WalkTask::Goal(g) => (
             ((final_base[0] - g.x_m).powi(2) + (final_base[1] - g.y_m).powi(2)).sqrt(),
@@ -592,6 +608,7 @@ pub fn run_observed_walk_trial(
         max_impact_friction_ratio: contacts.max_impact_friction_ratio,
         mpc_mu: ctl.mpc_settings().mu,
         saturation: SaturationReport::new(&model, ctl.actuators(), &stats.saturation, dt),
+        estimate_error: estimate_errors.report(),
         steps: stats.steps,
         real_time_factor: est.t_s / wall_s.max(1e-9),
         wall_s,

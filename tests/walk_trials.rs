@@ -164,3 +164,42 @@ fn hardware_limits_saturate_and_are_counted() {
     assert!(per_joint >= s.saturated_ticks);
     assert!(s.saturated_joints.iter().any(|(j, _)| *j == s.worst_joint));
 }
+
+/// The turning goal walk on the estimate (tracker, IMU, 14-bit encoders, 2 ms latency and the
+/// estimator) instead of the true state: it reaches the goal, and the estimate stays within what
+/// the sensors and the latency explain (the tracker's 1 mm noise averaged, plus 2 ms of motion).
+#[test]
+fn walks_to_a_goal_on_the_state_estimate() {
+    let mut cfg = WalkTrialConfig::new(WalkTask::Goal(Pose2 {
+        x_m: 1.5,
+        y_m: 0.8,
+        yaw_rad: 1.2,
+    }));
+    cfg.max_time_s = 20.0;
+    cfg.sensors = Some(inspect::sensing::SensorSettings::default());
+    let r = run_walk_trial(&cfg).expect("trial runs");
+    let e = r
+        .estimate_error
+        .clone()
+        .expect("estimate errors with sensors");
+    eprintln!("{e:#?}");
+    check_common(&r);
+    assert!(r.reached, "did not reach the goal: {r:#?}");
+    assert!(r.error_m < 0.02, "final error {} m", r.error_m);
+    assert!(
+        e.base_position_rms_m < 2e-3 && e.base_position_max_m < 5e-3,
+        "{e:#?}"
+    );
+    assert!(e.base_angle_rms_rad < 0.5f64.to_radians(), "{e:#?}");
+    assert!(e.base_velocity_rms_mps < 0.02, "{e:#?}");
+    assert!(e.joint_rate_rms_radps < 0.2, "{e:#?}");
+    // Without sensors there is nothing to compare.
+    cfg.sensors = None;
+    cfg.max_time_s = 0.1;
+    assert!(
+        run_walk_trial(&cfg)
+            .expect("trial runs")
+            .estimate_error
+            .is_none()
+    );
+}

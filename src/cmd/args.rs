@@ -81,3 +81,22 @@ impl From<ActuatorArg> for robot::actuators::ActuatorProfile {
         }
     }
 }
+
+/// `--state`: what the controller reads.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum StateArg {
+    /// The simulator's true state.
+    Perfect,
+    /// Sensor models (tracker, IMU, 14-bit encoders, 2 ms latency) and the estimator.
+    Estimate,
+}
+
+impl StateArg {
+    /// The sensors this choice puts between the simulator and the controller.
+    pub fn sensors(self) -> Option<inspect::sensing::SensorSettings> {
+        match self {
+            Self::Perfect => None,
+            Self::Estimate => Some(inspect::sensing::SensorSettings::default()),
+        }
+    }
+}

@@ -30,6 +30,11 @@ pub struct Args {
     /// Output directory.
     #[arg(long)]
     pub out: PathBuf,
+    /// What the controller, the scan gate and the hold's re-solve read: the simulator's true
+    /// state, or the estimate from sensor models (tracker, IMU, encoders, latency) and the
+    /// estimator. The scanner error is measured on the true pose either way.
+    #[arg(long, value_enum, default_value = "perfect")]
+    pub state: super::args::StateArg,
     /// Write a 3D recording of each trial for the Rerun viewer, one file per plan: `FILE.rrd`
     /// gives `FILE-mip.rrd` and `FILE-naive.rrd`; needs a build with `--features rerun`.
     #[arg(long, value_name = "FILE.rrd")]
@@ -241,6 +246,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         let mut c = InspectionTrialConfig::new(scenario.clone(), method);
         c.seed = args.seed;
         c.max_time_s = args.max_time;
+        c.settings.sensors = args.state.sensors();
         c
     };
     let (cfg_mip, cfg_naive) = (config(Method::Mip), config(Method::Naive));

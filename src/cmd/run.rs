@@ -60,6 +60,11 @@ pub struct Args {
     /// Output directory for trial.json, trial.svg and trace.csv.
     #[arg(long)]
     pub out: PathBuf,
+    /// What the controller, the scan gate and the hold's re-solve read: the simulator's true
+    /// state, or the estimate from sensor models (tracker, IMU, encoders, latency) and the
+    /// estimator. The scanner error is measured on the true pose either way.
+    #[arg(long, value_enum, default_value = "perfect")]
+    pub state: super::args::StateArg,
     /// Write a 3D recording of the trial for the Rerun viewer to this file (`rerun FILE.rrd`);
     /// needs a build with `--features rerun`.
     #[arg(long, value_name = "FILE.rrd")]
@@ -307,6 +312,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     let mut cfg = InspectionTrialConfig::new(scenario, args.plan.method());
     cfg.seed = args.seed;
     cfg.max_time_s = args.max_time;
+    cfg.settings.sensors = args.state.sensors();
     let progress = stderr_progress(None, std::io::stderr().is_terminal());
     let observer = super::record::observer(&mut recorder);
     let report = match run_observed_inspection_trial(&cfg, &progress, observer) {

@@ -1,8 +1,8 @@
 //! `inspect walk --to X,Y[,YAW] [--seed S] [--json] [--single-step | --no-single-step]
-//! [--actuators wbc|hardware] [--record FILE.rrd]`: a headless walking trial from the standing
+//! [--actuators wbc|hardware] [--state perfect|estimate] [--record FILE.rrd]`: a headless walking trial from the standing
 //! start to a goal, in velocity mode with (by default) the single-step planner near the goal.
 
-use super::args::{ActuatorArg, check_simulated_time, parse_pose};
+use super::args::{ActuatorArg, StateArg, check_simulated_time, parse_pose};
 use inspect::trial::{WalkTask, WalkTrialConfig, run_observed_walk_trial};
 use std::process::ExitCode;
 
@@ -35,6 +35,10 @@ pub struct Args {
     /// hardware's peak torques, velocity limits and ankle linkages.
     #[arg(long, value_enum, default_value = "wbc")]
     pub actuators: ActuatorArg,
+    /// What the controller reads: the simulator's true state, or the estimate from sensor models
+    /// (tracker, IMU, encoders, latency) and the estimator.
+    #[arg(long, value_enum, default_value = "perfect")]
+    pub state: StateArg,
     /// Write a 3D recording of the trial for the Rerun viewer to this file (`rerun FILE.rrd`);
     /// needs a build with `--features rerun`.
     #[arg(long, value_name = "FILE.rrd")]
@@ -51,6 +55,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     cfg.trace_every = args.trace_every;
     cfg.controller.single_step_enabled = !args.no_single_step;
     cfg.sim.actuators = args.actuators.into();
+    cfg.sensors = args.state.sensors();
     let mut recorder = super::record::open(args.record.as_deref(), "walk")?;
     let r = run_observed_walk_trial(&cfg, super::record::observer(&mut recorder))?;
     let recorded = super::record::finish(recorder, args.record.as_deref())?;
@@ -91,6 +96,16 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
             sat.worst_joint,
             sat.worst_t_s
         );
+        if let Some(e) = &r.estimate_error {
+            println!(
+                "estimate        base {:.2} mm rms ({:.2} max), {:.3} deg rms, velocity {:.3} m/s rms, joint rates {:.3} rad/s rms",
+                e.base_position_rms_m * 1e3,
+                e.base_position_max_m * 1e3,
+                e.base_angle_rms_rad.to_degrees(),
+                e.base_velocity_rms_mps,
+                e.joint_rate_rms_radps
+            );
+        }
         println!(
             "real-time       {:.2}x ({:.1} s wall)",
             r.real_time_factor, r.wall_s

@@ -29,6 +29,7 @@ use crate::fall::FallDetector;
 use crate::observer::{Tap, TrialObserver, inspection_scene};
 use crate::planning::planning_problem;
 use crate::scenario::Scenario;
+use crate::sensing::StateSource;
 use controller::arm::{ArmReach, ArmReachSettings, ScanTarget, with_payload};
 use controller::{ArmCommander, StateEstimate, VelocityCommand, WalkingController};
 use planner::collision::ParryVehicle;
@@ -134,6 +135,10 @@ pub struct InspectionSettings {
     pub fall_height_m: f64,
     /// Fall: |roll| or |pitch| above this, rad. Default 0.6 ([`FallDetector::DEFAULT`]).
     pub fall_tilt_rad: f64,
+    /// Sensor models and the estimator between the simulator and the controller (the scan gate
+    /// and the hold's re-solve read the estimate too); `None` (the default) gives them the
+    /// simulator's true state. The scanner error is measured on the true pose either way.
+    pub sensors: Option<crate::sensing::SensorSettings>,
 }
 
 impl Default for InspectionSettings {
@@ -159,6 +164,7 @@ impl Default for InspectionSettings {
             chain_scans: true,
             fall_height_m: FallDetector::DEFAULT.height_m,
             fall_tilt_rad: FallDetector::DEFAULT.tilt_rad,
+            sensors: None,
         }
     }
 }
@@ -347,6 +353,15 @@ fn rig<'a>(
         env: ParryVehicle::new(&problem.vehicle)?,
     };
     let q_carry = arm.arm_angles(q.as_slice())?;
+    let est = StateEstimate { t_s: 0.0, q, v };
+    let source =
+        StateSource::new(s.sensors.as_ref(), &est, s.sim.dt_s, cfg.seed).map_err(|problem| {
+            InspectionError::Settings {
+                field: "sensors",
+                problem,
+            }
+        })?;
+    let hand_frame_id = model.frame_id(hand)?;
     Ok(Runner {
         cfg,
         progress,
@@ -358,7 +373,11 @@ fn rig<'a>(
         clearance,
         q_carry,
         rng,
-        est: StateEstimate { t_s: 0.0, q, v },
+        est,
+        source,
+        estimate_errors: Default::default(),
+        fk: robot::Data::new(model),
+        hand_frame_id,
         tick: 0,
         stance: 1,
         n_stances,
@@ -440,7 +459,7 @@ fn visit_stance(
             Err(e) => Err(e),
         }
     };
-    let b = planar(&r.est.q);
+    let b = planar(&r.world.state().q);
     let base_error_m = dist2([b[0], b[1]], st.centre_m);
     let mut srep = StanceReport {
         index: k,
@@ -552,7 +571,7 @@ fn walk_to_end(
             false
         }
     };
-    let b = planar(&r.est.q);
+    let b = planar(&r.world.state().q);
     Ok(EndReport {
         reached,
         base_error_m: dist2([b[0], b[1]], [e.x_m, e.y_m]),
@@ -774,6 +793,7 @@ pub fn execute_observed_trial(
             cfg.settings.sim.dt_s,
         ),
         steps: stats.steps,
+        estimate_error: r.estimate_errors.report(),
         sim_time_s: r.est.t_s,
         real_time_factor: r.est.t_s / loop_wall_s.max(1e-9),
         wall_s: wall.elapsed().as_secs_f64(),

@@ -254,6 +254,9 @@ pub struct InspectionReport {
     pub mpc: MpcReport,
     /// How often and how long the commands asked for more torque than the drives give.
     pub saturation: crate::trial::SaturationReport,
+    /// How far the controller's estimate was from the truth (with sensors only).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub estimate_error: Option<crate::sensing::EstimateErrorReport>,
     /// Steps taken.
     pub steps: usize,
     /// Simulated time, s.

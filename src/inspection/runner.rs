@@ -3,10 +3,12 @@
 //! 26 joint commands, and the physics steps with them. The simulator's true state also scores the
 //! tick (contacts, falls, the trace, the base's distance from the route).
 
+use super::InspectionError;
 use super::contacts::{ContactContext, ContactReport};
 use super::report::{FallReport, TraceMode, TraceSample};
 use super::{InspectionResult, InspectionTrialConfig, TrialPhase, TrialProgress};
 use crate::observer::Tap;
+use crate::sensing::{EstimateErrors, StateSource};
 use controller::arm::{ArmClearance, ArmReach};
 use controller::navigation::RouteFollower;
 use controller::{ArmCommander, StateEstimate, WalkingController};
@@ -79,6 +81,14 @@ pub(crate) struct Runner<'a> {
     pub q_carry: Vec<f64>,
     pub rng: ChaCha8Rng,
     pub est: StateEstimate,
+    /// Where `est` comes from: the true state or the sensors and the estimator.
+    pub source: StateSource,
+    /// The estimate's errors against the truth (with sensors).
+    pub estimate_errors: EstimateErrors,
+    /// Forward kinematics of the estimate (the scanner's estimated pose).
+    pub fk: robot::Data,
+    /// The scanner hand's frame in the model.
+    pub hand_frame_id: usize,
     pub tick: usize,
     pub max_ticks: usize,
     pub stance: usize,
@@ -101,6 +111,17 @@ pub(crate) struct Runner<'a> {
 }
 
 impl Runner<'_> {
+    /// The base pose the controller believes in (the estimate's).
+    pub fn estimated_base(&self) -> Isometry3<f64> {
+        robot::kinematics::base_pose(self.est.q.as_slice())
+    }
+
+    /// The scanner hand's pose by forward kinematics of the estimate.
+    pub fn estimated_hand(&mut self) -> InspectionResult<Isometry3<f64>> {
+        robot::forward_kinematics(self.world.model(), &mut self.fk, self.est.q.as_slice())?;
+        Ok(self.fk.world_from_frame[self.hand_frame_id])
+    }
+
     pub fn report_progress(&mut self, force: bool) {
         if force || self.est.t_s - self.last_progress_t_s >= 1.0 {
             self.last_progress_t_s = self.est.t_s;
@@ -137,12 +158,19 @@ impl Runner<'_> {
             )?;
         }
         self.ctl.limit_commands(&self.est, &mut cmds);
+        let cmds = self.source.delay_commands(cmds);
         let st = self.world.step(&cmds)?;
         self.tick += 1;
         self.tap.after_step(self.tick, st, &self.ctl, self.stance);
-        self.est.t_s = st.t_s;
-        self.est.q.copy_from(&st.q);
-        self.est.v.copy_from(&st.v);
+        self.source
+            .observe(st, &mut self.est)
+            .map_err(|problem| InspectionError::Settings {
+                field: "sensors",
+                problem,
+            })?;
+        if matches!(self.source, StateSource::Estimated(_)) {
+            self.estimate_errors.add(st, &self.est);
+        }
         let base = planar(&st.q);
         if !st.vehicle_contacts.is_empty() {
             if self.contact_ticks_by_stance.len() <= self.stance {

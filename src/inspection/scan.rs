@@ -66,7 +66,7 @@ impl Runner<'_> {
         motion: &ScanMotion,
         next: &ScanTarget,
     ) -> InspectionResult<Option<ScanMotion>> {
-        let base = self.world.state().world_from_base();
+        let base = self.estimated_base();
         let settings = self.motion_settings();
         let q_from_via =
             (motion.path_rad.len() > 1).then(|| motion.path_rad.last().expect("non-empty").clone());
@@ -109,7 +109,7 @@ impl Runner<'_> {
         let mut motion = match chained {
             Some(m) => m,
             None => {
-                let base0 = self.world.state().world_from_base();
+                let base0 = self.estimated_base();
                 match self.plan_motion(&base0, target, seed_rad)? {
                     Ok(m) => m,
                     Err(reason) => {
@@ -158,7 +158,7 @@ impl Runner<'_> {
                 }
             }
             if i.is_multiple_of(every) && motion.sample(tt).phase == ArmPhase::Hold {
-                let base = self.world.state().world_from_base();
+                let base = self.estimated_base();
                 if let Some(q) =
                     self.arm
                         .retarget(&base, target, &motion.q_scan_rad, &mut self.rng)?
@@ -183,13 +183,20 @@ impl Runner<'_> {
                 m += 1;
                 continue;
             }
+            // Scored on the true scanner pose; the start gate reads the estimate's.
             let (pe, oe) = self
                 .arm
                 .scanner_error(&self.world.state().world_from_end_effector, target);
             self.tap
                 .scan_error(self.tick, self.est.t_s, &target.id, pe, oe);
             if !dwelling && start_error_m > 0.0 && t_after >= hold_from + settle - steady_s {
-                steady = if pe <= start_error_m { steady + 1 } else { 0 };
+                let hand = self.estimated_hand()?;
+                let (pe_est, _) = self.arm.scanner_error(&hand, target);
+                steady = if pe_est <= start_error_m {
+                    steady + 1
+                } else {
+                    0
+                };
             }
             if t_after >= hold_from + settle {
                 if !dwelling {
