@@ -314,7 +314,8 @@ pub struct WalkTrialReport {
     pub trace: Vec<TraceSample>,
 }
 
-fn planar(q: &DVector<f64>) -> [f64; 3] {
+/// `[x, y, yaw]` of the base in configuration `q`.
+pub(crate) fn planar(q: &DVector<f64>) -> [f64; 3] {
     let pose = robot::kinematics::base_pose(q.as_slice());
     [
         pose.translation.x,

@@ -8,6 +8,7 @@ use super::contacts::{ContactContext, ContactReport};
 use super::report::{FallReport, TraceMode, TraceSample};
 use super::{InspectionResult, InspectionTrialConfig, TrialPhase, TrialProgress};
 use crate::observer::Tap;
+pub(crate) use crate::trial::planar;
 use crate::sensing::{EstimateErrors, StateSource};
 use controller::arm::{ArmClearance, ArmReach};
 use controller::navigation::RouteFollower;
@@ -18,7 +19,7 @@ use planner::ik_sampling::ArmModel;
 use rand_chacha::ChaCha8Rng;
 use robot::JointCommand;
 use robot::arm_poses::ArmSide;
-use robot::math::{DVector, Isometry3};
+use robot::math::Isometry3;
 use sim::SimWorld;
 
 /// Why a stage ended early.
@@ -38,16 +39,6 @@ impl ArmClearance for PlannerClearance {
     fn is_clear(&self, world_from_root: &Isometry3<f64>, q_arm_rad: &[f64]) -> bool {
         self.arm.is_clear(&self.env, world_from_root, q_arm_rad)
     }
-}
-
-/// `[x, y, yaw]` of the base in configuration `q`.
-pub(crate) fn planar(q: &DVector<f64>) -> [f64; 3] {
-    let pose = robot::kinematics::base_pose(q.as_slice());
-    [
-        pose.translation.x,
-        pose.translation.y,
-        pose.rotation.euler_angles().2,
-    ]
 }
 
 pub(crate) fn dist2(a: [f64; 2], b: [f64; 2]) -> f64 {
