@@ -1,5 +1,5 @@
-//! `inspect sweep [--suite walking|all] [--seed S] [--actuators wbc|hardware] [--only CELL]...
-//! [--require CELL=RATE]... [--max-time S] [--shard I/N] --out DIR`: robustness sweeps of walking
+//! `inspect sweep [--suite walking|all] [--seed S] [--actuators wbc|hardware]
+//! [--state perfect|estimate] [--only CELL]... [--require CELL=RATE]... [--max-time S] [--shard I/N] --out DIR`: robustness sweeps of walking
 //! trials, see [`inspect::sweep`]. Runs the cells' trials in parallel and appends each finished
 //! one to `DIR/results.jsonl` (a rerun with the same arguments resumes), then writes
 //! `DIR/sweep.json` (every trial, per-cell survival rates and error statistics; deterministic
@@ -9,7 +9,7 @@
 //! Exit code 0 when every cell named by `--require` reaches its rate, 1 when one does not, 2 on
 //! bad input or an error.
 
-use super::args::ActuatorArg;
+use super::args::{ActuatorArg, StateArg};
 use super::progress::{RunTrials, run_batch};
 use super::run::write_files_atomically;
 use super::study::pretty;
@@ -49,6 +49,9 @@ pub struct Args {
     /// Actuator limits the drives enforce.
     #[arg(long, value_enum, default_value = "wbc")]
     pub actuators: ActuatorArg,
+    /// What the controller reads: the true state, or the estimate of the default sensors.
+    #[arg(long, value_enum, default_value = "perfect")]
+    pub state: StateArg,
     /// Run only this cell (repeatable; a trailing `*` matches a prefix: `--only 'friction=*'`).
     #[arg(long, value_name = "CELL")]
     pub only: Vec<String>,
@@ -121,6 +124,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         },
         seed: args.seed,
         actuators: args.actuators.into(),
+        estimate: args.state == StateArg::Estimate,
         max_time_s: args.max_time,
         only: args.only.clone(),
         ..SweepConfig::new(Suite::Walking)

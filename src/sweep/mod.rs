@@ -368,6 +368,9 @@ pub struct SweepConfig {
     pub seed: u64,
     /// The drives' limits in the simulator.
     pub actuators: ActuatorProfile,
+    /// Whether the controller reads the estimate of the default sensors (`--state estimate`)
+    /// instead of the true state.
+    pub estimate: bool,
     /// Cap on every trial's simulated time, s (`None`: each task's own length). A capped
     /// command trial holds its command for the cap and measures over its last three quarters.
     pub max_time_s: Option<f64>,
@@ -384,6 +387,7 @@ impl SweepConfig {
             suite,
             seed: 0,
             actuators: ActuatorProfile::default(),
+            estimate: false,
             max_time_s: None,
             only: Vec::new(),
             controller: ControllerSettings::default(),
@@ -413,6 +417,7 @@ impl SweepConfig {
             "suite": self.suite.name(),
             "seed": self.seed,
             "actuators": self.actuators.name(),
+            "state": if self.estimate { "estimate" } else { "perfect" },
             "max_time_s": self.max_time_s,
             "only": self.only,
         })
@@ -430,6 +435,11 @@ impl SweepConfig {
         let actuators = [ActuatorProfile::Wbc, ActuatorProfile::Hardware]
             .into_iter()
             .find(|a| a.name() == actuators)?;
+        let estimate = match args.get("state").and_then(|v| v.as_str()) {
+            None | Some("perfect") => false,
+            Some("estimate") => true,
+            Some(_) => return None,
+        };
         let max_time_s = match args.get("max_time_s")? {
             serde_json::Value::Null => None,
             v => Some(v.as_f64()?),
@@ -443,6 +453,7 @@ impl SweepConfig {
         Some(Self {
             seed: args.get("seed")?.as_u64()?,
             actuators,
+            estimate,
             max_time_s,
             only,
             ..Self::new(suite)
@@ -603,6 +614,7 @@ pub fn walk_config(cfg: &SweepConfig, cell: &Cell, spec: &TrialSpec, seed: u64) 
     w.velocity_window_start_s = w.max_time_s / 4.0;
     w.controller = cfg.controller.clone();
     w.sim.actuators = cfg.actuators;
+    w.sensors = cfg.estimate.then(crate::sensing::SensorSettings::default);
     w.pushes = spec.push.into_iter().collect();
     match cell.disturbance {
         Disturbance::None => {}
