@@ -1,7 +1,8 @@
 //! `inspect sweep [--suite walking|all] [--seed S] [--actuators wbc|hardware]
-//! [--state perfect|estimate] [--only CELL]... [--require CELL=RATE]... [--max-time S] [--shard I/N] --out DIR`: robustness sweeps of walking
-//! trials, see [`inspect::sweep`]. Runs the cells' trials in parallel and appends each finished
-//! one to `DIR/results.jsonl` (a rerun with the same arguments resumes), then writes
+//! [--state perfect|estimate] [--only CELL]... [--require CELL=RATE]... [--max-time S]
+//! [--shard I/N] --out DIR`: robustness sweeps of walking trials, see [`inspect::sweep`]. Runs
+//! the cells' trials in parallel and appends each finished one to `DIR/results.jsonl` (a rerun
+//! with the same arguments resumes), then writes
 //! `DIR/sweep.json` (every trial, per-cell survival rates and error statistics; deterministic
 //! but for its `timing` object) and `DIR/sweep.svg`, and prints the summary table. A shard
 //! (`--shard I/N`) writes only its results; `inspect merge` summarises the shards.
