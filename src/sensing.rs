@@ -20,10 +20,11 @@
 
 use controller::StateEstimate;
 use controller::estimation::{EstimatorSettings, Measurements, StateEstimator};
-use rand::{Rng, SeedableRng};
+use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use robot::JointCommand;
 use robot::math::{Isometry3, Translation3, UnitQuaternion, Vector3};
+use robot::number::standard_normal;
 use sim::SimState;
 use std::collections::VecDeque;
 
@@ -109,15 +110,12 @@ impl SensorSettings {
     }
 }
 
-/// A standard normal sample (Box-Muller).
-fn normal(rng: &mut ChaCha8Rng) -> f64 {
-    let u1: f64 = rng.r#gen::<f64>().max(1e-300);
-    let u2: f64 = rng.r#gen();
-    (-2.0 * u1.ln()).sqrt() * (std::f64::consts::TAU * u2).cos()
-}
-
 fn noise3(rng: &mut ChaCha8Rng, sigma: f64) -> Vector3<f64> {
-    Vector3::new(normal(rng), normal(rng), normal(rng)) * sigma
+    Vector3::new(
+        standard_normal(rng),
+        standard_normal(rng),
+        standard_normal(rng),
+    ) * sigma
 }
 
 /// The sensor models, the latency lines and the estimator of one trial.

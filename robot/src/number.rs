@@ -2,7 +2,8 @@
 //! message (`1e308`, not its 309 digits) and exact for the values people type (`0.4`, `40`,
 //! `1e-6`); [`Bounds`] is the accepted range of a setting, checked and printed the same way
 //! everywhere; [`quantile_sorted`] is the one quantile of the workspace (the MPC's solve-time
-//! median and p99, the ablation's and the study's summaries).
+//! median and p99, the ablation's and the study's summaries); [`standard_normal`] is the one
+//! Gaussian draw (the sensor models' noise).
 
 /// `x` in at most about a dozen characters: the shortest round-trip form when that is short and
 /// the magnitude is ordinary (1e-3 to 1e6), else scientific notation with up to six significant
@@ -115,6 +116,14 @@ impl Bounds {
         (!self.contains(x))
             .then(|| format!("must be in {}, got {}", self.describe(unit), compact(x)))
     }
+}
+
+/// A standard normal sample from `rng` (Box-Muller, one of the pair), so that every Gaussian
+/// draw of the workspace is the same function of the same seeded stream.
+pub fn standard_normal<R: rand::Rng + ?Sized>(rng: &mut R) -> f64 {
+    let u1: f64 = rng.r#gen::<f64>().max(1e-300);
+    let u2: f64 = rng.r#gen();
+    (-2.0 * u1.ln()).sqrt() * (std::f64::consts::TAU * u2).cos()
 }
 
 #[cfg(test)]

@@ -2,19 +2,17 @@
 //! the noise model allows.
 
 use super::*;
-use rand::{Rng, SeedableRng};
+use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use robot::math::{Translation3, UnitQuaternion};
-
-/// A standard normal sample (Box-Muller).
-fn normal(rng: &mut ChaCha8Rng) -> f64 {
-    let u1: f64 = rng.r#gen::<f64>().max(1e-300);
-    let u2: f64 = rng.r#gen();
-    (-2.0 * u1.ln()).sqrt() * (std::f64::consts::TAU * u2).cos()
-}
+use robot::number::standard_normal;
 
 fn noise3(rng: &mut ChaCha8Rng, sigma: f64) -> Vector3<f64> {
-    Vector3::new(normal(rng), normal(rng), normal(rng)) * sigma
+    Vector3::new(
+        standard_normal(rng),
+        standard_normal(rng),
+        standard_normal(rng),
+    ) * sigma
 }
 
 struct Run {
