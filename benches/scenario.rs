@@ -3,7 +3,7 @@
 //! targets (paper section V.C.1) around it.
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use inspect::scenario::{Scenario, random, sedan_dts14_path};
+use scenario::{Scenario, random, sedan_dts14_path};
 use std::hint::black_box;
 use std::time::Duration;
 

@@ -35,7 +35,7 @@
 
 use controller::VelocityCommand;
 use criterion::{Criterion, criterion_group, criterion_main};
-use inspect::trial::{WalkTask, WalkTrialConfig, run_walk_trial};
+use testbed::trial::{WalkTask, WalkTrialConfig, run_walk_trial};
 use sim::stand::{HoldGains, hold_commands};
 use sim::{
     NOMINAL_BASE_HEIGHT_M, SimSettings, SimWorld, standing_configuration, static_standing_torques,

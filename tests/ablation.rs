@@ -1,13 +1,13 @@
-//! The single-step ablation (`inspect::ablation`, `inspect ablate`): reproducible output, the
+//! The single-step ablation (`testbed::ablation`, `inspect ablate`): reproducible output, the
 //! documented start distribution shared by both conditions, the figure, and the accuracy property
 //! of the single-step planner (random starts in the distribution end within 2 cm and 2 deg).
 
 use controller::Pose2;
-use inspect::ablation::{
+use testbed::ablation::{
     AblationConfig, AblationReport, AblationTrial, Condition, ConditionReport, ConditionSummary,
     ConfigRecord, draw_starts, run_ablation, svg,
 };
-use inspect::trial::{WalkTask, WalkTrialConfig, run_walk_trial};
+use testbed::trial::{WalkTask, WalkTrialConfig, run_walk_trial};
 use proptest::prelude::*;
 use proptest::test_runner::RngSeed;
 use std::path::Path;

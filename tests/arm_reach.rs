@@ -12,8 +12,8 @@
 use controller::arm::{ArmClearance, ArmReach, ArmReachSettings, ScanTarget, with_payload};
 use controller::arm_motion::{MotionKind, ScanMotionSettings, plan_scan_motion};
 use controller::{ArmCommander, ArmPhase};
-use inspect::planning::planning_problem;
-use inspect::scenario::{Scenario, sedan_seams14_path};
+use scenario::planning::planning_problem;
+use scenario::{Scenario, sedan_seams14_path};
 use planner::collision::ParryVehicle;
 use planner::ik_sampling::ArmModel;
 use rand::SeedableRng;

@@ -18,7 +18,7 @@ fn dir() -> PathBuf {
 
 /// The sedan with `edit` applied, written as `name` (URDF path made absolute).
 fn sedan_with(name: &str, edit: impl Fn(&str) -> String) -> (PathBuf, String) {
-    let text = std::fs::read_to_string(inspect::scenario::sedan_dts14_path())
+    let text = std::fs::read_to_string(scenario::sedan_dts14_path())
         .unwrap()
         .replace(
             "../robots/kuavo_4pro.urdf",

@@ -14,7 +14,7 @@ use fuzzing::{
     Tally, base_seed, inputs, keep_some_targets, mutate, nudge, rng_for, scratch, sources,
     write_mesh,
 };
-use inspect::scenario::Scenario;
+use scenario::Scenario;
 use planner::{Method, PlanOptions};
 use rand::Rng;
 use std::time::Duration;
@@ -39,7 +39,7 @@ fn plan_one(
     models: &mut Models,
     rng: &mut rand_chacha::ChaCha8Rng,
 ) -> Result<bool, String> {
-    let problem = inspect::planning::planning_problem(s);
+    let problem = scenario::planning::planning_problem(s);
     let path = &s.robot.urdf_path;
     if !models.contains_key(path) {
         let model = robot::Model::from_urdf_file(path)

@@ -12,7 +12,7 @@
 mod fuzzing;
 
 use fuzzing::{Tally, base_seed, inputs, mutate, rng_for, scratch, sources, write_mesh};
-use inspect::scenario::{Scenario, ScenarioErrors};
+use scenario::{Scenario, ScenarioErrors};
 use std::time::Duration;
 
 #[global_allocator]
@@ -58,7 +58,7 @@ fn check_accepted(s: &Scenario, dir: &std::path::Path) -> Result<(), String> {
     if let Some(p) = s.controller.validate().first() {
         return Err(format!("accepted with controller.{} {}", p.0, p.1));
     }
-    let problem = inspect::planning::planning_problem(s);
+    let problem = scenario::planning::planning_problem(s);
     problem
         .validate()
         .map_err(|e| format!("accepted, but the planner refuses it: {e}"))?;

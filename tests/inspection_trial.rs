@@ -6,10 +6,10 @@
 //! 0.55 mm) in about 30 s of simulated time. The sedan acceptance test at the bottom runs the
 //! whole 14-target MIP trial (about 180 s simulated, 40-90 s wall).
 
-use inspect::inspection::{
+use testbed::inspection::{
     InspectionReport, InspectionTrialConfig, TrialPhase, TrialProgress, run_inspection_trial,
 };
-use inspect::scenario::{Scenario, sedan_dts14_path};
+use scenario::{Scenario, sedan_dts14_path};
 use planner::Method;
 use std::path::{Path, PathBuf};
 use std::process::Command;

@@ -2,8 +2,8 @@
 //! samples, the trial puts the left hand's scanner on each target, and the error is measured on
 //! that hand, not on the right one.
 
-use inspect::inspection::{InspectionTrialConfig, run_inspection_trial};
-use inspect::scenario::Scenario;
+use testbed::inspection::{InspectionTrialConfig, run_inspection_trial};
+use scenario::Scenario;
 use robot::arm_poses::ArmSide;
 
 #[test]

@@ -1,7 +1,7 @@
 //! `inspect plan` end to end: writes plan.json (with every section the format promises) and
 //! plan.svg for a random 10-target scenario, and prints the stage timing table.
 
-use inspect::scenario::{Scenario, random, sedan_dts14_path};
+use scenario::{Scenario, random, sedan_dts14_path};
 use std::process::Command;
 
 #[test]

@@ -3,8 +3,8 @@
 //! pass exact IK + collision, starts and ends at the scenario's poses, beats the naive plan, and
 //! walks around the inflated footprint.
 
-use inspect::planning::planning_problem;
-use inspect::scenario::{Scenario, random, sedan_dts14_path};
+use scenario::planning::planning_problem;
+use scenario::{Scenario, random, sedan_dts14_path};
 use planner::collision::ParryVehicle;
 use planner::ik_sampling::ArmModel;
 use planner::travel::TravelMap;

@@ -4,7 +4,7 @@
 //! outputs are the same bytes with and without the recording, wall-clock fields aside.
 #![cfg(feature = "rerun")]
 
-use inspect::recording::{LOADED_JOINTS, TIMELINE, path_part};
+use testbed::recording::{LOADED_JOINTS, TIMELINE, path_part};
 use re_log_encoding::DecoderApp;
 use re_sdk::log::{Chunk, LogMsg};
 use std::collections::BTreeMap;
@@ -25,7 +25,7 @@ fn temp_dir(name: &str) -> PathBuf {
 /// The sedan's body and settings with two door-gap targets on its left side (as in
 /// tests/inspection_trial.rs): about 30 s of simulated time.
 fn two_target_scenario(dir: &Path) -> PathBuf {
-    let sedan = std::fs::read_to_string(inspect::scenario::sedan_dts14_path()).unwrap();
+    let sedan = std::fs::read_to_string(scenario::sedan_dts14_path()).unwrap();
     let head = &sedan[..sedan.find("[[targets]]").unwrap()];
     let urdf = repo().join("scenarios/robots/kuavo_4pro.urdf");
     let start = "start = { x_m = -3.8, y_m = 2.2, yaw_rad = 0.0 }";

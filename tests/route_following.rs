@@ -4,8 +4,8 @@
 
 use controller::navigation::RouteFollower;
 use controller::{ControllerSettings, StateEstimate, WalkingController};
-use inspect::planning::planning_problem;
-use inspect::scenario::{Scenario, sedan_dts14_path};
+use scenario::planning::planning_problem;
+use scenario::{Scenario, sedan_dts14_path};
 use planner::route::RoutePlanner;
 use planner::travel::TravelMap;
 use planner::{Pose2, RouteLeg};

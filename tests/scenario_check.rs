@@ -1,6 +1,6 @@
 //! Table-driven checker test: malformed scenarios, each with the message and line it must produce.
 
-use inspect::scenario::Scenario;
+use scenario::Scenario;
 use std::path::PathBuf;
 
 /// A small valid scenario; the cases below edit it line by line.

@@ -8,7 +8,7 @@ fn inspect() -> Command {
 }
 
 fn sedan() -> PathBuf {
-    inspect::scenario::sedan_dts14_path()
+    scenario::sedan_dts14_path()
 }
 
 fn temp(name: &str) -> PathBuf {
@@ -92,7 +92,7 @@ fn preview_draws_every_target() {
     );
     let text = std::fs::read_to_string(&svg).unwrap();
     assert!(text.starts_with("<svg") && text.trim_end().ends_with("</svg>"));
-    let s = inspect::scenario::Scenario::load(sedan()).unwrap();
+    let s = scenario::Scenario::load(sedan()).unwrap();
     for t in &s.targets {
         // Once in the top view and once in the side view.
         assert_eq!(
@@ -126,6 +126,6 @@ fn random_is_deterministic_and_loadable() {
     assert_ne!(a, body(run("6")));
     let file = temp("random.toml");
     std::fs::write(&file, &a).unwrap();
-    let s = inspect::scenario::Scenario::load(&file).unwrap_or_else(|e| panic!("{e}"));
+    let s = scenario::Scenario::load(&file).unwrap_or_else(|e| panic!("{e}"));
     assert_eq!(s.targets.len(), 10);
 }

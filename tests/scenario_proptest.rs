@@ -1,7 +1,7 @@
 //! Property test: mutated and truncated versions of the valid scenarios, and random bytes, never
 //! panic; each yields a scenario or errors that all carry a line and column inside the input.
 
-use inspect::scenario::{Scenario, ScenarioErrors, sedan_dts14_path};
+use scenario::{Scenario, ScenarioErrors, sedan_dts14_path};
 use proptest::prelude::*;
 use std::path::{Path, PathBuf};
 

@@ -1,7 +1,7 @@
 //! Round trip and sedan checks: a parsed scenario serialises back to an equivalent file, and the
 //! shipped sedan is what the issue asks for.
 
-use inspect::scenario::{Scenario, TargetKind, random, sedan_dts14_path};
+use scenario::{Scenario, TargetKind, random, sedan_dts14_path};
 use robot::na::{Point3, Vector3};
 
 #[test]
@@ -156,6 +156,6 @@ fn random_targets_are_deterministic_and_valid() {
     for t in &a.targets {
         let p = t.scanner_pose().translation.vector;
         assert!(p.z >= 0.3);
-        assert!(inspect::scenario::geometry::body_signed_distance(&body, &p) >= 0.05);
+        assert!(scenario::geometry::body_signed_distance(&body, &p) >= 0.05);
     }
 }

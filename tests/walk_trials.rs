@@ -4,7 +4,7 @@
 //! for more.
 
 use controller::{Pose2, VelocityCommand};
-use inspect::trial::{WalkTask, WalkTrialConfig, WalkTrialReport, run_walk_trial};
+use testbed::trial::{WalkTask, WalkTrialConfig, WalkTrialReport, run_walk_trial};
 
 fn check_common(r: &WalkTrialReport) {
     assert!(!r.fell, "fell: {r:#?}");
@@ -176,7 +176,7 @@ fn walks_to_a_goal_on_the_state_estimate() {
         yaw_rad: 1.2,
     }));
     cfg.max_time_s = 20.0;
-    cfg.sensors = Some(inspect::sensing::SensorSettings::default());
+    cfg.sensors = Some(testbed::sensing::SensorSettings::default());
     let r = run_walk_trial(&cfg).expect("trial runs");
     let e = r
         .estimate_error

@@ -4,7 +4,7 @@
 
 use anyhow::{Context, bail};
 use controller::Pose2;
-use inspect::scenario::WORLD_EXTENT_M;
+use scenario::WORLD_EXTENT_M;
 use robot::number::compact;
 
 /// Longest simulated time of one trial, s (the sedan's inspection takes about 300 s).
@@ -93,10 +93,10 @@ pub enum StateArg {
 
 impl StateArg {
     /// The sensors this choice puts between the simulator and the controller.
-    pub fn sensors(self) -> Option<inspect::sensing::SensorSettings> {
+    pub fn sensors(self) -> Option<testbed::sensing::SensorSettings> {
         match self {
             Self::Perfect => None,
-            Self::Estimate => Some(inspect::sensing::SensorSettings::default()),
+            Self::Estimate => Some(testbed::sensing::SensorSettings::default()),
         }
     }
 }

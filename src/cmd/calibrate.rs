@@ -1,7 +1,7 @@
 //! `inspect calibrate SCENARIO... [--plans mip,naive] [--seed S] [--max-time S] --out FILE.toml
 //! [--trials DIR]`: runs the inspection trial of every scenario with every plan (in parallel, two
 //! at a time), fits the route's time model to the measured leg and stance times by least squares
-//! ([`inspect::calibration`]), and writes it as a `[planner.time_model]` table that a scenario
+//! ([`testbed::calibration`]), and writes it as a `[planner.time_model]` table that a scenario
 //! file can carry. Prints, per trial, the task time the plan predicted, the one the fitted model
 //! predicts for the same route, and the measured one. Exit code 0 on success, 1 when a trial did
 //! not complete (its usable legs and stances still count), 2 on an error.
@@ -10,8 +10,8 @@ use super::run::{
     check_max_time, load_scenario, prepare_out_dir, write_files_atomically, write_report,
 };
 use anyhow::Context;
-use inspect::calibration::{TimeSamples, fit, predicted_task_time_s, time_model_toml};
-use inspect::inspection::{InspectionTrialConfig, run_inspection_trial};
+use testbed::calibration::{TimeSamples, fit, predicted_task_time_s, time_model_toml};
+use testbed::inspection::{InspectionTrialConfig, run_inspection_trial};
 use planner::Method;
 use rayon::prelude::*;
 use std::path::PathBuf;

@@ -10,7 +10,7 @@ use super::run::{
     write_files_atomically, write_report,
 };
 use anyhow::Context;
-use inspect::inspection::{InspectionReport, InspectionTrialConfig, run_observed_inspection_trial};
+use testbed::inspection::{InspectionReport, InspectionTrialConfig, run_observed_inspection_trial};
 use planner::Method;
 use serde::Serialize;
 use std::path::PathBuf;

@@ -12,13 +12,13 @@
 //! in two shards, and an `OUT` that holds results of other arguments.
 
 use anyhow::{Context, bail};
-use inspect::ablation::{AblationConfig, AblationRecord, report_from_records};
-use inspect::results_log::{
+use testbed::ablation::{AblationConfig, AblationRecord, report_from_records};
+use testbed::results_log::{
     Keyed, MANIFEST_FILE, Manifest, RESULTS_FILE, read_results, write_atomically,
 };
-use inspect::shard::Shard;
-use inspect::study::{TrialRecord, batch_keys, layout_of};
-use inspect::sweep::{SweepConfig, SweepRecord, trial_keys};
+use testbed::shard::Shard;
+use testbed::study::{TrialRecord, batch_keys, layout_of};
+use testbed::sweep::{SweepConfig, SweepRecord, trial_keys};
 use serde::Serialize;
 use serde::de::DeserializeOwned;
 use std::collections::BTreeMap;

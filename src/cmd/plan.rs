@@ -7,7 +7,7 @@
 
 use super::run::PlanArg;
 use anyhow::Context;
-use inspect::scenario::Scenario;
+use scenario::Scenario;
 use planner::{PlanOptions, TravelDistance};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
@@ -56,7 +56,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     let scenario = Scenario::load(&args.scenario)
         .map_err(|e| anyhow::anyhow!("{e}"))
         .with_context(|| format!("loading {}", args.scenario.display()))?;
-    let mut problem = inspect::planning::planning_problem(&scenario);
+    let mut problem = scenario::planning::planning_problem(&scenario);
     if args.straight_line {
         problem.settings.travel_distance = TravelDistance::StraightLine;
     }

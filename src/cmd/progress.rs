@@ -5,7 +5,7 @@
 
 use anyhow::Context;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
-use inspect::results_log::{Keyed, LogError, Manifest, ResultsLog, read_results};
+use testbed::results_log::{Keyed, LogError, Manifest, ResultsLog, read_results};
 use serde::Serialize;
 use serde::de::DeserializeOwned;
 use std::collections::BTreeSet;

@@ -4,11 +4,11 @@
 
 #[cfg(feature = "rerun")]
 use anyhow::Context;
-use inspect::observer::TrialObserver;
+use testbed::observer::TrialObserver;
 use std::path::{Path, PathBuf};
 
 #[cfg(feature = "rerun")]
-pub use inspect::recording::Recorder;
+pub use testbed::recording::Recorder;
 
 /// No recorder in a build without the `rerun` feature (a value of it cannot exist).
 #[cfg(not(feature = "rerun"))]

@@ -2,7 +2,7 @@
 //! so users can cross-check their own models against ours.
 
 use anyhow::{Context, Result, bail};
-use inspect::scenario::files::{MAX_URDF_FILE_BYTES, read_bounded};
+use scenario::files::{MAX_URDF_FILE_BYTES, read_bounded};
 use robot::math::{DVector, Isometry3, Translation3, UnitQuaternion};
 use robot::{Data, Model};
 use serde::{Deserialize, Serialize};

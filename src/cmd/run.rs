@@ -7,11 +7,11 @@
 //! but did not, 2 on an error.
 
 use anyhow::Context;
-use inspect::inspection::{
+use testbed::inspection::{
     InspectionError, InspectionReport, InspectionTrialConfig, TrialPhase, TrialProgress,
     run_observed_inspection_trial,
 };
-use inspect::scenario::Scenario;
+use scenario::Scenario;
 use planner::Method;
 use std::cell::Cell;
 use std::io::{IsTerminal, Write};

@@ -2,7 +2,7 @@
 //! target sets around a vehicle.
 
 use anyhow::Context as _;
-use inspect::scenario::{self, Scenario, TargetKind, random};
+use scenario::{self, Scenario, TargetKind, random};
 use std::io::Write as _;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
@@ -130,7 +130,7 @@ fn check(file: &Path, reach: bool) -> anyhow::Result<ExitCode> {
     if !reach {
         return Ok(ExitCode::SUCCESS);
     }
-    let problem = inspect::planning::planning_problem(&s);
+    let problem = scenario::planning::planning_problem(&s);
     let model = robot::Model::from_urdf_file(&s.robot.urdf_path)
         .with_context(|| format!("loading {}", s.robot.urdf_path.display()))?;
     let t0 = std::time::Instant::now();

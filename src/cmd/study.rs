@@ -1,6 +1,6 @@
 //! `inspect study --targets 10,20,30,40,50 --seeds N [--vehicle FILE] [--plans mip,naive]
 //! [--max-time S] [--shard I/N] --out DIR`: the paper's time-versus-targets experiment (section
-//! V.C.1), see [`inspect::study`]. Runs the trials in parallel and appends each finished one to
+//! V.C.1), see [`testbed::study`]. Runs the trials in parallel and appends each finished one to
 //! `DIR/results.jsonl`; a rerun with the same arguments runs only the trials not there yet. An
 //! unsharded run then writes `DIR/summary.json` and `DIR/study.svg` (deterministic: the same
 //! arguments give the same bytes), `DIR/timing.json` and `DIR/timing.svg` (the planner's
@@ -14,10 +14,10 @@ use super::args::check_simulated_time;
 use super::progress::{RunTrials, run_batch};
 use super::run::{PlanArg, load_scenario, write_files_atomically};
 use anyhow::Context;
-use inspect::results_log::{Keyed, Manifest};
-use inspect::shard::Shard;
-use inspect::study::summary::{execution_table, summarise, table_i, timing};
-use inspect::study::{StudyConfig, TrialKey, TrialRecord, fnv1a_hex, run_trials, svg};
+use testbed::results_log::{Keyed, Manifest};
+use testbed::shard::Shard;
+use testbed::study::summary::{execution_table, summarise, table_i, timing};
+use testbed::study::{StudyConfig, TrialKey, TrialRecord, fnv1a_hex, run_trials, svg};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
@@ -108,7 +108,7 @@ fn config(args: &Args) -> anyhow::Result<StudyConfig> {
     let vehicle = args
         .vehicle
         .clone()
-        .unwrap_or_else(inspect::scenario::sedan_dts14_path);
+        .unwrap_or_else(scenario::sedan_dts14_path);
     let bytes =
         std::fs::read(&vehicle).with_context(|| format!("reading {}", vehicle.display()))?;
     let cfg = StudyConfig {

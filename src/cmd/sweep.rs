@@ -1,6 +1,6 @@
 //! `inspect sweep [--suite walking|all] [--seed S] [--actuators wbc|hardware]
 //! [--state perfect|estimate] [--only CELL]... [--require CELL=RATE]... [--max-time S]
-//! [--shard I/N] --out DIR`: robustness sweeps of walking trials, see [`inspect::sweep`]. Runs
+//! [--shard I/N] --out DIR`: robustness sweeps of walking trials, see [`testbed::sweep`]. Runs
 //! the cells' trials in parallel and appends each finished one to `DIR/results.jsonl` (a rerun
 //! with the same arguments resumes), then writes
 //! `DIR/sweep.json` (every trial, per-cell survival rates and error statistics; deterministic
@@ -15,12 +15,12 @@ use super::progress::{RunTrials, run_batch};
 use super::run::write_files_atomically;
 use super::study::pretty;
 use anyhow::Context;
-use inspect::results_log::{Keyed, Manifest};
-use inspect::shard::Shard;
-use inspect::sweep::summary::{
+use testbed::results_log::{Keyed, Manifest};
+use testbed::shard::Shard;
+use testbed::sweep::summary::{
     Requirement, SweepReport, parse_requirement, report_from_records, shortfalls, table,
 };
-use inspect::sweep::{
+use testbed::sweep::{
     Cell, Suite, SweepConfig, SweepKey, SweepRecord, run_sweep_trials, svg, trial_keys,
 };
 use std::path::{Path, PathBuf};

@@ -3,7 +3,7 @@
 //! start to a goal, in velocity mode with (by default) the single-step planner near the goal.
 
 use super::args::{ActuatorArg, StateArg, check_simulated_time, parse_pose};
-use inspect::trial::{WalkTask, WalkTrialConfig, run_observed_walk_trial};
+use testbed::trial::{WalkTask, WalkTrialConfig, run_observed_walk_trial};
 use std::process::ExitCode;
 
 /// Arguments of `inspect walk`.

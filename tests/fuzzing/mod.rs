@@ -109,7 +109,7 @@ pub fn rng_for(seed: u64, k: usize) -> ChaCha8Rng {
 
 /// The shipped scenarios, with the URDF path made absolute (so they load from any directory).
 pub fn sources() -> Vec<String> {
-    let dir = inspect::scenario::sedan_dts14_path()
+    let dir = scenario::sedan_dts14_path()
         .parent()
         .unwrap()
         .to_path_buf();

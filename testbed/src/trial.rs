@@ -59,7 +59,7 @@ pub struct WalkTrialConfig {
     /// model's, while the controller keeps the nominal model (a mass error). Default 1.
     pub mass_scale: f64,
     /// An unmodelled payload in the right hand (frame [`PAYLOAD_FRAME`], at the scanner's
-    /// offset [`crate::scenario::default_tool_offset`]), kg; the controller does not know it.
+    /// offset [`scenario::default_tool_offset`]), kg; the controller does not know it.
     /// Default 0 (none).
     pub payload_kg: f64,
     /// [`WalkTrialReport::mean_velocity_heading`] averages from this simulated time on, s.
@@ -450,7 +450,7 @@ fn walk_rig(
     }
     .context("building the simulator")?;
     if cfg.payload_kg > 0.0 {
-        let offset = crate::scenario::default_tool_offset().position;
+        let offset = scenario::default_tool_offset().position;
         world
             .attach_payload(PAYLOAD_FRAME, cfg.payload_kg, offset)
             .context("attaching the payload")?;

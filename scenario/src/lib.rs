@@ -20,6 +20,7 @@ mod load;
 pub mod mesh;
 pub mod preview;
 pub mod random;
+pub mod planning;
 mod types;
 
 pub use checks::{MAX_MESH_TESTS, MAX_PRIMITIVES, WORLD_EXTENT_M};
@@ -36,7 +37,7 @@ pub const SEDAN_DTS14_RELATIVE_PATH: &str = "scenarios/vehicles/sedan_dts14.toml
 
 /// Absolute path of the shipped 14-target sedan scenario (resolved at compile time).
 pub fn sedan_dts14_path() -> std::path::PathBuf {
-    std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join(SEDAN_DTS14_RELATIVE_PATH)
+    workspace_root().join(SEDAN_DTS14_RELATIVE_PATH)
 }
 
 /// Path of the same sedan with 14 single-point seams (no two reachable from one stance),
@@ -45,5 +46,11 @@ pub const SEDAN_SEAMS14_RELATIVE_PATH: &str = "scenarios/vehicles/sedan_seams14.
 
 /// Absolute path of the 14-seam sedan scenario (resolved at compile time).
 pub fn sedan_seams14_path() -> std::path::PathBuf {
-    std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join(SEDAN_SEAMS14_RELATIVE_PATH)
+    workspace_root().join(SEDAN_SEAMS14_RELATIVE_PATH)
+}
+
+/// The workspace root (this crate's parent folder), resolved at compile time.
+fn workspace_root() -> &'static std::path::Path {
+    let crate_dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
+    crate_dir.parent().unwrap_or(crate_dir)
 }

@@ -1,6 +1,6 @@
 //! The paper's time-versus-targets experiment (section V.C.1, figure `fig:time_plot` and
 //! Table I `tab:computetime`) as a batch of trials: for every number of targets and every seed, a
-//! random target set around the vehicle ([`crate::scenario::random::generate`]), planned and
+//! random target set around the vehicle ([`scenario::random::generate`]), planned and
 //! walked with each plan method (by default the MIP and the naive baseline).
 //!
 //! # Trials
@@ -28,7 +28,7 @@ pub mod svg;
 
 use crate::inspection::{InspectionTrialConfig, execute_trial, plan_trial};
 use crate::results_log::Keyed;
-use crate::scenario::{Scenario, random};
+use scenario::{Scenario, random};
 use planner::Method;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
@@ -466,7 +466,7 @@ mod tests {
 
     fn config() -> StudyConfig {
         StudyConfig {
-            template: Scenario::load(crate::scenario::sedan_dts14_path()).unwrap(),
+            template: Scenario::load(scenario::sedan_dts14_path()).unwrap(),
             vehicle_fnv1a: fnv1a_hex(b""),
             sizes: vec![10, 20],
             seeds: 3,

@@ -1,6 +1,6 @@
 //! Scenario -> planner input: builds a [`planner::PlanningProblem`] from a loaded scenario.
 
-use crate::scenario::Scenario;
+use crate::Scenario;
 use planner::{PlanTarget, PlanningProblem, WalkingLimits};
 use robot::timing::ArmMoveSettings;
 

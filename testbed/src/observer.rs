@@ -4,7 +4,7 @@
 //! observer only reads the trial's state (its own copies, no random draws, no calls that change
 //! the simulator or the controller), so a trial gives the same report with or without one.
 
-use crate::scenario::Scenario;
+use scenario::Scenario;
 use controller::mpc::MpcSolution;
 use controller::{Pose2, VelocityCommand, WalkingController};
 use planner::Plan;

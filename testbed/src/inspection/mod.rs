@@ -28,8 +28,8 @@ pub use report::*;
 pub use settings::InspectionSettings;
 
 use crate::observer::{Tap, TrialObserver, inspection_scene};
-use crate::planning::planning_problem;
-use crate::scenario::Scenario;
+use scenario::planning::planning_problem;
+use scenario::Scenario;
 use crate::sensing::StateSource;
 use controller::arm::{ArmReach, ArmReachSettings, ScanTarget, with_payload};
 use controller::{ArmCommander, StateEstimate, VelocityCommand, WalkingController};
