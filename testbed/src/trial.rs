@@ -436,6 +436,47 @@ impl VelocityMean {
     }
 }
 
+/// The speeds a walking trial measures on the true state: the mean velocity in the heading frame
+/// from `velocity_window_start_s` on, and a velocity task's mean forward speed error from 2 s on.
+#[derive(Default)]
+struct SpeedMeasures {
+    velocity: VelocityMean,
+    speed_error_sum_mps: f64,
+    speed_error_samples: usize,
+}
+
+impl SpeedMeasures {
+    /// Adds the tick at `t_s` of the true state `st`, whose base pose is `pose`.
+    fn add(&mut self, cfg: &WalkTrialConfig, t_s: f64, st: &sim::SimState, pose: &Isometry3<f64>) {
+        let yaw = pose.rotation.euler_angles().2;
+        let vb = robot::math::Vector3::new(st.v[0], st.v[1], st.v[2]);
+        let vw = pose.rotation * vb;
+        let vx_heading = yaw.cos() * vw.x + yaw.sin() * vw.y;
+        if t_s >= cfg.velocity_window_start_s {
+            self.velocity.add(
+                yaw,
+                &vw,
+                &(pose.rotation * robot::math::Vector3::new(st.v[3], st.v[4], st.v[5])),
+            );
+        }
+        if let WalkTask::Velocity(c) = &cfg.task
+            && t_s >= 2.0
+        {
+            self.speed_error_sum_mps += vx_heading - c.vx_mps;
+            self.speed_error_samples += 1;
+        }
+    }
+
+    /// Mean forward speed error of a velocity task, m/s (0 without samples).
+    fn mean_speed_error_mps(&self) -> f64 {
+        if self.speed_error_samples > 0 {
+            self.speed_error_sum_mps / self.speed_error_samples as f64
+        } else {
+            0.0
+        }
+    }
+}
+
 /// The walking trial's rig: the simulator with the robot standing at the start (the explicit
 /// pose, or the seeded jitter around the origin) and the controller given its task.
 fn walk_rig(
@@ -513,13 +554,11 @@ pub fn run_observed_walk_trial(
     let mut fell = false;
     let mut reached_at: Option<f64> = None;
     let mut contacts = ContactForces::default();
-    let mut speed_err_sum = 0.0;
-    let mut speed_err_n = 0usize;
     let mut trace = Vec::new();
     let max_ticks = (cfg.max_time_s / dt).ceil() as usize;
     let mut tap = Tap::new(observer, dt);
     tap.scene(|| Scene::open_ground(&model, &cfg.task));
-    let mut velocity = VelocityMean::default();
+    let mut speeds = SpeedMeasures::default();
     let mut estimate_errors = EstimateErrors::default();
     let mut source = StateSource::new(cfg.sensors.as_ref(), &est, dt, cfg.seed)
         .map_err(|e| anyhow::anyhow!(e))
@@ -545,23 +584,7 @@ pub fn run_observed_walk_trial(
             fell = true;
             break;
         }
-        let yaw = pose.rotation.euler_angles().2;
-        let vb = robot::math::Vector3::new(st.v[0], st.v[1], st.v[2]);
-        let vw = pose.rotation * vb;
-        let vx_heading = yaw.cos() * vw.x + yaw.sin() * vw.y;
-        if est.t_s >= cfg.velocity_window_start_s {
-            velocity.add(
-                yaw,
-                &vw,
-                &(pose.rotation * robot::math::Vector3::new(st.v[3], st.v[4], st.v[5])),
-            );
-        }
-        if let WalkTask::Velocity(c) = &cfg.task
-            && est.t_s >= 2.0
-        {
-            speed_err_sum += vx_heading - c.vx_mps;
-            speed_err_n += 1;
-        }
+        speeds.add(cfg, est.t_s, st, &pose);
         if cfg.trace_every > 0 && tick % cfg.trace_every == 0 {
             trace.push(trace_sample(&est, st, &ctl));
         }
@@ -595,12 +618,8 @@ pub fn run_observed_walk_trial(
         reached: reached_at.is_some() && !fell,
         time_s: reached_at.unwrap_or(est.t_s),
         fell,
-        mean_speed_error_mps: if speed_err_n > 0 {
-            speed_err_sum / speed_err_n as f64
-        } else {
-            0.0
-        },
-        mean_velocity_heading: velocity.mean(),
+        mean_speed_error_mps: speeds.mean_speed_error_mps(),
+        mean_velocity_heading: speeds.velocity.mean(),
         mpc_solves: stats.mpc.solves,
         mpc_failures: stats.mpc.failures,
         mpc_median_s: stats.mpc.solve_time_quantile_s(0.5),

@@ -88,6 +88,35 @@ impl Runner<'_> {
         }))
     }
 
+    /// This target's arm motion, written into `rep`: `chained` when the previous scan planned
+    /// it, else one planned from the estimated base; `None`, with the reason in `rep`, when no
+    /// motion reaches the target.
+    fn scan_motion(
+        &mut self,
+        target: &ScanTarget,
+        seed_rad: Option<&[f64]>,
+        chained: Option<ScanMotion>,
+        rep: &mut TargetReport,
+    ) -> InspectionResult<Option<ScanMotion>> {
+        let motion = match chained {
+            Some(m) => m,
+            None => {
+                let base0 = self.estimated_base();
+                match self.plan_motion(&base0, target, seed_rad)? {
+                    Ok(m) => m,
+                    Err(reason) => {
+                        rep.reason = Some(reason.to_string());
+                        return Ok(None);
+                    }
+                }
+            }
+        };
+        rep.via_pose = motion.kind == MotionKind::Via;
+        rep.planned_path = motion.kind == MotionKind::Planned;
+        rep.path_waypoints = motion.intermediate_poses();
+        Ok(Some(motion))
+    }
+
     /// Scans one target from where the robot stands.
     ///
     /// `chained` is this target's motion when the previous scan planned it (from its scan pose);
@@ -106,22 +135,9 @@ impl Runner<'_> {
         let mut rep = super::unscanned(&target.id, stance, self.est.t_s, "");
         rep.reason = None;
         rep.chained = chained.is_some();
-        let mut motion = match chained {
-            Some(m) => m,
-            None => {
-                let base0 = self.estimated_base();
-                match self.plan_motion(&base0, target, seed_rad)? {
-                    Ok(m) => m,
-                    Err(reason) => {
-                        rep.reason = Some(reason.to_string());
-                        return Ok(Ok((rep, None)));
-                    }
-                }
-            }
+        let Some(mut motion) = self.scan_motion(target, seed_rad, chained, &mut rep)? else {
+            return Ok(Ok((rep, None)));
         };
-        rep.via_pose = motion.kind == MotionKind::Via;
-        rep.planned_path = motion.kind == MotionKind::Planned;
-        rep.path_waypoints = motion.intermediate_poses();
         self.set_phase(TrialPhase::Reaching);
         self.reaching = true;
         let s = &self.cfg.settings;
