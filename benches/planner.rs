@@ -11,11 +11,11 @@
 //! the first (the reference itself decided at the coarse cell centres).
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use scenario::planning::planning_problem;
-use scenario::{Scenario, random, sedan_dts14_path};
 use planner::fidelity::{Reference, region_iou_against};
 use planner::region::{CellMask, Lattice};
 use planner::{Method, PlannerStats, PlanningProblem, plan_with_model};
+use scenario::planning::planning_problem;
+use scenario::{Scenario, random, sedan_dts14_path};
 use std::cell::RefCell;
 use std::time::Duration;
 

@@ -35,12 +35,12 @@
 
 use controller::VelocityCommand;
 use criterion::{Criterion, criterion_group, criterion_main};
-use testbed::trial::{WalkTask, WalkTrialConfig, run_walk_trial};
 use sim::stand::{HoldGains, hold_commands};
 use sim::{
     NOMINAL_BASE_HEIGHT_M, SimSettings, SimWorld, standing_configuration, static_standing_torques,
 };
 use std::hint::black_box;
+use testbed::trial::{WalkTask, WalkTrialConfig, run_walk_trial};
 
 fn bench(c: &mut Criterion) {
     let m = robot::kuavo_4pro().expect("shipped URDF loads");

@@ -3,16 +3,16 @@
 //! of the single-step planner (random starts in the distribution end within 2 cm and 2 deg).
 
 use controller::Pose2;
-use testbed::ablation::{
-    AblationConfig, AblationReport, AblationTrial, Condition, ConditionReport, ConditionSummary,
-    ConfigRecord, draw_starts, run_ablation, svg,
-};
-use testbed::trial::{WalkTask, WalkTrialConfig, run_walk_trial};
 use proptest::prelude::*;
 use proptest::test_runner::RngSeed;
 use std::path::Path;
 use std::process::Command;
 use std::sync::Mutex;
+use testbed::ablation::{
+    AblationConfig, AblationReport, AblationTrial, Condition, ConditionReport, ConditionSummary,
+    ConfigRecord, draw_starts, run_ablation, svg,
+};
+use testbed::trial::{WalkTask, WalkTrialConfig, run_walk_trial};
 
 fn run_cli(out: &Path, seed: &str) -> std::process::Output {
     Command::new(env!("CARGO_BIN_EXE_inspect"))

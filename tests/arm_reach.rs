@@ -12,8 +12,6 @@
 use controller::arm::{ArmClearance, ArmReach, ArmReachSettings, ScanTarget, with_payload};
 use controller::arm_motion::{MotionKind, ScanMotionSettings, plan_scan_motion};
 use controller::{ArmCommander, ArmPhase};
-use scenario::planning::planning_problem;
-use scenario::{Scenario, sedan_seams14_path};
 use planner::collision::ParryVehicle;
 use planner::ik_sampling::ArmModel;
 use rand::SeedableRng;
@@ -21,6 +19,8 @@ use rand_chacha::ChaCha8Rng;
 use robot::JointCommand;
 use robot::arm_poses::ArmSide;
 use robot::math::{Isometry3, Translation3, UnitQuaternion, Vector3};
+use scenario::planning::planning_problem;
+use scenario::{Scenario, sedan_seams14_path};
 use sim::stand::{HoldGains, hold_commands};
 use sim::{
     NOMINAL_BASE_HEIGHT_M, SimSettings, SimWorld, standing_configuration, static_standing_torques,

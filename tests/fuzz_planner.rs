@@ -14,9 +14,9 @@ use fuzzing::{
     Tally, base_seed, inputs, keep_some_targets, mutate, nudge, rng_for, scratch, sources,
     write_mesh,
 };
-use scenario::Scenario;
 use planner::{Method, PlanOptions};
 use rand::Rng;
+use scenario::Scenario;
 use std::time::Duration;
 
 #[global_allocator]

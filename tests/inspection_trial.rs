@@ -6,14 +6,14 @@
 //! 0.55 mm) in about 30 s of simulated time. The sedan acceptance test at the bottom runs the
 //! whole 14-target MIP trial (about 180 s simulated, 40-90 s wall).
 
-use testbed::inspection::{
-    InspectionReport, InspectionTrialConfig, TrialPhase, TrialProgress, run_inspection_trial,
-};
-use scenario::{Scenario, sedan_dts14_path};
 use planner::Method;
+use scenario::{Scenario, sedan_dts14_path};
 use std::path::{Path, PathBuf};
 use std::process::Command;
 use std::sync::Mutex;
+use testbed::inspection::{
+    InspectionReport, InspectionTrialConfig, TrialPhase, TrialProgress, run_inspection_trial,
+};
 
 fn repo() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))

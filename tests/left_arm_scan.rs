@@ -2,9 +2,9 @@
 //! samples, the trial puts the left hand's scanner on each target, and the error is measured on
 //! that hand, not on the right one.
 
-use testbed::inspection::{InspectionTrialConfig, run_inspection_trial};
-use scenario::Scenario;
 use robot::arm_poses::ArmSide;
+use scenario::Scenario;
+use testbed::inspection::{InspectionTrialConfig, run_inspection_trial};
 
 #[test]
 fn a_left_arm_scenario_scans_with_the_left_hand_within_two_mm() {

@@ -3,12 +3,12 @@
 //! pass exact IK + collision, starts and ends at the scenario's poses, beats the naive plan, and
 //! walks around the inflated footprint.
 
-use scenario::planning::planning_problem;
-use scenario::{Scenario, random, sedan_dts14_path};
 use planner::collision::ParryVehicle;
 use planner::ik_sampling::ArmModel;
 use planner::travel::TravelMap;
 use planner::{Method, Plan, PlanningProblem, plan_with_model};
+use scenario::planning::planning_problem;
+use scenario::{Scenario, random, sedan_dts14_path};
 
 fn check(problem: &PlanningProblem, model: &robot::Model, plan: &Plan) {
     let arm = ArmModel::new(model, problem).unwrap();

@@ -4,12 +4,12 @@
 //! outputs are the same bytes with and without the recording, wall-clock fields aside.
 #![cfg(feature = "rerun")]
 
-use testbed::recording::{LOADED_JOINTS, TIMELINE, path_part};
 use re_log_encoding::DecoderApp;
 use re_sdk::log::{Chunk, LogMsg};
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::process::Command;
+use testbed::recording::{LOADED_JOINTS, TIMELINE, path_part};
 
 fn repo() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))

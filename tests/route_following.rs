@@ -4,12 +4,12 @@
 
 use controller::navigation::RouteFollower;
 use controller::{ControllerSettings, StateEstimate, WalkingController};
-use scenario::planning::planning_problem;
-use scenario::{Scenario, sedan_dts14_path};
 use planner::route::RoutePlanner;
 use planner::travel::TravelMap;
 use planner::{Pose2, RouteLeg};
 use robot::math::{DVector, Isometry3, Translation3, UnitQuaternion, Vector3};
+use scenario::planning::planning_problem;
+use scenario::{Scenario, sedan_dts14_path};
 use sim::{SimSettings, SimWorld};
 
 /// Distance from `p` to the polyline `path`, m.

@@ -1,8 +1,8 @@
 //! Property test: mutated and truncated versions of the valid scenarios, and random bytes, never
 //! panic; each yields a scenario or errors that all carry a line and column inside the input.
 
-use scenario::{Scenario, ScenarioErrors, sedan_dts14_path};
 use proptest::prelude::*;
+use scenario::{Scenario, ScenarioErrors, sedan_dts14_path};
 use std::path::{Path, PathBuf};
 
 fn sedan_text() -> String {

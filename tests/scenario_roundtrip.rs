@@ -1,8 +1,8 @@
 //! Round trip and sedan checks: a parsed scenario serialises back to an equivalent file, and the
 //! shipped sedan is what the issue asks for.
 
-use scenario::{Scenario, TargetKind, random, sedan_dts14_path};
 use robot::na::{Point3, Vector3};
+use scenario::{Scenario, TargetKind, random, sedan_dts14_path};
 
 #[test]
 fn sedan_round_trips_through_toml() {

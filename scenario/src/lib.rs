@@ -18,9 +18,9 @@ pub mod files;
 pub mod geometry;
 mod load;
 pub mod mesh;
+pub mod planning;
 pub mod preview;
 pub mod random;
-pub mod planning;
 mod types;
 
 pub use checks::{MAX_MESH_TESTS, MAX_PRIMITIVES, WORLD_EXTENT_M};

@@ -12,14 +12,14 @@ use super::progress::{RunTrials, run_batch};
 use super::run::write_files_atomically;
 use super::study::pretty;
 use anyhow::{Context, bail};
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
 use testbed::ablation::{
     AblationConfig, AblationKey, AblationRecord, AblationReport, Condition, report_from_records,
     run_ablation_trials, svg,
 };
 use testbed::results_log::{Keyed, Manifest};
 use testbed::shard::Shard;
-use std::path::{Path, PathBuf};
-use std::process::ExitCode;
 
 /// The batch kind recorded in the manifest.
 pub const KIND: &str = "ablate";

@@ -4,8 +4,8 @@
 
 use anyhow::{Context, bail};
 use controller::Pose2;
-use scenario::WORLD_EXTENT_M;
 use robot::number::compact;
+use scenario::WORLD_EXTENT_M;
 
 /// Longest simulated time of one trial, s (the sedan's inspection takes about 300 s).
 pub const MAX_SIMULATED_S: f64 = 3600.0;

@@ -10,12 +10,12 @@ use super::run::{
     check_max_time, load_scenario, prepare_out_dir, write_files_atomically, write_report,
 };
 use anyhow::Context;
-use testbed::calibration::{TimeSamples, fit, predicted_task_time_s, time_model_toml};
-use testbed::inspection::{InspectionTrialConfig, run_inspection_trial};
 use planner::Method;
 use rayon::prelude::*;
 use std::path::PathBuf;
 use std::process::ExitCode;
+use testbed::calibration::{TimeSamples, fit, predicted_task_time_s, time_model_toml};
+use testbed::inspection::{InspectionTrialConfig, run_inspection_trial};
 
 /// Arguments of `inspect calibrate`.
 #[derive(clap::Args)]

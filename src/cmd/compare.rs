@@ -10,11 +10,11 @@ use super::run::{
     write_files_atomically, write_report,
 };
 use anyhow::Context;
-use testbed::inspection::{InspectionReport, InspectionTrialConfig, run_observed_inspection_trial};
 use planner::Method;
 use serde::Serialize;
 use std::path::PathBuf;
 use std::process::ExitCode;
+use testbed::inspection::{InspectionReport, InspectionTrialConfig, run_observed_inspection_trial};
 
 /// Arguments of `inspect compare`.
 #[derive(clap::Args)]

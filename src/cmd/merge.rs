@@ -12,6 +12,11 @@
 //! in two shards, and an `OUT` that holds results of other arguments.
 
 use anyhow::{Context, bail};
+use serde::Serialize;
+use serde::de::DeserializeOwned;
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
 use testbed::ablation::{AblationConfig, AblationRecord, report_from_records};
 use testbed::results_log::{
     Keyed, MANIFEST_FILE, Manifest, RESULTS_FILE, read_results, write_atomically,
@@ -19,11 +24,6 @@ use testbed::results_log::{
 use testbed::shard::Shard;
 use testbed::study::{TrialRecord, batch_keys, layout_of};
 use testbed::sweep::{SweepConfig, SweepRecord, trial_keys};
-use serde::Serialize;
-use serde::de::DeserializeOwned;
-use std::collections::BTreeMap;
-use std::path::{Path, PathBuf};
-use std::process::ExitCode;
 
 /// Arguments of `inspect merge`.
 #[derive(clap::Args)]

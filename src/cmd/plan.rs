@@ -7,8 +7,8 @@
 
 use super::run::PlanArg;
 use anyhow::Context;
-use scenario::Scenario;
 use planner::{PlanOptions, TravelDistance};
+use scenario::Scenario;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 

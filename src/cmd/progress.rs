@@ -5,7 +5,6 @@
 
 use anyhow::Context;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
-use testbed::results_log::{Keyed, LogError, Manifest, ResultsLog, read_results};
 use serde::Serialize;
 use serde::de::DeserializeOwned;
 use std::collections::BTreeSet;
@@ -14,6 +13,7 @@ use std::path::Path;
 use std::sync::Mutex;
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::time::Instant;
+use testbed::results_log::{Keyed, LogError, Manifest, ResultsLog, read_results};
 
 /// Progress of the trials a run has to do.
 pub struct BatchProgress {

@@ -4,8 +4,8 @@
 
 #[cfg(feature = "rerun")]
 use anyhow::Context;
-use testbed::observer::TrialObserver;
 use std::path::{Path, PathBuf};
+use testbed::observer::TrialObserver;
 
 #[cfg(feature = "rerun")]
 pub use testbed::recording::Recorder;

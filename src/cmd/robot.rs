@@ -2,9 +2,9 @@
 //! so users can cross-check their own models against ours.
 
 use anyhow::{Context, Result, bail};
-use scenario::files::{MAX_URDF_FILE_BYTES, read_bounded};
 use robot::math::{DVector, Isometry3, Translation3, UnitQuaternion};
 use robot::{Data, Model};
+use scenario::files::{MAX_URDF_FILE_BYTES, read_bounded};
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};

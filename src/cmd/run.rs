@@ -7,16 +7,16 @@
 //! but did not, 2 on an error.
 
 use anyhow::Context;
-use testbed::inspection::{
-    InspectionError, InspectionReport, InspectionTrialConfig, TrialPhase, TrialProgress,
-    run_observed_inspection_trial,
-};
-use scenario::Scenario;
 use planner::Method;
+use scenario::Scenario;
 use std::cell::Cell;
 use std::io::{IsTerminal, Write};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
+use testbed::inspection::{
+    InspectionError, InspectionReport, InspectionTrialConfig, TrialPhase, TrialProgress,
+    run_observed_inspection_trial,
+};
 
 /// Plan used by the trial.
 #[derive(Clone, Copy, Debug, clap::ValueEnum)]

@@ -14,12 +14,12 @@ use super::args::check_simulated_time;
 use super::progress::{RunTrials, run_batch};
 use super::run::{PlanArg, load_scenario, write_files_atomically};
 use anyhow::Context;
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
 use testbed::results_log::{Keyed, Manifest};
 use testbed::shard::Shard;
 use testbed::study::summary::{execution_table, summarise, table_i, timing};
 use testbed::study::{StudyConfig, TrialKey, TrialRecord, fnv1a_hex, run_trials, svg};
-use std::path::{Path, PathBuf};
-use std::process::ExitCode;
 
 /// The batch kind recorded in the manifest.
 pub const KIND: &str = "study";

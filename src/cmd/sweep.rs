@@ -15,6 +15,8 @@ use super::progress::{RunTrials, run_batch};
 use super::run::write_files_atomically;
 use super::study::pretty;
 use anyhow::Context;
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
 use testbed::results_log::{Keyed, Manifest};
 use testbed::shard::Shard;
 use testbed::sweep::summary::{
@@ -23,8 +25,6 @@ use testbed::sweep::summary::{
 use testbed::sweep::{
     Cell, Suite, SweepConfig, SweepKey, SweepRecord, run_sweep_trials, svg, trial_keys,
 };
-use std::path::{Path, PathBuf};
-use std::process::ExitCode;
 
 /// The batch kind recorded in the manifest.
 pub const KIND: &str = "sweep";

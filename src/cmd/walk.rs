@@ -3,8 +3,8 @@
 //! start to a goal, in velocity mode with (by default) the single-step planner near the goal.
 
 use super::args::{ActuatorArg, StateArg, check_simulated_time, parse_pose};
-use testbed::trial::{WalkTask, WalkTrialConfig, run_observed_walk_trial};
 use std::process::ExitCode;
+use testbed::trial::{WalkTask, WalkTrialConfig, run_observed_walk_trial};
 
 /// Arguments of `inspect walk`.
 #[derive(clap::Args)]

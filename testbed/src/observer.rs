@@ -4,12 +4,12 @@
 //! observer only reads the trial's state (its own copies, no random draws, no calls that change
 //! the simulator or the controller), so a trial gives the same report with or without one.
 
-use scenario::Scenario;
 use controller::mpc::MpcSolution;
 use controller::{Pose2, VelocityCommand, WalkingController};
 use planner::Plan;
 use robot::math::{Isometry3, Vector3};
 use robot::{Model, PlacedShape};
+use scenario::Scenario;
 use sim::SimState;
 
 /// Simulated time between two frames, s (50 Hz).

@@ -109,10 +109,7 @@ pub fn rng_for(seed: u64, k: usize) -> ChaCha8Rng {
 
 /// The shipped scenarios, with the URDF path made absolute (so they load from any directory).
 pub fn sources() -> Vec<String> {
-    let dir = scenario::sedan_dts14_path()
-        .parent()
-        .unwrap()
-        .to_path_buf();
+    let dir = scenario::sedan_dts14_path().parent().unwrap().to_path_buf();
     let urdf = robot::kuavo_urdf_path();
     let mut names: Vec<PathBuf> = std::fs::read_dir(&dir)
         .unwrap()

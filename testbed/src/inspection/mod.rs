@@ -28,8 +28,6 @@ pub use report::*;
 pub use settings::InspectionSettings;
 
 use crate::observer::{Tap, TrialObserver, inspection_scene};
-use scenario::planning::planning_problem;
-use scenario::Scenario;
 use crate::sensing::StateSource;
 use controller::arm::{ArmReach, ArmReachSettings, ScanTarget, with_payload};
 use controller::{ArmCommander, StateEstimate, VelocityCommand, WalkingController};
@@ -40,6 +38,8 @@ use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use robot::math::{DVector, Isometry3, Translation3, UnitQuaternion, Vector3};
 use runner::{PlannerClearance, Runner, Stop, dist2, planar};
+use scenario::Scenario;
+use scenario::planning::planning_problem;
 use serde::Serialize;
 use sim::{SimSettings, SimWorld};
 use std::time::Instant;

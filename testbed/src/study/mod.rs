@@ -28,9 +28,9 @@ pub mod svg;
 
 use crate::inspection::{InspectionTrialConfig, execute_trial, plan_trial};
 use crate::results_log::Keyed;
-use scenario::{Scenario, random};
 use planner::Method;
 use rayon::prelude::*;
+use scenario::{Scenario, random};
 use serde::{Deserialize, Serialize};
 use std::fmt;
 use std::time::Instant;
