@@ -5,7 +5,7 @@
 
 use crate::collision::ParryVehicle;
 use crate::error::Error;
-use crate::ik_sampling::ArmModel;
+use crate::ik_sampling::{ArmModel, ArmSolution, IkAttempts};
 use crate::overlap::{Arrangement, Region};
 use crate::plan::mix;
 use crate::region::{EdgePolygon, Lattice};
@@ -15,6 +15,7 @@ use crate::tolerance_circle::{Candidate, CandidateOrigin, pole_of_inaccessibilit
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use rayon::prelude::*;
+use robot::math::Isometry3;
 use std::collections::BTreeMap;
 
 /// Random IK attempts at a circle centre during the exact verification.
@@ -151,6 +152,34 @@ impl CircleInput<'_> {
             .collect()
     }
 
+    /// The exact check of target `t` from `base`: IK at the exact tolerances from `warm` (the
+    /// sampled cell's angles) and [`VERIFY_ATTEMPTS`] random starts, clear of the vehicle and,
+    /// with `margin`, holding the reach margin.
+    fn verify_at(
+        &self,
+        t: usize,
+        base: &Isometry3<f64>,
+        warm: Option<&[f64]>,
+        margin: bool,
+        rng: &mut ChaCha8Rng,
+    ) -> Option<ArmSolution> {
+        let attempts = IkAttempts {
+            warm,
+            random: VERIFY_ATTEMPTS,
+            iterations: VERIFY_ITERATIONS,
+            margin,
+        };
+        let mut counts = Default::default();
+        self.arm.solve_at(
+            self.env,
+            &self.problem.targets[t],
+            base,
+            &attempts,
+            rng,
+            &mut counts,
+        )
+    }
+
     /// Exact IK + collision at each centre for each claim.
     fn verify(&self, raw: &[RawCircle], claimed: &[Vec<usize>]) -> Vec<Verified> {
         let seed = self.problem.settings.seed;
@@ -159,23 +188,12 @@ impl CircleInput<'_> {
             .enumerate()
             .map(|(k, ((_, yaw, c, _, _, _), claims))| {
                 let base = self.arm.world_from_base(*c, *yaw);
-                let mut counts = Default::default();
                 let (mut ok, mut qs, mut dropped) = (Vec::new(), Vec::new(), 0);
                 for &t in claims {
                     let cell = self.lattice.index_of(*c);
                     let warm = self.regions[t].solutions.get(&cell).map(|q| q.as_slice());
                     let mut rng = ChaCha8Rng::seed_from_u64(mix(seed, k as u64, 1000 + t as u64));
-                    match self.arm.solve_at_with_margin(
-                        self.env,
-                        &self.problem.targets[t],
-                        &base,
-                        warm,
-                        VERIFY_ATTEMPTS,
-                        VERIFY_ITERATIONS,
-                        self.holding[t],
-                        &mut rng,
-                        &mut counts,
-                    ) {
+                    match self.verify_at(t, &base, warm, self.holding[t], &mut rng) {
                         Some(sol) => {
                             ok.push(t);
                             qs.push(sol.q_rad);
@@ -261,18 +279,7 @@ impl CircleInput<'_> {
             let base = self.arm.world_from_base(c, region.yaw_rad);
             let warm = region.solutions.get(&(i, j)).map(|q| q.as_slice());
             let mut rng = ChaCha8Rng::seed_from_u64(mix(seed, 77 + k as u64, t as u64));
-            let mut counts = Default::default();
-            if let Some(sol) = self.arm.solve_at_with_margin(
-                self.env,
-                &self.problem.targets[t],
-                &base,
-                warm,
-                VERIFY_ATTEMPTS,
-                VERIFY_ITERATIONS,
-                margin,
-                &mut rng,
-                &mut counts,
-            ) {
+            if let Some(sol) = self.verify_at(t, &base, warm, margin, &mut rng) {
                 let candidate = Candidate {
                     centre_m: c,
                     yaw_rad: region.yaw_rad,

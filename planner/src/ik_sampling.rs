@@ -193,6 +193,30 @@ impl std::fmt::Debug for ArmModel {
     }
 }
 
+/// One region to sample ([`ArmModel::sample_region`]): a target seen from a heading on a
+/// lattice, with the vehicle to keep clear of and the effort.
+#[derive(Clone, Copy)]
+struct RegionRequest<'a> {
+    env: &'a dyn CollisionCheck,
+    target: &'a PlanTarget,
+    yaw_rad: f64,
+    lattice: &'a Lattice,
+    effort: &'a SamplingEffort,
+}
+
+/// The IK attempts of [`ArmModel::solve_at`] at one base pose.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct IkAttempts<'a> {
+    /// Angles to start from first (a neighbouring cell's solution), rad.
+    pub warm: Option<&'a [f64]>,
+    /// Random starts after the warm one.
+    pub random: usize,
+    /// Iterations per attempt.
+    pub iterations: usize,
+    /// Whether the solution must also hold the reach margin.
+    pub margin: bool,
+}
+
 /// A base position with the arm angles that reach a target from it.
 #[derive(Clone, Debug, PartialEq)]
 pub struct ArmSolution {
@@ -574,49 +598,26 @@ impl ArmModel {
         env.is_clear(&posed, self.margin_m)
     }
 
-    /// Solves eq. (ik) at one base pose: the warm start first (if any), then `random_attempts`
-    /// random starts; returns the first solution that meets the tolerances and keeps clear.
-    #[allow(clippy::too_many_arguments)]
+    /// Solves eq. (ik) at one base pose: the warm start first (if any), then the random starts;
+    /// returns the first solution that meets the tolerances, keeps clear and, with
+    /// `attempts.margin`, holds the reach margin
+    /// ([`holds_reach_margin`](Self::holds_reach_margin): the attempts go on past clear
+    /// solutions that do not; what a stance's arm angles must meet).
     pub fn solve_at(
         &self,
         env: &dyn CollisionCheck,
         target: &PlanTarget,
         world_from_base: &Isometry3<f64>,
-        warm: Option<&[f64]>,
-        random_attempts: usize,
-        iterations: usize,
+        attempts: &IkAttempts<'_>,
         rng: &mut ChaCha8Rng,
         counts: &mut SamplingCounts,
     ) -> Option<ArmSolution> {
-        self.solve_at_with_margin(
-            env,
-            target,
-            world_from_base,
+        let IkAttempts {
             warm,
-            random_attempts,
+            random: random_attempts,
             iterations,
-            false,
-            rng,
-            counts,
-        )
-    }
-
-    /// [`solve_at`](Self::solve_at) that, with `margin`, also requires the solution to hold the
-    /// reach margin ([`holds_reach_margin`](Self::holds_reach_margin)): the attempts go on past
-    /// clear solutions that do not. What a stance's arm angles must meet.
-    #[allow(clippy::too_many_arguments)]
-    pub fn solve_at_with_margin(
-        &self,
-        env: &dyn CollisionCheck,
-        target: &PlanTarget,
-        world_from_base: &Isometry3<f64>,
-        warm: Option<&[f64]>,
-        random_attempts: usize,
-        iterations: usize,
-        margin: bool,
-        rng: &mut ChaCha8Rng,
-        counts: &mut SamplingCounts,
-    ) -> Option<ArmSolution> {
+            margin,
+        } = *attempts;
         if !self.body_is_clear(env, world_from_base) {
             return None;
         }
@@ -704,9 +705,16 @@ impl ArmModel {
         // A roll-free target leaves the closed-form solver a second free angle (the roll) to
         // sweep at every undecided cell, which costs more than the numeric flood's warm starts:
         // it is sampled numerically.
+        let req = RegionRequest {
+            env,
+            target,
+            yaw_rad,
+            lattice,
+            effort,
+        };
         if let Some(analytic) = self.analytic.as_ref().filter(|_| !target.roll_free) {
-            return self.sample_region_analytic(analytic, env, target, yaw_rad, lattice, effort);
+            return self.sample_region_analytic(analytic, &req);
         }
-        self.sample_region_numeric(env, target, yaw_rad, lattice, effort, seed)
+        self.sample_region_numeric(&req, seed)
     }
 }

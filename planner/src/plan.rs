@@ -512,7 +512,7 @@ pub(crate) fn select_stage(
     }
     .run()?;
     stats.candidates = selected.inst.m();
-    stats.mip_solves = selected.mip_solves;
+    stats.mip_solves = selected.selection.solves;
     let inst = &selected.inst;
     let path_m = selected.route.path_m();
     let path_length_m = selected.route.length_m();
@@ -544,10 +544,10 @@ pub(crate) fn select_stage(
             stances: selected.stances,
             end: problem.end,
         },
-        objective: selected.objective,
-        bound: selected.bound,
-        gap: selected.gap,
-        proven_optimal: selected.proven_optimal,
+        objective: selected.selection.objective,
+        bound: selected.selection.bound,
+        gap: selected.selection.gap,
+        proven_optimal: selected.selection.proven_optimal,
         naive: selected.naive,
         route: selected.route,
         path_m,

@@ -8,10 +8,9 @@
 //! the closest the scanner gets to its pose from a base position the robot can stand on (m and
 //! deg, refined around the best cell) and the constraint that blocks it ([`Blocking`]).
 //!
-//! [`plan_reachable`] is the planner's entry ([`crate::plan_with_options`]): it fails with
-//! [`Error::Unreachable`] or, with [`PlanOptions::skip_unreachable`], plans the other targets and
-//! lists the skipped ones in [`Plan::skipped`]. [`check_reach`] runs stage 1 and the diagnosis
-//! alone, without planning.
+//! [`plan_with_options`] is the planner's entry: it fails with [`Error::Unreachable`] or, with
+//! [`PlanOptions::skip_unreachable`], plans the other targets and lists the skipped ones in
+//! [`Plan::skipped`]. [`check_reach`] runs stage 1 and the diagnosis alone, without planning.
 
 use crate::collision::ParryVehicle;
 use crate::error::Error;
@@ -160,18 +159,6 @@ pub struct TargetReach {
     pub unreachable: Option<Unreachable>,
 }
 
-/// [`plan_with_model`] with options: with `skip_unreachable`, the targets no base position
-/// reaches are left out, diagnosed and listed in [`Plan::skipped`] (see [`crate::reachability`]).
-pub fn plan_with_options(
-    problem: &PlanningProblem,
-    model: &Model,
-    method: Method,
-    options: &PlanOptions,
-    progress: &(dyn Fn(&str) + Sync),
-) -> Result<Plan, Error> {
-    plan_reachable(problem, model, method, options, progress)
-}
-
 /// How [`plan_with_options`] treats unreachable targets.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub struct PlanOptions {
@@ -217,11 +204,12 @@ impl Sampled {
     }
 }
 
-/// The planner with unreachable targets handled as `options` says: stage 1, the diagnosis of
-/// every target it finds unreachable, then (skipping) stages 2-4 on the others. A target whose
+/// [`crate::plan_with_model`] with options, unreachable targets handled as `options` says:
+/// stage 1, the diagnosis of every target it finds unreachable, then (with `skip_unreachable`)
+/// stages 2-4 on the others, the skipped ones listed in [`Plan::skipped`]. A target whose
 /// sampled region fails the exact verification is diagnosed too and, when skipping, left out of
 /// a second run.
-pub fn plan_reachable(
+pub fn plan_with_options(
     problem: &PlanningProblem,
     model: &Model,
     method: Method,

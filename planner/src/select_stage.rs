@@ -63,13 +63,11 @@ pub(crate) struct SelectInput<'a> {
 pub(crate) struct SelectOutput {
     pub inst: SelectionInstance,
     pub stances: Vec<Stance>,
-    pub objective: f64,
-    pub bound: f64,
-    pub gap: f64,
-    pub proven_optimal: bool,
+    /// The chosen stances' objective, the bound, the gap, whether proven, and the MIP solves
+    /// (for the naive plan: its own objective against the MIP's bound, never proven).
+    pub selection: Selection,
     pub naive: NaiveCost,
     pub route: Route,
-    pub mip_solves: usize,
 }
 
 impl SelectInput<'_> {
@@ -275,32 +273,18 @@ impl SelectInput<'_> {
             },
         );
         let (h, exact) = selected?;
-        let (stances, objective, bound, gap, proven_optimal, mip_solves) =
-            match (self.method, exact) {
-                (Method::Naive, Some(best)) => {
-                    let sel =
-                        Selection::new(Vec::new(), naive.objective, best.bound, false, "naive");
-                    (
-                        self.naive_stances(),
-                        naive.objective,
-                        sel.bound,
-                        sel.gap,
-                        false,
-                        best.solves,
-                    )
-                }
-                (_, exact) => {
-                    let sel = exact.unwrap_or(h);
-                    (
-                        self.selected_stances(&sel),
-                        sel.objective,
-                        sel.bound,
-                        sel.gap,
-                        sel.proven_optimal,
-                        sel.solves,
-                    )
-                }
-            };
+        let (stances, selection) = match (self.method, exact) {
+            (Method::Naive, Some(best)) => {
+                let mut sel =
+                    Selection::new(Vec::new(), naive.objective, best.bound, false, "naive");
+                sel.solves = best.solves;
+                (self.naive_stances(), sel)
+            }
+            (_, exact) => {
+                let sel = exact.unwrap_or(h);
+                (self.selected_stances(&sel), sel)
+            }
+        };
         let visits: Vec<(Pose2, StanceWork)> = stances
             .iter()
             .map(|st| {
@@ -314,13 +298,9 @@ impl SelectInput<'_> {
         Ok(SelectOutput {
             inst,
             stances,
-            objective,
-            bound,
-            gap,
-            proven_optimal,
+            selection,
             naive,
             route,
-            mip_solves,
         })
     }
 }

@@ -2,7 +2,7 @@
 //! against the naive baseline, the walk around the inflated footprint, determinism.
 
 use planner::collision::ParryVehicle;
-use planner::ik_sampling::{ArmModel, SamplingCounts};
+use planner::ik_sampling::{ArmModel, IkAttempts, SamplingCounts};
 use planner::synthetic::box_car_problem;
 use planner::travel::TravelMap;
 use planner::{Method, PlannerSettings, plan_with_model};
@@ -49,9 +49,12 @@ fn box_car_plan_is_covered_verified_and_beats_naive() {
                     &env,
                     &problem.targets[t],
                     &base,
-                    None,
-                    60,
-                    100,
+                    &IkAttempts {
+                        warm: None,
+                        random: 60,
+                        iterations: 100,
+                        margin: false
+                    },
                     &mut rng,
                     &mut c
                 )

@@ -5,14 +5,13 @@
 //! no clear solution is infeasible up to the sampling of the last angle, whatever the warm
 //! start: there are no random restarts, and no cell is solved twice.
 
-use super::window::ReachWindow;
-use super::{ArmModel, RegionSample, SamplingCounts, SamplingEffort};
+use super::window::{Flood, ReachWindow};
+use super::{ArmModel, RegionRequest, RegionSample, SamplingCounts, SamplingEffort};
 use crate::collision::CollisionCheck;
-use crate::region::{CellMask, Lattice};
 use crate::target::PlanTarget;
 use robot::math::{Isometry3, UnitQuaternion, Vector3};
 use robot::{AnalyticArm, Branch};
-use std::collections::{BTreeMap, VecDeque};
+use std::collections::BTreeMap;
 
 /// Joint-limit margin of `q`: the smallest distance of a joint from its nearer limit, as a
 /// fraction of that joint's range.
@@ -259,24 +258,20 @@ impl ArmModel {
     pub(super) fn sample_region_analytic(
         &self,
         analytic: &AnalyticArm,
-        env: &dyn CollisionCheck,
-        target: &PlanTarget,
-        yaw_rad: f64,
-        lattice: &Lattice,
-        effort: &SamplingEffort,
+        req: &RegionRequest<'_>,
     ) -> RegionSample {
+        let RegionRequest {
+            env,
+            target,
+            yaw_rad,
+            lattice,
+            effort,
+        } = *req;
         let mut counts = SamplingCounts::default();
         let Some((centre, radius)) = self.last_joint_reach_disk(analytic, target, yaw_rad) else {
             return RegionSample::empty(*lattice, counts);
         };
-        let window = ReachWindow::new(lattice, centre, radius);
-        let (i0, j0, i1, j1) = window.bounds();
-        let (nx, ny) = (window.nx, window.ny);
-        let at = |i: i32, j: i32| window.at(i, j);
-        let in_reach = |i: i32, j: i32| window.contains(i, j);
-        // 0 undecided, 1 feasible, 2 infeasible.
-        let mut state = vec![0u8; nx * ny];
-        let mut sol: Vec<Option<Vec<f64>>> = vec![None; nx * ny];
+        let mut flood = Flood::new(ReachWindow::new(lattice, centre, radius));
         let solve = |i: i32, j: i32, warm: Option<&[f64]>, counts: &mut SamplingCounts| {
             counts.cells_solved += 1;
             let xy = lattice.centre(i, j);
@@ -295,65 +290,26 @@ impl ArmModel {
                 counts,
             )
         };
-        counts.cells_in_reach = (j0..=j1)
-            .flat_map(|j| (i0..=i1).map(move |i| (i, j)))
-            .filter(|&(i, j)| in_reach(i, j))
-            .count();
+        counts.cells_in_reach = flood.cells_in_reach().count();
         let stride = ((effort.seed_spacing_m / lattice.cell_m).round() as i32).max(1);
-        let mut queue = VecDeque::new();
-        for j in (j0..=j1).filter(|j| j.rem_euclid(stride) == 0) {
-            for i in (i0..=i1).filter(|i| i.rem_euclid(stride) == 0) {
-                if !in_reach(i, j) || state[at(i, j)] != 0 {
-                    continue;
-                }
-                let k = at(i, j);
-                match solve(i, j, None, &mut counts) {
-                    Some(q) => {
-                        state[k] = 1;
-                        sol[k] = Some(q);
-                        queue.push_back((i, j));
+        for (i, j) in flood.seed_cells(stride) {
+            if !flood.is_undecided(i, j) {
+                continue;
+            }
+            let q = solve(i, j, None, &mut counts);
+            flood.record(i, j, q);
+            while let Some((ci, cj)) = flood.pop() {
+                for (di, dj) in [(1, 0), (-1, 0), (0, 1), (0, -1)] {
+                    let (ni, nj) = (ci + di, cj + dj);
+                    if !flood.window.contains(ni, nj) || !flood.is_undecided(ni, nj) {
+                        continue;
                     }
-                    None => state[k] = 2,
-                }
-                while let Some((ci, cj)) = queue.pop_front() {
-                    for (di, dj) in [(1, 0), (-1, 0), (0, 1), (0, -1)] {
-                        let (ni, nj) = (ci + di, cj + dj);
-                        if !in_reach(ni, nj) || state[at(ni, nj)] != 0 {
-                            continue;
-                        }
-                        let nk = at(ni, nj);
-                        let warm = sol[at(ci, cj)].as_deref();
-                        match solve(ni, nj, warm, &mut counts) {
-                            Some(q) => {
-                                state[nk] = 1;
-                                sol[nk] = Some(q);
-                                queue.push_back((ni, nj));
-                            }
-                            None => state[nk] = 2,
-                        }
-                    }
+                    let q = solve(ni, nj, flood.solution(ci, cj), &mut counts);
+                    flood.record(ni, nj, q);
                 }
             }
         }
-        let mut mask = CellMask::empty(*lattice);
-        let mut solutions = BTreeMap::new();
-        for j in j0..=j1 {
-            for i in i0..=i1 {
-                let k = at(i, j);
-                if state[k] == 1 {
-                    mask.insert(i, j);
-                    if let Some(q) = sol[k].take() {
-                        solutions.insert((i, j), q);
-                    }
-                }
-            }
-        }
-        counts.cells_feasible = mask.len();
-        RegionSample {
-            mask,
-            solutions,
-            counts,
-        }
+        flood.into_sample(counts)
     }
 }
 

@@ -465,7 +465,7 @@ pub fn leg_poses(
 }
 
 #[cfg(test)]
-mod tests {
+pub(super) mod tests {
     use super::*;
     use crate::TravelDistance;
     use robot::math::{Isometry3, Vector3};
@@ -473,7 +473,7 @@ mod tests {
     use std::f64::consts::{FRAC_PI_2, PI};
 
     /// A 4 x 2 m box car centred on the origin, the walk kept 0.5 m from it.
-    fn box_car() -> TravelMap {
+    pub(in crate::route) fn box_car() -> TravelMap {
         let car = [PlacedShape {
             pose: Isometry3::translation(0.0, 0.0, 0.7),
             geometry: Geometry::Box {

@@ -219,33 +219,41 @@ impl RoutePlanner<'_> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::TravelDistance;
-    use robot::math::{Isometry3, Vector3};
-    use robot::{Geometry, PlacedShape};
     use std::f64::consts::{FRAC_PI_2, PI};
 
-    fn box_car() -> TravelMap {
-        let car = [PlacedShape {
-            pose: Isometry3::translation(0.0, 0.0, 0.7),
-            geometry: Geometry::Box {
-                half_extents: Vector3::new(2.0, 1.0, 0.6),
-            },
-        }];
-        TravelMap::new(&car, 0.5, TravelDistance::AroundBody)
+    /// What a route planner around the box car borrows, at the default settings.
+    struct Fixture {
+        travel: TravelMap,
+        settings: RouteSettings,
+        limits: WalkingLimits,
+        model: TimeModel,
+    }
+
+    impl Fixture {
+        fn new() -> Self {
+            Self {
+                travel: geometry::tests::box_car(),
+                settings: RouteSettings::default(),
+                limits: WalkingLimits::default(),
+                model: TimeModel::default(),
+            }
+        }
+
+        fn planner(&self) -> RoutePlanner<'_> {
+            RoutePlanner {
+                travel: &self.travel,
+                settings: &self.settings,
+                limits: &self.limits,
+                time_model: &self.model,
+            }
+        }
     }
 
     #[test]
     fn the_fastest_kind_is_the_one_every_kind_timed_in_full_gives() {
-        let travel = box_car();
-        let settings = RouteSettings::default();
-        let limits = WalkingLimits::default();
-        let model = TimeModel::default();
-        let rp = RoutePlanner {
-            travel: &travel,
-            settings: &settings,
-            limits: &limits,
-            time_model: &model,
-        };
+        let f = Fixture::new();
+        let (travel, settings, limits, model) = (&f.travel, &f.settings, &f.limits, &f.model);
+        let rp = f.planner();
         let diagonal = rp.diagonal_rad();
         let mut poses = Vec::new();
         for k in 0..16 {
@@ -259,11 +267,11 @@ mod tests {
                 // Every allowed kind timed in full; the first of the fastest.
                 let mut best: Option<(LegKind, f64)> = None;
                 for kind in LegKind::ALL {
-                    let Some(p) = geometry::leg_poses(&travel, a, b, kind, &settings, diagonal)
+                    let Some(p) = geometry::leg_poses(travel, a, b, kind, settings, diagonal)
                     else {
                         continue;
                     };
-                    let d = duration_s(&time_parametrize(&p, &limits, Some(rp.arrival())));
+                    let d = duration_s(&time_parametrize(&p, limits, Some(rp.arrival())));
                     if best.is_none_or(|(_, t)| d < t) {
                         best = Some((kind, d));
                     }
@@ -282,16 +290,9 @@ mod tests {
 
     #[test]
     fn neighbours_shift_directly_and_far_stances_walk_round_forward() {
-        let travel = box_car();
-        let settings = RouteSettings::default();
-        let limits = WalkingLimits::default();
-        let model = TimeModel::default();
-        let rp = RoutePlanner {
-            travel: &travel,
-            settings: &settings,
-            limits: &limits,
-            time_model: &model,
-        };
+        let f = Fixture::new();
+        let (settings, limits, model) = (&f.settings, &f.limits, &f.model);
+        let rp = f.planner();
         let a = Pose2::new(0.0, -1.3, FRAC_PI_2);
         let near = Pose2::new(0.6, -1.3, FRAC_PI_2);
         let leg = rp.leg(&a, &near);

@@ -61,61 +61,77 @@ pub fn improve(inst: &SelectionInstance, route: Vec<usize>) -> Vec<usize> {
     local_search::improve(inst, route)
 }
 
+/// A local search's current route and its objective.
+#[cfg(test)]
+struct Current<'a> {
+    inst: &'a SelectionInstance,
+    route: Vec<usize>,
+    cost: f64,
+    improved: bool,
+}
+
+#[cfg(test)]
+impl Current<'_> {
+    /// Takes `r` when it covers every target and lowers the objective; returns whether it did.
+    fn offer(&mut self, r: Vec<usize>) -> bool {
+        if !self.inst.covers_all(&r) {
+            return false;
+        }
+        let c = self.inst.objective(&r);
+        if c >= self.cost - 1e-9 {
+            return false;
+        }
+        self.route = r;
+        self.cost = c;
+        self.improved = true;
+        true
+    }
+}
+
 /// [`improve`] evaluating the whole objective of every neighbour (the reference it is tested
 /// against).
 #[cfg(test)]
-fn improve_by_full_evaluation(inst: &SelectionInstance, mut route: Vec<usize>) -> Vec<usize> {
-    let mut cost = inst.objective(&route);
-    let better = |c: f64, cost: f64| c < cost - 1e-9;
+fn improve_by_full_evaluation(inst: &SelectionInstance, route: Vec<usize>) -> Vec<usize> {
+    let mut cur = Current {
+        inst,
+        cost: inst.objective(&route),
+        route,
+        improved: false,
+    };
     loop {
-        let mut improved = false;
+        cur.improved = false;
         // Drop a stop.
-        for p in 0..route.len() {
-            let mut r = route.clone();
+        for p in 0..cur.route.len() {
+            let mut r = cur.route.clone();
             r.remove(p);
-            if inst.covers_all(&r) {
-                let c = inst.objective(&r);
-                if better(c, cost) {
-                    route = r;
-                    cost = c;
-                    improved = true;
-                    break;
-                }
+            if cur.offer(r) {
+                break;
             }
         }
         // 2-opt: reverse a segment.
-        for a in 0..route.len() {
-            for b in a + 1..route.len() {
-                let mut r = route.clone();
+        for a in 0..cur.route.len() {
+            for b in a + 1..cur.route.len() {
+                let mut r = cur.route.clone();
                 r[a..=b].reverse();
-                let c = inst.objective(&r);
-                if better(c, cost) {
-                    route = r;
-                    cost = c;
-                    improved = true;
-                }
+                cur.offer(r);
             }
         }
         // Or-opt: move one stop elsewhere.
-        for p in 0..route.len() {
-            let k = route[p];
-            let mut r = route.clone();
+        for p in 0..cur.route.len() {
+            let k = cur.route[p];
+            let mut r = cur.route.clone();
             r.remove(p);
             let (_, pos) = insertion(inst, &r, k);
             r.insert(pos, k);
-            let c = inst.objective(&r);
-            if better(c, cost) {
-                route = r;
-                cost = c;
-                improved = true;
-            }
+            cur.offer(r);
         }
-        // Or-opt: move a run of two or three stops elsewhere, either way round.
+        // Or-opt: move a run of two or three stops elsewhere, either way round: the best of its
+        // places.
         for len in 2..=3usize {
             let mut p = 0;
-            while p + len <= route.len() {
-                let seg: Vec<usize> = route[p..p + len].to_vec();
-                let mut rest = route.clone();
+            while p + len <= cur.route.len() {
+                let seg: Vec<usize> = cur.route[p..p + len].to_vec();
+                let mut rest = cur.route.clone();
                 rest.drain(p..p + len);
                 let mut best: Option<(f64, Vec<usize>)> = None;
                 for pos in 0..=rest.len() {
@@ -127,42 +143,34 @@ fn improve_by_full_evaluation(inst: &SelectionInstance, mut route: Vec<usize>) -
                         }
                         r.splice(pos..pos, s);
                         let c = inst.objective(&r);
-                        if better(c, best.as_ref().map_or(cost, |b| b.0)) {
+                        if c < best.as_ref().map_or(cur.cost, |b| b.0) - 1e-9 {
                             best = Some((c, r));
                         }
                     }
                 }
-                if let Some((c, r)) = best {
-                    route = r;
-                    cost = c;
-                    improved = true;
+                if let Some((_, r)) = best {
+                    cur.offer(r);
                 }
                 p += 1;
             }
         }
         // Swap a stop for an unused candidate at its cheapest position.
-        'swap: for p in 0..route.len() {
+        'swap: for p in 0..cur.route.len() {
             for k in 0..inst.m() {
-                if route.contains(&k) {
+                if cur.route.contains(&k) {
                     continue;
                 }
-                let mut r = route.clone();
+                let mut r = cur.route.clone();
                 r.remove(p);
                 let (_, pos) = insertion(inst, &r, k);
                 r.insert(pos, k);
-                if inst.covers_all(&r) {
-                    let c = inst.objective(&r);
-                    if better(c, cost) {
-                        route = r;
-                        cost = c;
-                        improved = true;
-                        break 'swap;
-                    }
+                if cur.offer(r) {
+                    break 'swap;
                 }
             }
         }
-        if !improved {
-            return route;
+        if !cur.improved {
+            return cur.route;
         }
     }
 }
