@@ -300,15 +300,12 @@ pub fn plan_scan_motion(
         Err(Error::Unreachable(u)) => u,
         Err(e) => return Err(e),
     };
-    if let Some(m) = via_motion(
+    let planning = Planning {
         arm,
-        world_from_base,
-        target,
-        q_carry,
         clearance,
         settings,
-        rng,
-    )? {
+    };
+    if let Some(m) = via_motion(&planning, world_from_base, target, q_carry, rng)? {
         return Ok(m);
     }
     let chain = arm.chain();
@@ -381,18 +378,30 @@ pub fn plan_scan_motion(
     })
 }
 
+/// What the stages of a scan motion plan with whatever the target: the arm, the vehicle's
+/// clearance and the settings.
+#[derive(Clone, Copy)]
+struct Planning<'a> {
+    arm: &'a ArmReach,
+    clearance: &'a dyn ArmClearance,
+    settings: &'a ScanMotionSettings,
+}
+
 /// The via stage of [`plan_scan_motion`]: carry -> the first via pose (mirrored for the left arm,
 /// clamped to the joint limits) whose move from `q_carry` keeps clear and from which `target` has
 /// a clear reach -> scan pose, returning the same way. `None` when no via pose does.
 fn via_motion(
-    arm: &ArmReach,
+    planning: &Planning,
     world_from_base: &Isometry3<f64>,
     target: &ScanTarget,
     q_carry: &[f64],
-    clearance: &dyn ArmClearance,
-    settings: &ScanMotionSettings,
     rng: &mut impl Rng,
 ) -> Result<Option<ScanMotion>> {
+    let Planning {
+        arm,
+        clearance,
+        settings,
+    } = *planning;
     let chain = arm.chain();
     let n = chain.len();
     let world_from_root = arm.world_from_root(world_from_base);
@@ -484,16 +493,12 @@ pub fn plan_chained_motion(
             }));
         }
     }
-    let Some(via) = via_motion(
+    let planning = Planning {
         arm,
-        world_from_base,
-        target,
-        q_carry,
         clearance,
         settings,
-        rng,
-    )?
-    else {
+    };
+    let Some(via) = via_motion(&planning, world_from_base, target, q_carry, rng)? else {
         return Ok(None);
     };
     let q_via = via.path_rad[1].clone();

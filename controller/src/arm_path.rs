@@ -520,18 +520,9 @@ mod tests {
         let hi = vec![1.0, 1.6, 1.0, 1.0, 1.0, 1.0, 1.0];
         let s = vec![-0.8, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0];
         let g = vec![0.8, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0];
+        let (iso, set) = (Isometry3::identity(), PathPlannerSettings::default());
         let mut rng = ChaCha8Rng::seed_from_u64(3);
-        let p = plan_path(
-            &Wall(MARGIN_RAD),
-            &Isometry3::identity(),
-            &lo,
-            &hi,
-            &s,
-            &g,
-            &Default::default(),
-            &mut rng,
-        )
-        .unwrap();
+        let p = plan_path(&Wall(MARGIN_RAD), &iso, &lo, &hi, &s, &g, &set, &mut rng).unwrap();
         let mut crossed = false;
         for w in p.waypoints_rad.windows(2) {
             assert!(segment_clear(&Wall(0.0), &w[0], &w[1], 0.002));
@@ -586,18 +577,9 @@ mod tests {
         };
         let (lo, hi) = limits();
         let (s, g) = start_goal();
+        let iso = Isometry3::identity();
         let mut rng = ChaCha8Rng::seed_from_u64(1);
-        let p = plan_path(
-            &c,
-            &Isometry3::identity(),
-            &lo,
-            &hi,
-            &s,
-            &g,
-            &Default::default(),
-            &mut rng,
-        )
-        .unwrap();
+        let p = plan_path(&c, &iso, &lo, &hi, &s, &g, &Default::default(), &mut rng).unwrap();
         assert_eq!(p.waypoints_rad, vec![s, g]);
         assert_eq!(p.iterations, 0);
     }

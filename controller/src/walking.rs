@@ -284,6 +284,12 @@ impl WalkingController {
         if self.goal != Some(goal) || self.route.is_some() {
             self.mode = GoalMode::Velocity;
         }
+        self.aim_at(goal);
+    }
+
+    /// Takes `goal` as the goal of a walk without a route or a manual command, accepted within the
+    /// single-step settings' distance and heading.
+    fn aim_at(&mut self, goal: Pose2) {
         self.goal = Some(goal);
         self.manual = None;
         self.route = None;
@@ -322,13 +328,7 @@ impl WalkingController {
             self.set_goal(goal);
             return;
         }
-        self.goal = Some(goal);
-        self.manual = None;
-        self.route = None;
-        self.accept = [
-            self.settings.single_step_accept_m,
-            self.settings.single_step_accept_rad,
-        ];
+        self.aim_at(goal);
         self.mode = GoalMode::Settling {
             since_s: t_s,
             rounds: 0,
