@@ -32,6 +32,8 @@ use robot::planar::Pose2;
 use robot::{Data, JointCommand, Model, ReferenceFrame};
 
 mod planning;
+#[cfg(test)]
+mod tests;
 
 /// Counters of a run.
 #[derive(Clone, Debug, Default, PartialEq)]
@@ -150,6 +152,7 @@ struct LegReferences {
 }
 
 /// What the controller sees of the robot at one tick (after forward kinematics).
+#[derive(Clone)]
 struct Kinematics {
     world_from_base: Isometry3<f64>,
     com: Vector3<f64>,
