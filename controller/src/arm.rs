@@ -174,7 +174,7 @@ pub struct ArmSolution {
 
 /// The references `tau` (in [0, 1]) of the way through the min-jerk move `from -> to` that
 /// takes `duration_s`: positions, rates and accelerations, labelled `phase`.
-pub fn min_jerk_sample(
+pub(crate) fn min_jerk_sample(
     phase: ArmPhase,
     from: &[f64],
     to: &[f64],
@@ -313,7 +313,7 @@ pub struct ArmReach {
 }
 
 /// Name of the chain root frame (on the floating base).
-pub const ARM_CHAIN_ROOT: &str = "base_link";
+pub(crate) const ARM_CHAIN_ROOT: &str = "base_link";
 
 /// What the IK attempts do with a converged solution.
 enum Accept {
@@ -573,7 +573,7 @@ impl ArmReach {
 
     /// Whether the min-jerk move `a -> b` keeps clear of the car, checked at
     /// `path_check_samples` points along it, with the arm's root at `world_from_root`.
-    pub fn move_is_clear(
+    pub(crate) fn move_is_clear(
         &self,
         world_from_root: &Isometry3<f64>,
         a: &[f64],
@@ -592,12 +592,12 @@ impl ArmReach {
     /// ([`Self::move_limits`]): the shortest that keeps every joint within `velocity_fraction` of
     /// its hardware velocity limit and within `accel_radps2`, and at least `min_move_s`, eq.
     /// (cons3).
-    pub fn move_duration_s(&self, a: &[f64], b: &[f64]) -> f64 {
+    pub(crate) fn move_duration_s(&self, a: &[f64], b: &[f64]) -> f64 {
         min_jerk_duration_s(a, b, &self.move_limits)
     }
 
     /// The limits the arm's moves keep (chain order).
-    pub fn move_limits(&self) -> &MoveLimits {
+    pub(crate) fn move_limits(&self) -> &MoveLimits {
         &self.move_limits
     }
 

@@ -160,7 +160,7 @@ impl ScanMotion {
     }
 
     /// Duration of the return, s.
-    pub fn return_s(&self) -> f64 {
+    pub(crate) fn return_s(&self) -> f64 {
         match &self.return_move {
             ReturnMove::Reverse => self.reach_s(),
             // Only pose-and-duration pairs count (the fields are public).
@@ -174,7 +174,7 @@ impl ScanMotion {
     }
 
     /// The pose the arm rests on after the motion, chain order, rad.
-    pub fn end_pose_rad(&self) -> &[f64] {
+    pub(crate) fn end_pose_rad(&self) -> &[f64] {
         match &self.return_move {
             ReturnMove::Reverse => &self.path_rad[0],
             ReturnMove::Through { poses_rad, .. } => poses_rad.last().unwrap_or(&self.q_scan_rad),
@@ -260,7 +260,7 @@ impl ScanMotion {
 
 /// Duration of the min-jerk move `a -> b` set by the arm's joint rate and acceleration limits
 /// alone, without the shortest-move floor, eq. (cons3).
-pub fn rate_limited_move_s(arm: &ArmReach, a: &[f64], b: &[f64]) -> f64 {
+pub(crate) fn rate_limited_move_s(arm: &ArmReach, a: &[f64], b: &[f64]) -> f64 {
     let limits = robot::timing::MoveLimits {
         min_duration_s: 0.0,
         ..arm.move_limits().clone()

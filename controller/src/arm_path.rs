@@ -88,16 +88,6 @@ pub struct JointPath {
     pub raw_waypoints: usize,
 }
 
-impl JointPath {
-    /// Total joint-space length (sum of Euclidean segment lengths), rad.
-    pub fn length_rad(&self) -> f64 {
-        self.waypoints_rad
-            .windows(2)
-            .map(|w| distance(&w[0], &w[1]))
-            .sum()
-    }
-}
-
 /// The problem of one query: clearance model, root pose and joint limits.
 struct Space<'a> {
     clearance: &'a dyn ArmClearance,

@@ -159,7 +159,7 @@ pub enum PathAttemptFailure {
 impl PathAttemptFailure {
     /// The failure that the path planner's error `e` reports; `Err(e)` for an error that is not a
     /// failed search (bad input).
-    pub fn of_path_error(e: Error) -> std::result::Result<Self, Error> {
+    pub(crate) fn of_path_error(e: Error) -> std::result::Result<Self, Error> {
         match e {
             Error::StartBlocked => Ok(Self::StartBlocked),
             Error::GoalBlocked => Ok(Self::GoalBlocked),

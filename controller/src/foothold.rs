@@ -12,7 +12,7 @@ use robot::math::{Matrix3, Vector3};
 
 /// Foothold planner settings.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct FootholdSettings {
+pub(crate) struct FootholdSettings {
     /// Lateral offset of each foot from the base centreline at rest, m. Default 0.087 (hip width / 2).
     pub nominal_half_width_m: f64,
     /// Forward offset of the sole centre from the centre of mass at rest, m. Default 0: the
@@ -47,14 +47,14 @@ impl Default for FootholdSettings {
 }
 
 /// Rotation about z by `yaw_rad`.
-pub fn rot_z(yaw_rad: f64) -> Matrix3<f64> {
+pub(crate) fn rot_z(yaw_rad: f64) -> Matrix3<f64> {
     let (s, c) = yaw_rad.sin_cos();
     Matrix3::new(c, -s, 0.0, s, c, 0.0, 0.0, 0.0, 1.0)
 }
 
 /// What the planner needs to place one foothold.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct FootholdQuery {
+pub(crate) struct FootholdQuery {
     /// The foot to place.
     pub foot: Foot,
     /// Predicted base position at touch-down (reference), world, m (z ignored).
@@ -76,7 +76,10 @@ pub struct FootholdQuery {
 }
 
 /// Plans the foothold (sole centre, world) and its yaw for `query`.
-pub fn plan_foothold(settings: &FootholdSettings, query: &FootholdQuery) -> (Vector3<f64>, f64) {
+pub(crate) fn plan_foothold(
+    settings: &FootholdSettings,
+    query: &FootholdQuery,
+) -> (Vector3<f64>, f64) {
     let yaw = query.yaw_at_touchdown_rad;
     let r = rot_z(yaw);
     let side = query.foot.side_sign();

@@ -13,7 +13,7 @@ pub use robot::standing::SOLE_FRAMES;
 
 /// Both legs' IK chains.
 #[derive(Clone, Debug)]
-pub struct LegIk {
+pub(crate) struct LegIk {
     chains: [IkChain; 2],
     settings: IkSettings,
     rng: ChaCha8Rng,
@@ -84,7 +84,8 @@ impl LegIk {
     }
 
     /// The sole pose in the base frame for leg angles `q_leg` (chain order).
-    pub fn forward(&self, foot: Foot, q_leg: &[f64; 6]) -> Isometry3<f64> {
+    #[cfg(test)]
+    fn forward(&self, foot: Foot, q_leg: &[f64; 6]) -> Isometry3<f64> {
         self.chains[foot.index()].forward(q_leg)
     }
 }

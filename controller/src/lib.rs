@@ -2,12 +2,12 @@
 //! commands; knows nothing of the simulator.
 //!
 //! Layers (DESIGN.md section 5, notes/mpc.md layer M1):
-//! - [`velocity_planner`]: eq. (vel-planner), the goal to a velocity command at the MPC rate;
-//! - [`gait`]: Kuavo's walk timing and the stance gait, the contact plan over the horizon;
-//! - [`foothold`] and [`swing`]: Raibert / capture-point footholds and cubic swing trajectories;
+//! - `velocity_planner`: eq. (vel-planner), the goal to a velocity command at the MPC rate;
+//! - `gait`: Kuavo's walk timing and the stance gait, the contact plan over the horizon;
+//! - `foothold` and `swing`: Raibert / capture-point footholds and cubic swing trajectories;
 //! - [`mpc`]: the convex centroidal MPC on Clarabel (50 Hz, 10 x 0.1 s);
 //! - [`single_step`]: the single-step planner near a stance goal (footholds onto the exact pose);
-//! - [`wbc`]: the 1 kHz low level (stance torques `-J^T W` + RNEA feed-forward + joint PD);
+//! - `wbc`: the 1 kHz low level (stance torques `-J^T W` + RNEA feed-forward + joint PD);
 //! - [`estimation`]: the state estimate from encoders, IMU and tracker (the sensors' filters);
 //! - [`saturation`]: the drives' limits on the final commands, and saturation counts;
 //! - [`navigation`]: the route follower that tracks the planner's timed legs (omnidirectional);
@@ -22,19 +22,19 @@ pub mod arm_motion;
 pub mod arm_path;
 pub mod error;
 pub mod estimation;
-pub mod foothold;
-pub mod gait;
-pub mod leg_ik;
+pub(crate) mod foothold;
+pub(crate) mod gait;
+pub(crate) mod leg_ik;
 pub mod mpc;
 pub mod navigation;
 pub mod saturation;
 pub mod settings;
 pub mod single_step;
-pub mod swing;
+pub(crate) mod swing;
 pub mod types;
-pub mod velocity_planner;
+pub(crate) mod velocity_planner;
 pub mod walking;
-pub mod wbc;
+pub(crate) mod wbc;
 
 pub use arm::{ArmCommander, ArmPhase, ArmReach, ArmReachSettings, ArmTrajectory, ScanTarget};
 pub use error::{Error, Result};

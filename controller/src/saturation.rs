@@ -62,7 +62,7 @@ impl SaturationStats {
 
 /// Applies the drives' limits to a tick's commands and counts saturation.
 #[derive(Clone, Debug)]
-pub struct DriveLimiter {
+pub(crate) struct DriveLimiter {
     actuators: Actuators,
     tau_nm: Vec<f64>,
     ratios: Vec<f64>,

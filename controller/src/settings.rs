@@ -119,60 +119,62 @@ pub mod ranges {
 
     /// Control period, s: coarser than 10 ms loses stable contact; finer than 0.2 ms is 5x the
     /// work for nothing measurable.
-    pub const CONTROL_DT_S: Bounds = Bounds::closed(0.0002, 0.01);
+    pub(crate) const CONTROL_DT_S: Bounds = Bounds::closed(0.0002, 0.01);
     /// MPC rate, Hz (Leju: 50 Hz).
-    pub const MPC_RATE_HZ: Bounds = Bounds::closed(10.0, 200.0);
+    pub(crate) const MPC_RATE_HZ: Bounds = Bounds::closed(10.0, 200.0);
     /// MPC node spacing, s (Leju: 0.015 s over 1 s).
-    pub const MPC_DT_S: Bounds = Bounds::closed(0.005, 0.2);
+    pub(crate) const MPC_DT_S: Bounds = Bounds::closed(0.005, 0.2);
     /// MPC horizon nodes: a QP of at most this many nodes.
-    pub const MPC_HORIZON_NODES: Bounds = Bounds::closed(2.0, 100.0);
+    pub(crate) const MPC_HORIZON_NODES: Bounds = Bounds::closed(2.0, 100.0);
     /// MPC horizon `mpc_dt_s * mpc_horizon_nodes`, s: at least a step and a half, at most three
     /// gait cycles (Leju: 1 s).
-    pub const MPC_HORIZON_S: Bounds = Bounds::closed(0.3, 3.0);
+    pub(crate) const MPC_HORIZON_S: Bounds = Bounds::closed(0.3, 3.0);
     /// Friction coefficient the MPC assumes (Leju: 0.5).
-    pub const FRICTION_MU: Bounds = Bounds::closed(0.1, 1.5);
+    pub(crate) const FRICTION_MU: Bounds = Bounds::closed(0.1, 1.5);
     /// Base height, m: Leju's stepping keeps the CoM height in 0.66-0.86 m.
     pub const BASE_HEIGHT_M: Bounds = Bounds::closed(0.66, 0.86);
     /// Step duration, s: Leju's walk gaits take 0.51 s (walk) to 0.70 s (walk2) a step.
-    pub const STEP_DURATION_S: Bounds = Bounds::closed(0.3, 1.0);
+    pub(crate) const STEP_DURATION_S: Bounds = Bounds::closed(0.3, 1.0);
     /// Swing time, s: 0.2 s (single steps) to 0.35 s (walk) in Leju's gaits.
-    pub const SWING_DURATION_S: Bounds = Bounds::closed(0.15, 0.6);
+    pub(crate) const SWING_DURATION_S: Bounds = Bounds::closed(0.15, 0.6);
     /// Swing apex, m (Leju: 0.06 m).
-    pub const SWING_HEIGHT_M: Bounds = Bounds::closed(0.02, 0.15);
+    pub(crate) const SWING_HEIGHT_M: Bounds = Bounds::closed(0.02, 0.15);
     /// Forward speed limit, m/s: the robot's walking limit (Leju: 0.4 m/s).
-    pub const MAX_VX_MPS: Bounds = Bounds::above(0.0, 0.4);
+    pub(crate) const MAX_VX_MPS: Bounds = Bounds::above(0.0, 0.4);
     /// Lateral speed limit, m/s (Leju: 0.2 m/s).
-    pub const MAX_VY_MPS: Bounds = Bounds::above(0.0, 0.2);
+    pub(crate) const MAX_VY_MPS: Bounds = Bounds::above(0.0, 0.2);
     /// Yaw-rate limit, rad/s (Leju: 0.4 rad/s).
-    pub const MAX_YAW_RATE_RADPS: Bounds = Bounds::above(0.0, 0.4);
+    pub(crate) const MAX_YAW_RATE_RADPS: Bounds = Bounds::above(0.0, 0.4);
     /// Velocity planner proportional gain, 1/s.
-    pub const VELOCITY_KP: Bounds = Bounds::above(0.0, 20.0);
+    pub(crate) const VELOCITY_KP: Bounds = Bounds::above(0.0, 20.0);
     /// Velocity planner integral gain, 1/s^2.
-    pub const VELOCITY_KI: Bounds = Bounds::closed(0.0, 20.0);
+    pub(crate) const VELOCITY_KI: Bounds = Bounds::closed(0.0, 20.0);
     /// Velocity planner derivative gain.
-    pub const VELOCITY_KD: Bounds = Bounds::closed(0.0, 5.0);
+    pub(crate) const VELOCITY_KD: Bounds = Bounds::closed(0.0, 5.0);
     /// Single-step switch distance, m.
-    pub const SINGLE_STEP_SWITCH_DISTANCE_M: Bounds = Bounds::above(0.0, 1.0);
+    pub(crate) const SINGLE_STEP_SWITCH_DISTANCE_M: Bounds = Bounds::above(0.0, 1.0);
     /// Single-step switch angle, rad.
-    pub const SINGLE_STEP_SWITCH_ANGLE_RAD: Bounds = Bounds::above(0.0, std::f64::consts::PI);
+    pub(crate) const SINGLE_STEP_SWITCH_ANGLE_RAD: Bounds =
+        Bounds::above(0.0, std::f64::consts::PI);
     /// Single step duration, s: a swing plus 0.1 s of double support at least (Leju: 0.4 s).
-    pub const SINGLE_STEP_DURATION_S: Bounds = Bounds::closed(0.2, 2.0);
+    pub(crate) const SINGLE_STEP_DURATION_S: Bounds = Bounds::closed(0.2, 2.0);
     /// Single-step displacement along x, m (Leju: 0.15-0.20 m per body pose).
-    pub const SINGLE_STEP_MAX_DX_M: Bounds = Bounds::above(0.0, 0.2);
+    pub(crate) const SINGLE_STEP_MAX_DX_M: Bounds = Bounds::above(0.0, 0.2);
     /// Single-step displacement along y, m (Leju: 0.15-0.20 m per body pose).
-    pub const SINGLE_STEP_MAX_DY_M: Bounds = Bounds::above(0.0, 0.2);
+    pub(crate) const SINGLE_STEP_MAX_DY_M: Bounds = Bounds::above(0.0, 0.2);
     /// Single-step yaw change, rad (Leju: 45-90 deg per body pose).
-    pub const SINGLE_STEP_MAX_DYAW_RAD: Bounds = Bounds::above(0.0, std::f64::consts::FRAC_PI_2);
+    pub(crate) const SINGLE_STEP_MAX_DYAW_RAD: Bounds =
+        Bounds::above(0.0, std::f64::consts::FRAC_PI_2);
     /// Share of the hardware joint velocity limits an arm move uses.
-    pub const ARM_VELOCITY_FRACTION: Bounds = Bounds::above(0.0, 1.0);
+    pub(crate) const ARM_VELOCITY_FRACTION: Bounds = Bounds::above(0.0, 1.0);
     /// Arm joint acceleration of a move, rad/s^2.
-    pub const ARM_ACCEL_RADPS2: Bounds = Bounds::closed(0.5, 100.0);
+    pub(crate) const ARM_ACCEL_RADPS2: Bounds = Bounds::closed(0.5, 100.0);
     /// Shortest arm move, s.
-    pub const ARM_MIN_MOVE_S: Bounds = Bounds::closed(0.1, 10.0);
+    pub(crate) const ARM_MIN_MOVE_S: Bounds = Bounds::closed(0.1, 10.0);
     /// Distance within which a walk that rests by its goal takes no single steps, m.
-    pub const SINGLE_STEP_ACCEPT_M: Bounds = Bounds::closed(0.0, 0.1);
+    pub(crate) const SINGLE_STEP_ACCEPT_M: Bounds = Bounds::closed(0.0, 0.1);
     /// Heading error within which a walk that rests by its goal takes no single steps, rad.
-    pub const SINGLE_STEP_ACCEPT_RAD: Bounds = Bounds::closed(0.0, 0.2);
+    pub(crate) const SINGLE_STEP_ACCEPT_RAD: Bounds = Bounds::closed(0.0, 0.2);
 }
 
 impl ControllerSettings {

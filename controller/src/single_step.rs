@@ -1,4 +1,4 @@
-//! [`SingleStepPlanner`]: the paper's single-step mode (section IV) — the footholds that put the
+//! `SingleStepPlanner`: the paper's single-step mode (section IV) — the footholds that put the
 //! body exactly on a stance pose.
 //!
 //! Velocity mode can only stop over its last pair of footholds, so its final position is quantised
@@ -12,7 +12,7 @@
 //! split further.
 //!
 //! The footholds go to the MPC as its contact plan and each swing follows a cubic between its start
-//! and target foothold ([`crate::swing`]), the soft swing-tracking terms of eqs. (planning_ee1) and
+//! and target foothold (`swing`), the soft swing-tracking terms of eqs. (planning_ee1) and
 //! (planning_ee3) realised at the joint level.
 
 use crate::types::{Foot, wrap_angle_rad};
@@ -21,7 +21,7 @@ use robot::planar::Pose2;
 
 /// Single-step planner settings.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct SingleStepSettings {
+pub(crate) struct SingleStepSettings {
     /// Largest body displacement per pose along its x axis, m. Default 0.15.
     pub max_dx_m: f64,
     /// Largest body displacement per pose along its y axis, m. Default 0.10.
@@ -66,14 +66,14 @@ pub struct Footstep {
 /// Sole centres (x, y) of both feet relative to the base, in the base's heading frame, when the
 /// robot stands: the offset the planner composes every body pose with.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct StandingFeet {
+pub(crate) struct StandingFeet {
     /// `[left, right]` sole centre in the base heading frame, m.
     pub sole_in_base_m: [Vector2<f64>; 2],
 }
 
 impl StandingFeet {
     /// Where foot `foot` stands when the base is at `pose`.
-    pub fn sole_at(&self, pose: &Pose2, foot: Foot) -> Vector2<f64> {
+    pub(crate) fn sole_at(&self, pose: &Pose2, foot: Foot) -> Vector2<f64> {
         let (s, c) = pose.yaw_rad.sin_cos();
         let o = self.sole_in_base_m[foot.index()];
         Vector2::new(pose.x_m + c * o.x - s * o.y, pose.y_m + s * o.x + c * o.y)
@@ -81,7 +81,7 @@ impl StandingFeet {
 
     /// The base pose that standing on soles `left`, `right` (centres, yaws) implies: the inverse
     /// of [`Self::sole_at`] for the mean sole yaw.
-    pub fn base_from_soles(&self, soles: [(Vector2<f64>, f64); 2]) -> Pose2 {
+    pub(crate) fn base_from_soles(&self, soles: [(Vector2<f64>, f64); 2]) -> Pose2 {
         let yaw = soles[1].1 + 0.5 * wrap_angle_rad(soles[0].1 - soles[1].1);
         let (s, c) = yaw.sin_cos();
         let mid_world = (soles[0].0 + soles[1].0) * 0.5;
@@ -96,7 +96,7 @@ impl StandingFeet {
 
 /// The single-step planner.
 #[derive(Clone, Debug, PartialEq)]
-pub struct SingleStepPlanner {
+pub(crate) struct SingleStepPlanner {
     /// Settings.
     pub settings: SingleStepSettings,
     /// The standing foot offsets.

@@ -11,7 +11,7 @@ use robot::math::Vector3;
 
 /// One swing from `start` to `end`, parametrised by time.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct SwingTrajectory {
+pub(crate) struct SwingTrajectory {
     /// Sole position at lift-off, world, m.
     pub start_m: Vector3<f64>,
     /// Sole position at touch-down, world, m.
@@ -28,7 +28,7 @@ pub struct SwingTrajectory {
 
 /// Desired sole state on a swing.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct SwingSample {
+pub(crate) struct SwingSample {
     /// Position, world, m.
     pub position_m: Vector3<f64>,
     /// Velocity, world, m/s.
@@ -44,7 +44,7 @@ pub struct SwingSample {
 }
 
 /// Fraction of the swing by which the horizontal motion (and the yaw) is complete.
-pub const HORIZONTAL_END: f64 = 0.8;
+pub(crate) const HORIZONTAL_END: f64 = 0.8;
 
 /// Cubic `h(s) = 3 s^2 - 2 s^3` from 0 to 1 with zero end slopes, and its derivative in `s`.
 fn smoothstep(s: f64) -> (f64, f64) {

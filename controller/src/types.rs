@@ -75,7 +75,7 @@ impl Foot {
     }
 
     /// +1 for the left foot, -1 for the right (the sign of its lateral offset).
-    pub fn side_sign(self) -> f64 {
+    pub(crate) fn side_sign(self) -> f64 {
         match self {
             Foot::Left => 1.0,
             Foot::Right => -1.0,
@@ -101,7 +101,7 @@ impl VelocityCommand {
     }
 
     /// Linear part rotated into the world by heading `yaw_rad`, z = 0.
-    pub fn linear_in_world(&self, yaw_rad: f64) -> Vector3<f64> {
+    pub(crate) fn linear_in_world(&self, yaw_rad: f64) -> Vector3<f64> {
         let (s, c) = yaw_rad.sin_cos();
         Vector3::new(
             c * self.vx_mps - s * self.vy_mps,

@@ -12,7 +12,7 @@ use robot::planar::Pose2;
 
 /// Velocity planner settings.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct VelocityPlannerSettings {
+pub(crate) struct VelocityPlannerSettings {
     /// Proportional gain, 1/s.
     pub kp: f64,
     /// Integral gain, 1/s^2.
@@ -67,7 +67,7 @@ impl Default for VelocityPlannerSettings {
 
 /// The planner's state.
 #[derive(Clone, Debug, PartialEq)]
-pub struct VelocityPlanner {
+pub(crate) struct VelocityPlanner {
     /// Settings.
     pub settings: VelocityPlannerSettings,
     integral: Vector3<f64>,
@@ -89,17 +89,19 @@ impl VelocityPlanner {
     }
 
     /// Whether the planner has stopped at the goal (and holds until the base is pushed away).
-    pub fn is_holding(&self) -> bool {
+    #[cfg(test)]
+    fn is_holding(&self) -> bool {
         self.holding
     }
 
     /// The last command returned.
-    pub fn last_command(&self) -> VelocityCommand {
+    #[cfg(test)]
+    fn last_command(&self) -> VelocityCommand {
         self.last
     }
 
     /// Whether `base` is at `goal` within the tolerances.
-    pub fn at_goal(&self, base: &Pose2, goal: &Pose2) -> bool {
+    pub(crate) fn at_goal(&self, base: &Pose2, goal: &Pose2) -> bool {
         let d = ((goal.x_m - base.x_m).powi(2) + (goal.y_m - base.y_m).powi(2)).sqrt();
         d < self.settings.goal_tolerance_m
             && wrap_angle_rad(goal.yaw_rad - base.yaw_rad).abs() < self.settings.goal_tolerance_rad

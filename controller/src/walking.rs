@@ -5,7 +5,7 @@
 //! 2. at the MPC rate (50 Hz): velocity planner toward the goal (eq. (vel-planner)) or the manual
 //!    command, gait switch (stance when the command is zero), footholds, and one MPC solve;
 //! 3. swing-foot trajectory sample and leg IK, stance-leg references, and the low level
-//!    ([`crate::wbc`]) with the MPC wrench of the current node.
+//!    (`wbc`) with the MPC wrench of the current node.
 //!
 //! The MPC runs synchronously inside `step`, so a simulated trial stays deterministic.
 
@@ -97,21 +97,21 @@ pub struct WalkingController {
     settings: ControllerSettings,
     mpc_settings: MpcSettings,
     /// Footholds.
-    pub foothold: FootholdSettings,
+    pub(crate) foothold: FootholdSettings,
     /// Joint gains of the low level.
-    pub gains: LowLevelGains,
+    pub(crate) gains: LowLevelGains,
     /// Fraction of the way from the commanded path to the centre of the feet in contact that the
     /// MPC's lateral CoM reference takes at each node (0 = pure velocity reference). Default 0.3
     /// (0.6 fell sooner in trials once the velocity reference starts from the measurement).
-    pub lateral_support_tracking: f64,
+    pub(crate) lateral_support_tracking: f64,
     /// Time constant of the MPC's velocity reference from the measured CoM velocity to the
     /// command, s. Default 0.3.
-    pub reference_ramp_s: f64,
+    pub(crate) reference_ramp_s: f64,
     /// Factor on the MPC's horizontal CoM position weights in single-step mode. Default 10.
-    pub single_step_position_gain: f64,
+    pub(crate) single_step_position_gain: f64,
     /// Share of the measured lateral velocity the ramp starts from (0: the lateral reference is
     /// the command). Default 1.
-    pub reference_ramp_lateral: f64,
+    pub(crate) reference_ramp_lateral: f64,
     gait: GaitSchedule,
     planner: VelocityPlanner,
     command_limits: CommandLimits,

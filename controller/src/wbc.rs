@@ -12,7 +12,7 @@ use robot::{JointCommand, Model};
 
 /// PD gains per joint group.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct LowLevelGains {
+pub(crate) struct LowLevelGains {
     /// Swing-leg position gains (hip roll, hip yaw, hip pitch, knee, ankle pitch, ankle roll), N m/rad.
     /// Default 600 / 300 / 600 / 600 / 200 / 120: the feed-forward has no inertial term, and at
     /// half these gains the swing foot ran 2-3 cm ahead of its trajectory and was pulled back
@@ -45,7 +45,7 @@ impl Default for LowLevelGains {
 
 /// Everything the low level needs for one tick besides the model.
 #[derive(Clone, Debug, PartialEq)]
-pub struct LowLevelInput {
+pub(crate) struct LowLevelInput {
     /// Nonlinear effects `h(q, v)`, size `nv` (from `robot::nonlinear_effects`).
     pub nonlinear_effects: DVector<f64>,
     /// Per foot: the sole Jacobian (6 x nv, world-aligned) and the ground wrench on it, for feet
@@ -63,7 +63,7 @@ pub struct LowLevelInput {
 const LEG_JOINTS: usize = 6;
 
 /// Builds the 26 joint commands (before the drives' limits).
-pub fn joint_commands(
+pub(crate) fn joint_commands(
     model: &Model,
     input: &LowLevelInput,
     gains: &LowLevelGains,

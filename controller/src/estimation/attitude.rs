@@ -17,7 +17,7 @@ use robot::math::{UnitQuaternion, Vector3};
 
 /// The attitude filter.
 #[derive(Clone, Debug)]
-pub struct AttitudeFilter {
+pub(crate) struct AttitudeFilter {
     rotation: UnitQuaternion<f64>,
     bias_radps: Vector3<f64>,
     angular_velocity_radps: Vector3<f64>,
@@ -64,7 +64,7 @@ impl AttitudeFilter {
     }
 
     /// The angular velocity the gyro measures less the estimated bias, base frame, rad/s.
-    pub fn angular_velocity_radps(&self) -> Vector3<f64> {
+    pub(crate) fn angular_velocity_radps(&self) -> Vector3<f64> {
         self.angular_velocity_radps
     }
 

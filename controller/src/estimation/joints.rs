@@ -8,7 +8,7 @@
 
 /// The joint filter.
 #[derive(Clone, Debug)]
-pub struct JointFilter {
+pub(crate) struct JointFilter {
     q_rad: Vec<f64>,
     qd_radps: Vec<f64>,
     alpha: f64,
@@ -32,11 +32,6 @@ impl JointFilter {
         self.q_rad.len()
     }
 
-    /// Whether there are no joints.
-    pub fn is_empty(&self) -> bool {
-        self.q_rad.is_empty()
-    }
-
     /// Takes one tick's readings.
     pub fn update(&mut self, readings_rad: &[f64]) {
         for ((q, qd), &r) in self
@@ -52,12 +47,12 @@ impl JointFilter {
     }
 
     /// The angles, rad.
-    pub fn angles_rad(&self) -> &[f64] {
+    pub(crate) fn angles_rad(&self) -> &[f64] {
         &self.q_rad
     }
 
     /// The filtered rates, rad/s.
-    pub fn rates_radps(&self) -> &[f64] {
+    pub(crate) fn rates_radps(&self) -> &[f64] {
         &self.qd_radps
     }
 }

@@ -5,7 +5,7 @@
 //! Three filters, one file each:
 //! - [`joints`]: encoder angles as they come, joint rates as the low-passed difference of
 //!   successive angles;
-//! - [`attitude`]: the base orientation from the gyro, integrated, and corrected toward the
+//! - `attitude`: the base orientation from the gyro, integrated, and corrected toward the
 //!   tracker's orientation (a complementary filter with integral action on the gyro bias, Mahony
 //!   et al. 2008);
 //! - [`position`]: per world axis, a Kalman filter on position, velocity and accelerometer bias,
@@ -15,7 +15,7 @@
 //! The tracker arrives at its own rate (100 Hz by default): a tick without a tracker sample only
 //! predicts.
 
-pub mod attitude;
+pub(crate) mod attitude;
 pub mod joints;
 pub mod position;
 

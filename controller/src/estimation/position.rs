@@ -25,7 +25,7 @@ struct Axis {
 
 /// The position filter: three independent axes.
 #[derive(Clone, Debug)]
-pub struct PositionFilter {
+pub(crate) struct PositionFilter {
     axes: [Axis; 3],
     accel_var: f64,
     bias_walk_var: f64,
@@ -82,12 +82,7 @@ impl PositionFilter {
     }
 
     /// The estimated velocity, world, m/s.
-    pub fn velocity_mps(&self) -> Vector3<f64> {
+    pub(crate) fn velocity_mps(&self) -> Vector3<f64> {
         Vector3::new(self.axes[0].x[1], self.axes[1].x[1], self.axes[2].x[1])
-    }
-
-    /// The estimated accelerometer bias, world axes, m/s^2.
-    pub fn accel_bias_mps2(&self) -> Vector3<f64> {
-        Vector3::new(self.axes[0].x[2], self.axes[1].x[2], self.axes[2].x[2])
     }
 }

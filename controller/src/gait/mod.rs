@@ -1,7 +1,7 @@
 //! The gait: which foot is on the ground when (paper section IV, Kuavo's `walk` and `stance` gaits).
 
-pub mod phase;
-pub mod schedule;
+pub(crate) mod phase;
+pub(crate) mod schedule;
 
-pub use phase::{GaitTiming, SwingPhase};
-pub use schedule::GaitSchedule;
+pub(crate) use phase::{GaitTiming, SwingPhase};
+pub(crate) use schedule::GaitSchedule;

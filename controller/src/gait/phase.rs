@@ -14,7 +14,7 @@ use crate::types::Foot;
 /// step (0.51 s); toe-off and heel-strike are run as flat-foot stance, so double support is
 /// 0.16 s and swing 0.35 s.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct GaitTiming {
+pub(crate) struct GaitTiming {
     /// Duration of one step, s. Default 0.51.
     pub step_s: f64,
     /// Swing duration within a step, s. Default 0.35.
@@ -32,7 +32,7 @@ impl Default for GaitTiming {
 
 impl GaitTiming {
     /// Double-support time at the start of each step, s.
-    pub fn double_support_s(&self) -> f64 {
+    pub(crate) fn double_support_s(&self) -> f64 {
         self.step_s - self.swing_s
     }
 
@@ -44,7 +44,7 @@ impl GaitTiming {
 
 /// One swing of one foot.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct SwingPhase {
+pub(crate) struct SwingPhase {
     /// The swinging foot.
     pub foot: Foot,
     /// Index of the step this swing belongs to (0 = first step of the walk).

@@ -10,7 +10,7 @@ use crate::types::Foot;
 /// Tie rule: a foot is in swing on the half-open interval `[liftoff, touchdown)`; at the touch-down
 /// instant it is in contact again.
 #[derive(Clone, Debug, PartialEq)]
-pub struct GaitSchedule {
+pub(crate) struct GaitSchedule {
     /// Timing of the walk gait.
     pub timing: GaitTiming,
     /// Start time of step 0 while walking, s; `None` in the stance gait.
@@ -58,7 +58,7 @@ impl GaitSchedule {
     /// Starts walking at `t_s` if `walk` and standing; schedules a stop (after the current step and
     /// [`Self::stop_steps`] more) if not `walk` and walking; cancels a pending stop if `walk` again.
     /// `first_swing` is the foot to lift first when a walk starts.
-    pub fn request_walk(&mut self, walk: bool, t_s: f64, first_swing: Foot) {
+    pub(crate) fn request_walk(&mut self, walk: bool, t_s: f64, first_swing: Foot) {
         if !self.is_walking(t_s) {
             self.walk_start_s = None;
             self.last_step = None;
@@ -88,7 +88,7 @@ impl GaitSchedule {
     /// Starts a walk of exactly `steps` steps at `t_s` (after [`Self::start_delay_s`]), lifting
     /// `first_swing` first and alternating: the single-step mode's fixed footstep sequence.
     /// Nothing happens for zero steps.
-    pub fn start_fixed_steps(&mut self, t_s: f64, first_swing: Foot, steps: usize) {
+    pub(crate) fn start_fixed_steps(&mut self, t_s: f64, first_swing: Foot, steps: usize) {
         if steps == 0 {
             return;
         }
@@ -125,7 +125,7 @@ impl GaitSchedule {
     }
 
     /// The swing in progress at `t_s`, if any.
-    pub fn swing_at(&self, t_s: f64) -> Option<SwingPhase> {
+    pub(crate) fn swing_at(&self, t_s: f64) -> Option<SwingPhase> {
         let t0 = self.walk_start_s?;
         if t_s < t0 {
             return None;
@@ -139,7 +139,7 @@ impl GaitSchedule {
     }
 
     /// Contact flags `[left, right]` at `t_s`.
-    pub fn contact_at(&self, t_s: f64) -> [bool; 2] {
+    pub(crate) fn contact_at(&self, t_s: f64) -> [bool; 2] {
         let mut c = [true, true];
         if let Some(s) = self.swing_at(t_s) {
             c[s.foot.index()] = false;
@@ -149,7 +149,7 @@ impl GaitSchedule {
 
     /// Contact flags held over the whole interval `[t0_s, t1_s]`: a foot counts as in contact only
     /// if it is down throughout (what an MPC node with a zero-order-hold input may rely on).
-    pub fn contact_over(&self, t0_s: f64, t1_s: f64) -> [bool; 2] {
+    pub(crate) fn contact_over(&self, t0_s: f64, t1_s: f64) -> [bool; 2] {
         let mut c = self.contact_at(t0_s);
         for s in self.swings_between(t0_s, t1_s) {
             if s.liftoff_s < t1_s && s.touchdown_s > t0_s {
@@ -160,7 +160,7 @@ impl GaitSchedule {
     }
 
     /// Every swing that overlaps `[t0_s, t1_s]`, in time order.
-    pub fn swings_between(&self, t0_s: f64, t1_s: f64) -> Vec<SwingPhase> {
+    pub(crate) fn swings_between(&self, t0_s: f64, t1_s: f64) -> Vec<SwingPhase> {
         let Some(w0) = self.walk_start_s else {
             return Vec::new();
         };
@@ -185,7 +185,12 @@ impl GaitSchedule {
 
     /// The latest touch-down of `foot` in `(t_now_s, t_s]`, if its swing began before `t_s`: the
     /// foothold that foot stands on at `t_s` is then a planned one, not its current position.
-    pub fn last_touchdown_before(&self, foot: Foot, t_now_s: f64, t_s: f64) -> Option<SwingPhase> {
+    pub(crate) fn last_touchdown_before(
+        &self,
+        foot: Foot,
+        t_now_s: f64,
+        t_s: f64,
+    ) -> Option<SwingPhase> {
         self.swings_between(t_now_s, t_s)
             .into_iter()
             .rev()

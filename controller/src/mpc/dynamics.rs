@@ -17,7 +17,7 @@ use robot::{Data, Model};
 
 /// `x+ = A x + B u + d` for one node.
 #[derive(Clone, Debug, PartialEq)]
-pub struct NodeDynamics {
+pub(crate) struct NodeDynamics {
     /// State matrix, `NX x NX`, row-major.
     pub a: [[f64; NX]; NX],
     /// Input matrix, `NX x NU`, row-major.
@@ -28,7 +28,7 @@ pub struct NodeDynamics {
 
 /// The node's dynamics about reference yaw `yaw_ref_rad` and CoM `r_ref_m`, with feet at
 /// `feet_m` (the wrench's application points).
-pub fn node_dynamics(
+pub(crate) fn node_dynamics(
     mass_kg: f64,
     inertia_in_heading: &Matrix3<f64>,
     yaw_ref_rad: f64,
@@ -70,7 +70,11 @@ pub fn node_dynamics(
 /// Locked (composite rigid-body) inertia of the whole robot about point `com_m`, world axes:
 /// `sum_i R_i I_i R_i^T + m_i (|d_i|^2 1 - d_i d_i^T)`, `d_i = c_i - com`. Requires forward
 /// kinematics on `data`.
-pub fn locked_inertia_about(model: &Model, data: &Data, com_m: &Vector3<f64>) -> Matrix3<f64> {
+pub(crate) fn locked_inertia_about(
+    model: &Model,
+    data: &Data,
+    com_m: &Vector3<f64>,
+) -> Matrix3<f64> {
     let mut out = Matrix3::zeros();
     for (i, body) in model.bodies.iter().enumerate() {
         let pose = &data.world_from_body[i];

@@ -10,17 +10,18 @@
 //!   swing foot eq. (planning_con10), centre of pressure inside the sole, torsional friction.
 //! - Objective: the paper's `sum |x - x_des|_Q^2 + |u - u_des|_R^2 + |x_N - x_N_des|_P^2`.
 //!
-//! Files: [`problem`] (the data of one solve), [`dynamics`] (discrete model), [`qp`] (assembly of
+//! Files: [`problem`] (the data of one solve), `dynamics` (discrete model), `qp` (assembly of
 //! `P, q, A, b` and cones), [`constraints`] (one file per constraint), [`solver`] (the persistent
 //! Clarabel instance), [`solution`] (results and statistics).
 
 pub mod constraints;
-pub mod dynamics;
+pub(crate) mod dynamics;
 pub mod problem;
-pub mod qp;
+pub(crate) mod qp;
 pub mod solution;
 pub mod solver;
 
-pub use problem::{CentroidalProblem, MpcNode, MpcSettings, MpcWeights, NU, NX};
+pub(crate) use problem::NX;
+pub use problem::{CentroidalProblem, MpcNode, MpcSettings, MpcWeights};
 pub use solution::{MpcSolution, MpcStats, MpcStatus};
 pub use solver::MpcSolver;

@@ -5,9 +5,9 @@ use robot::math::{Matrix3, Vector3};
 use serde::{Deserialize, Serialize};
 
 /// State size: `[theta (3), r (3), h (3), rdot (3)]`.
-pub const NX: usize = 12;
+pub(crate) const NX: usize = 12;
 /// Input size: two 6-D sole wrenches `[f_L, tau_L, f_R, tau_R]`.
-pub const NU: usize = 12;
+pub(crate) const NU: usize = 12;
 
 /// Diagonal weights of the objective.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -176,7 +176,7 @@ pub struct CentroidalProblem {
 /// Accessors into the state layout.
 pub mod layout {
     /// First index of the orientation `theta`.
-    pub const THETA: usize = 0;
+    pub(crate) const THETA: usize = 0;
     /// First index of the CoM position.
     pub const POS: usize = 3;
     /// First index of the angular momentum.

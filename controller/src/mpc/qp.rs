@@ -20,23 +20,23 @@ use clarabel::solver::SupportedConeT;
 use robot::math::Vector3;
 
 /// Variables per node (one input and the following state).
-pub const NZ_NODE: usize = NU + NX;
+pub(crate) const NZ_NODE: usize = NU + NX;
 /// Nonnegative rows per foot and node.
-pub const NONNEG_ROWS: usize = zero_wrench::ROWS + cop::ROWS;
+pub(crate) const NONNEG_ROWS: usize = zero_wrench::ROWS + cop::ROWS;
 
 /// Column of `u_k`.
-pub fn col_u(k: usize) -> usize {
+pub(crate) fn col_u(k: usize) -> usize {
     k * NZ_NODE
 }
 
 /// Column of `x_{k+1}` (the state at the end of node `k`).
-pub fn col_x_next(k: usize) -> usize {
+pub(crate) fn col_x_next(k: usize) -> usize {
     k * NZ_NODE + NU
 }
 
 /// The assembled problem.
 #[derive(Clone, Debug)]
-pub struct QpData {
+pub(crate) struct QpData {
     /// Quadratic cost, upper triangle (diagonal here).
     pub P: CscMatrix<f64>,
     /// Linear cost.
@@ -50,7 +50,7 @@ pub struct QpData {
 }
 
 /// Reference input of node `k`: the weight shared equally by the feet in contact.
-pub fn reference_input(problem: &CentroidalProblem, k: usize) -> [f64; NU] {
+pub(crate) fn reference_input(problem: &CentroidalProblem, k: usize) -> [f64; NU] {
     let node = &problem.nodes[k];
     let n = node.contact.iter().filter(|c| **c).count();
     let mut u = [0.0; NU];
@@ -66,7 +66,10 @@ pub fn reference_input(problem: &CentroidalProblem, k: usize) -> [f64; NU] {
 }
 
 /// Assembles `P, q, A, b` and the cones of `problem`.
-pub fn assemble(problem: &CentroidalProblem, settings: &MpcSettings) -> crate::Result<QpData> {
+pub(crate) fn assemble(
+    problem: &CentroidalProblem,
+    settings: &MpcSettings,
+) -> crate::Result<QpData> {
     let n = settings.horizon_nodes;
     if problem.nodes.len() != n {
         return Err(crate::Error::DimensionMismatch {

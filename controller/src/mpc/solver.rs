@@ -1,5 +1,5 @@
 //! [`MpcSolver`]: one persistent Clarabel instance, updated in place each solve (the QP's pattern
-//! is fixed, see [`super::qp`]). Clarabel has no warm start; reuse saves allocation and the
+//! is fixed, see `qp`). Clarabel has no warm start; reuse saves allocation and the
 //! symbolic factorisation. On a failed solve the previous plan is shifted by one node and counted.
 
 use super::problem::{CentroidalProblem, MpcSettings, NU, NX};
@@ -67,7 +67,7 @@ impl MpcSolver {
 
     /// Replaces the objective weights from the next solve on (the sparsity of the cost does not
     /// change, so the persistent solver is updated in place).
-    pub fn set_weights(&mut self, weights: crate::mpc::MpcWeights) {
+    pub(crate) fn set_weights(&mut self, weights: crate::mpc::MpcWeights) {
         self.settings.weights = weights;
     }
 

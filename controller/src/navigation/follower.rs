@@ -19,7 +19,7 @@ use robot::planar::Pose2;
 
 /// Command limits of the gait: `[forward, backward, sideways]` in m/s and the yaw rate in rad/s.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct CommandLimits {
+pub(crate) struct CommandLimits {
     /// Forward speed, m/s.
     pub forward_mps: f64,
     /// Backward speed, m/s.
@@ -99,13 +99,18 @@ impl RouteFollower {
     }
 
     /// Whether the reference clock has reached the end of the leg.
-    pub fn at_end(&self) -> bool {
+    pub(crate) fn at_end(&self) -> bool {
         self.clock_s >= self.duration_s()
     }
 
     /// The command for a robot at `base`, `dt_s` after the previous call (which the clock then
     /// advances by, slowed when the robot is behind).
-    pub fn command(&mut self, base: &Pose2, dt_s: f64, limits: &CommandLimits) -> VelocityCommand {
+    pub(crate) fn command(
+        &mut self,
+        base: &Pose2,
+        dt_s: f64,
+        limits: &CommandLimits,
+    ) -> VelocityCommand {
         let s = &self.settings;
         let r = self.reference();
         let ff = self.sample_at(self.clock_s + s.feedforward_lead_s);

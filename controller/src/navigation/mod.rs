@@ -12,7 +12,8 @@
 
 mod follower;
 
-pub use follower::{CommandLimits, RouteFollower};
+pub(crate) use follower::CommandLimits;
+pub use follower::RouteFollower;
 
 use serde::{Deserialize, Serialize};
 

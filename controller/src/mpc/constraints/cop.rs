@@ -16,11 +16,11 @@ use super::Triplets;
 use robot::math::Vector6;
 
 /// Rows per foot and node.
-pub const ROWS: usize = 6;
+pub(crate) const ROWS: usize = 6;
 
 /// Sole box and torsion limits.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct CopLimits {
+pub(crate) struct CopLimits {
     /// Usable half length (x), m.
     pub half_length_m: f64,
     /// Usable half width (y), m.
@@ -30,7 +30,7 @@ pub struct CopLimits {
 }
 
 /// Appends the six rows at `row` for the foot whose force starts at `col_f` (torque at `col_f + 3`).
-pub fn push_rows(t: &mut Triplets, row: usize, col_f: usize, yaw_rad: f64, lim: &CopLimits) {
+pub(crate) fn push_rows(t: &mut Triplets, row: usize, col_f: usize, yaw_rad: f64, lim: &CopLimits) {
     let (s, c) = yaw_rad.sin_cos();
     let fz = col_f + 2;
     let tx = col_f + 3;

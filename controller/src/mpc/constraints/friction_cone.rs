@@ -6,10 +6,10 @@ use super::Triplets;
 use robot::math::Vector3;
 
 /// Rows per foot and node.
-pub const ROWS: usize = 3;
+pub(crate) const ROWS: usize = 3;
 
 /// Appends the three cone rows starting at `row` for the force whose first variable is `col_f`.
-pub fn push_rows(t: &mut Triplets, row: usize, col_f: usize, mu: f64) {
+pub(crate) fn push_rows(t: &mut Triplets, row: usize, col_f: usize, mu: f64) {
     t.push(row, col_f + 2, -mu);
     t.push(row + 1, col_f, -1.0);
     t.push(row + 2, col_f + 1, -1.0);

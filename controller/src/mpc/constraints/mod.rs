@@ -1,5 +1,5 @@
 //! One file per MPC constraint. Each appends its rows of `A x + s = b` (Clarabel's form) for one
-//! foot at one node to a [`Triplets`] list and knows how to check a solution against itself.
+//! foot at one node to a `Triplets` list and knows how to check a solution against itself.
 
 pub mod cop;
 pub mod friction_cone;
@@ -8,7 +8,7 @@ pub mod zero_wrench;
 /// Sparse matrix entries in triplet form (row, column, value). Explicit zeros are kept, so a
 /// matrix assembled twice from the same code has the same sparsity pattern.
 #[derive(Clone, Debug, Default, PartialEq)]
-pub struct Triplets {
+pub(crate) struct Triplets {
     /// Row indices.
     pub rows: Vec<usize>,
     /// Column indices.
@@ -23,15 +23,5 @@ impl Triplets {
         self.rows.push(row);
         self.cols.push(col);
         self.vals.push(val);
-    }
-
-    /// Number of entries.
-    pub fn len(&self) -> usize {
-        self.vals.len()
-    }
-
-    /// Whether there are no entries.
-    pub fn is_empty(&self) -> bool {
-        self.vals.is_empty()
     }
 }

@@ -9,15 +9,15 @@ use super::Triplets;
 use robot::math::Vector6;
 
 /// Rows per foot and node.
-pub const ROWS: usize = 1;
+pub(crate) const ROWS: usize = 1;
 
 /// Appends the normal-force bound row at `row` for the force starting at `col_f`.
-pub fn push_rows(t: &mut Triplets, row: usize, col_f: usize) {
+pub(crate) fn push_rows(t: &mut Triplets, row: usize, col_f: usize) {
     t.push(row, col_f + 2, 1.0);
 }
 
 /// The row's right-hand side: `f_max` in stance, 0 in swing.
-pub fn bound_n(in_contact: bool, max_normal_force_n: f64) -> f64 {
+pub(crate) fn bound_n(in_contact: bool, max_normal_force_n: f64) -> f64 {
     if in_contact { max_normal_force_n } else { 0.0 }
 }
 
