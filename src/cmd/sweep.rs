@@ -1,8 +1,8 @@
-//! `inspect sweep [--suite walking|all] [--seed S] [--actuators wbc|hardware]
+//! `inspect sweep [--suite walking|all|scan] [--seed S] [--actuators wbc|hardware]
 //! [--state perfect|estimate] [--only CELL]... [--require CELL=RATE]... [--max-time S]
-//! [--shard I/N] --out DIR`: robustness sweeps of walking trials, see [`testbed::sweep`]. Runs
-//! the cells' trials in parallel and appends each finished one to `DIR/results.jsonl` (a rerun
-//! with the same arguments resumes), then writes
+//! [--shard I/N] --out DIR`: robustness sweeps of walking trials and scan holds, see
+//! [`testbed::sweep`]. Runs the cells' trials in parallel and appends each finished one to
+//! `DIR/results.jsonl` (a rerun with the same arguments resumes), then writes
 //! `DIR/sweep.json` (every trial, per-cell survival rates and error statistics; deterministic
 //! but for its `timing` object) and `DIR/sweep.svg`, and prints the summary table. A shard
 //! (`--shard I/N`) writes only its results; `inspect merge` summarises the shards.
@@ -34,8 +34,11 @@ pub const KIND: &str = "sweep";
 pub enum SuiteArg {
     /// Pushes, friction, mass errors, payloads and the command grid.
     Walking,
-    /// `walking` and the stress cells beyond its envelope.
+    /// `walking`, the stress cells beyond its envelope, and `scan`.
     All,
+    /// Scan holds at a stance over the sensors' noise scale (x0-5) and latency (0-10 ms), on
+    /// the estimate whatever `--state` says.
+    Scan,
 }
 
 /// Arguments of `inspect sweep`.
@@ -77,11 +80,15 @@ fn describe(r: &SweepRecord) -> String {
     let what = match (&t.error, &t.outcome) {
         (Some(e), _) => format!("error: {e}"),
         (None, Some(o)) => format!(
-            "{}{}{}",
+            "{}{}{}{}",
             if o.passed { "passed" } else { "not passed" },
             if o.fell { ", fell" } else { "" },
             o.goal_error_m
-                .map_or_else(String::new, |e| format!(", goal error {:.1} cm", e * 100.0))
+                .map_or_else(String::new, |e| format!(", goal error {:.1} cm", e * 100.0)),
+            o.scanner_error_max_m.map_or_else(String::new, |e| format!(
+                ", scanner error max {:.2} mm",
+                e * 1e3
+            ))
         ),
         (None, None) => "no outcome".to_string(),
     };
@@ -122,6 +129,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         suite: match args.suite {
             SuiteArg::Walking => Suite::Walking,
             SuiteArg::All => Suite::All,
+            SuiteArg::Scan => Suite::Scan,
         },
         seed: args.seed,
         actuators: args.actuators.into(),
@@ -149,14 +157,9 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         run_sweep_trials(&cfg, &cells, todo, keep_going, on_done);
         Ok(())
     };
+    let failed = |r: &SweepRecord| !r.trial.passed();
     let records = run_batch(
-        &args.out,
-        &manifest,
-        &batch,
-        &label,
-        run,
-        &|r: &SweepRecord| !r.trial.passed(),
-        &describe,
+        &args.out, &manifest, &batch, &label, run, &failed, &describe,
     )?;
     if !args.shard.is_all() {
         return Ok(ExitCode::SUCCESS);

@@ -8,7 +8,7 @@ use crate::trial::{Push, PushFrame};
 use controller::ControllerSettings;
 
 /// A number as cell names write it: the shortest form that reads back (`0.2`, `-0.2`, `0`).
-fn num(x: f64) -> String {
+pub(super) fn num(x: f64) -> String {
     format!("{}", x + 0.0)
 }
 
@@ -69,6 +69,9 @@ fn disturbance_cell(name: String, family: Family, disturbance: Disturbance) -> C
 
 /// The cells of `suite` in report order (module docs), for the gait of `controller`.
 pub fn cells(suite: Suite, controller: &ControllerSettings) -> Vec<Cell> {
+    if suite == Suite::Scan {
+        return super::scan_hold::scan_hold_cells();
+    }
     let period_s = 2.0 * controller.step_duration_s;
     let stress = suite == Suite::All;
     let mut out = Vec::new();
@@ -131,6 +134,9 @@ pub fn cells(suite: Suite, controller: &ControllerSettings) -> Vec<Cell> {
                 });
             }
         }
+    }
+    if suite != Suite::Walking {
+        out.extend(super::scan_hold::scan_hold_cells());
     }
     out
 }

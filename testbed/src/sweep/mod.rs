@@ -1,6 +1,6 @@
-//! Robustness sweeps of walking trials (`inspect sweep`): a grid of disturbances and commands,
-//! each cell a set of walking trials ([`crate::trial::run_walk_trial`]), and per cell the share of
-//! trials that passed and the error statistics ([`summary`]).
+//! Robustness sweeps (`inspect sweep`): a grid of disturbances and commands, each cell a set of
+//! walking trials ([`crate::trial::run_walk_trial`]) or of scan holds ([`scan_hold`]), and per
+//! cell the share of trials that passed and the error statistics ([`summary`]).
 //!
 //! # Cells
 //!
@@ -22,9 +22,11 @@
 //!   rate in {-0.4, 0, 0.4} rad/s, each held [`COMMAND_HOLD_S`] ([`COMMAND_SEEDS`] seeds a cell).
 //!
 //! The `all` suite adds stress cells beyond that envelope (pushes of 200 and 250 N, friction
-//! 0.2, mass errors of +-20 %, payloads of 4 and 5 kg). Sensor noise and latency cells wait for
-//! the state estimator: the trials feed the controller the true state, so there is nothing to
-//! add noise or delay to yet.
+//! 0.2, mass errors of +-20 %, payloads of 4 and 5 kg) and the scan holds.
+//!
+//! The `scan` suite holds the scan holds alone ([`scan_hold`]): cells `noise=x2,latency=5ms` of
+//! the sensors' noise scale in [`SCAN_NOISE_SCALES`] by their latency in [`SCAN_LATENCIES_S`],
+//! [`SCAN_TARGETS_PER_CELL`] targets of the shipped sedan a cell, always on the estimate.
 //!
 //! # Passing
 //!
@@ -32,6 +34,8 @@
 //! a forward walk when it does not fall; a command cell's trial when it does not fall and its
 //! mean velocity in the heading frame over the last three quarters of the hold (the last 15 s of
 //! 20 s) is within [`TRACKING_TOLERANCE`] of the command on each axis (m/s, and rad/s for yaw).
+//! A scan hold passes when the robot does not fall and the target is scanned; its scanner error
+//! is a measurement, not a pass mark.
 //!
 //! # Determinism
 //!
@@ -41,6 +45,7 @@
 
 mod cells;
 mod run;
+pub mod scan_hold;
 pub mod summary;
 pub mod svg;
 
@@ -80,6 +85,18 @@ pub const TRACKING_TOLERANCE: f64 = 0.03;
 pub const SEEDS_PER_CELL: usize = 5;
 /// Seeds of each command cell.
 pub const COMMAND_SEEDS: usize = 2;
+/// Noise scales of the scan-hold cells (factors on every sensor noise and bias sigma).
+pub const SCAN_NOISE_SCALES: [f64; 5] = [0.0, 1.0, 2.0, 3.0, 5.0];
+/// Latencies of the scan-hold cells, on measurements and commands, s.
+pub const SCAN_LATENCIES_S: [f64; 4] = [0.0, 0.002, 0.005, 0.010];
+/// Targets of the shipped sedan each scan-hold cell holds the scanner on (the trial index
+/// picks the target, spread over the car).
+pub const SCAN_TARGETS_PER_CELL: usize = 5;
+/// A scan hold stands this long at its stance before the arm moves, s, so that the estimator
+/// has converged (its biases found) as on a robot that walked there.
+pub const SCAN_HOLD_STAND_S: f64 = 5.0;
+/// Simulated time limit of a scan hold, s.
+pub const SCAN_HOLD_MAX_TIME_S: f64 = 90.0;
 /// Longest simulated time cap (`--max-time`), s.
 pub const MAX_TIME_CAP_S: f64 = 3600.0;
 
@@ -106,8 +123,10 @@ pub type Result<T> = std::result::Result<T, SweepError>;
 pub enum Suite {
     /// Pushes, friction, mass errors, payloads and the command grid (over 200 trials).
     Walking,
-    /// `walking` and the stress cells beyond its envelope.
+    /// `walking`, the stress cells beyond its envelope, and `scan`.
     All,
+    /// Scan holds over the sensors' noise and latency.
+    Scan,
 }
 
 impl Suite {
@@ -116,6 +135,7 @@ impl Suite {
         match self {
             Suite::Walking => "walking",
             Suite::All => "all",
+            Suite::Scan => "scan",
         }
     }
 }
@@ -134,6 +154,8 @@ pub enum Family {
     Payload,
     /// A constant velocity command.
     Command,
+    /// The sensors' noise and latency under a scan hold.
+    Sensing,
 }
 
 /// The walk a trial does.
@@ -146,6 +168,8 @@ pub enum TrialTask {
     Forward,
     /// Hold the velocity command `[vx (m/s), vy (m/s), yaw rate (rad/s)]`.
     Command([f64; 3]),
+    /// Stand at the stance of the shipped sedan's target of this index and scan it.
+    ScanHold(usize),
 }
 
 /// The disturbance of a cell, applied to every one of its trials.
@@ -159,6 +183,13 @@ pub enum Disturbance {
     MassScale(f64),
     /// Payload in the right hand, kg.
     Payload(f64),
+    /// The sensors' noise scale and latency (s) on the default sensors.
+    Sensing {
+        /// Factor on every noise and bias sigma.
+        noise_scale: f64,
+        /// Latency on measurements and commands, s.
+        latency_s: f64,
+    },
 }
 
 /// One trial of a cell.
@@ -257,6 +288,7 @@ impl SweepConfig {
         let suite = match args.get("suite")?.as_str()? {
             "walking" => Suite::Walking,
             "all" => Suite::All,
+            "scan" => Suite::Scan,
             _ => return None,
         };
         let actuators = args.get("actuators")?.as_str()?;
@@ -339,8 +371,8 @@ pub struct SweepOutcome {
     pub reached: bool,
     /// Simulated time until the robot stood at the goal, or of the whole trial, s.
     pub time_s: f64,
-    /// Final base pose `[x (m), y (m), yaw (rad)]`.
-    pub final_base: [f64; 3],
+    /// Walks: final base pose `[x (m), y (m), yaw (rad)]`.
+    pub final_base: Option<[f64; 3]>,
     /// Goal walks: final distance to the goal, m.
     pub goal_error_m: Option<f64>,
     /// Mean base velocity in the heading frame over the measuring window: forward (m/s),
@@ -354,6 +386,15 @@ pub struct SweepOutcome {
     pub mpc_failures: usize,
     /// Control ticks with a saturated drive command.
     pub saturated_ticks: usize,
+    /// Scan holds: the scanner's largest position error over the dwell, on the true pose, m.
+    #[serde(default)]
+    pub scanner_error_max_m: Option<f64>,
+    /// Scan holds: the scanner's mean position error over the dwell, m.
+    #[serde(default)]
+    pub scanner_error_mean_m: Option<f64>,
+    /// Scan holds: the scanner's largest orientation error over the dwell, rad.
+    #[serde(default)]
+    pub scanner_orientation_error_max_rad: Option<f64>,
 }
 
 /// The wall-clock figures of a trial.

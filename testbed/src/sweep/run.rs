@@ -2,8 +2,8 @@
 
 use super::{
     COMMAND_HOLD_S, Cell, Disturbance, FORWARD_TIME_S, FORWARD_VX_MPS, GOAL, GOAL_MAX_TIME_S,
-    SweepConfig, SweepKey, SweepOutcome, SweepRecord, SweepTiming, SweepTrial, TRACKING_TOLERANCE,
-    TrialSpec, TrialTask, trial_seed,
+    SCAN_HOLD_MAX_TIME_S, SweepConfig, SweepKey, SweepOutcome, SweepRecord, SweepTiming,
+    SweepTrial, TRACKING_TOLERANCE, TrialSpec, TrialTask, trial_seed,
 };
 use crate::trial::{WalkTask, WalkTrialConfig, run_walk_trial};
 use controller::VelocityCommand;
@@ -15,12 +15,19 @@ pub fn task_time_s(task: TrialTask, max_time_s: Option<f64>) -> f64 {
         TrialTask::Goal => GOAL_MAX_TIME_S,
         TrialTask::Forward => FORWARD_TIME_S,
         TrialTask::Command(_) => COMMAND_HOLD_S,
+        TrialTask::ScanHold(_) => SCAN_HOLD_MAX_TIME_S,
     };
     max_time_s.map_or(own, |cap| own.min(cap))
 }
 
-/// The walking trial of `spec` in `cell` (seeded `seed`).
-pub fn walk_config(cfg: &SweepConfig, cell: &Cell, spec: &TrialSpec, seed: u64) -> WalkTrialConfig {
+/// The walking trial of `spec` in `cell` (seeded `seed`); `None` for a scan hold, which is an
+/// inspection trial ([`super::scan_hold::scan_hold_config`]).
+pub fn walk_config(
+    cfg: &SweepConfig,
+    cell: &Cell,
+    spec: &TrialSpec,
+    seed: u64,
+) -> Option<WalkTrialConfig> {
     let task = match spec.task {
         TrialTask::Goal => WalkTask::Goal(GOAL),
         TrialTask::Forward => WalkTask::Velocity(VelocityCommand {
@@ -35,6 +42,7 @@ pub fn walk_config(cfg: &SweepConfig, cell: &Cell, spec: &TrialSpec, seed: u64) 
                 yaw_rate_radps,
             })
         }
+        TrialTask::ScanHold(_) => return None,
     };
     let mut w = WalkTrialConfig::new(task);
     w.seed = seed;
@@ -49,14 +57,17 @@ pub fn walk_config(cfg: &SweepConfig, cell: &Cell, spec: &TrialSpec, seed: u64) 
         Disturbance::Friction(mu) => w.sim.ground_friction = mu,
         Disturbance::MassScale(s) => w.mass_scale = s,
         Disturbance::Payload(kg) => w.payload_kg = kg,
+        Disturbance::Sensing {
+            noise_scale,
+            latency_s,
+        } => w.sensors = Some(super::scan_hold::sensors(noise_scale, latency_s)),
     }
-    w
+    Some(w)
 }
 
 /// Runs trial `spec` of `cell`; a trial that cannot run is recorded with its error.
 pub fn run_sweep_trial(cfg: &SweepConfig, cell: &Cell, spec: &TrialSpec) -> SweepRecord {
     let seed = trial_seed(cfg.seed, &cell.name, spec.index);
-    let walk = walk_config(cfg, cell, spec, seed);
     let mut trial = SweepTrial {
         cell: cell.name.clone(),
         index: spec.index,
@@ -65,41 +76,68 @@ pub fn run_sweep_trial(cfg: &SweepConfig, cell: &Cell, spec: &TrialSpec) -> Swee
         error: None,
         outcome: None,
     };
-    let mut timing = SweepTiming::default();
-    match run_walk_trial(&walk) {
-        Ok(r) => {
-            let tracking_error = match spec.task {
-                TrialTask::Command(c) => Some([0, 1, 2].map(|i| r.mean_velocity_heading[i] - c[i])),
-                _ => None,
-            };
-            let passed = !r.fell
-                && match spec.task {
-                    TrialTask::Goal => r.reached,
-                    TrialTask::Forward => true,
-                    TrialTask::Command(_) => tracking_error
-                        .is_some_and(|e| e.iter().all(|x| x.abs() <= TRACKING_TOLERANCE)),
-                };
-            trial.outcome = Some(SweepOutcome {
-                passed,
-                fell: r.fell,
-                reached: r.reached,
-                time_s: r.time_s,
-                final_base: r.final_base,
-                goal_error_m: matches!(spec.task, TrialTask::Goal).then_some(r.error_m),
-                mean_velocity: r.mean_velocity_heading,
-                tracking_error,
-                steps: r.steps,
-                mpc_failures: r.mpc_failures,
-                saturated_ticks: r.saturation.saturated_ticks,
-            });
-            timing = SweepTiming {
-                wall_s: r.wall_s,
-                real_time_factor: r.real_time_factor,
-            };
+    let run = match spec.task {
+        TrialTask::ScanHold(slot) => super::scan_hold::run_scan_hold(cfg, cell, slot, seed),
+        _ => run_walk(cfg, cell, spec, seed),
+    };
+    let timing = match run {
+        Ok((outcome, timing)) => {
+            trial.outcome = Some(outcome);
+            timing
         }
-        Err(e) => trial.error = Some(format!("{e:#}")),
-    }
+        Err(e) => {
+            trial.error = Some(e);
+            SweepTiming::default()
+        }
+    };
     SweepRecord { trial, timing }
+}
+
+/// The walking trial of `spec` and its outcome.
+///
+/// Errors: the trial could not run, as text for its record.
+fn run_walk(
+    cfg: &SweepConfig,
+    cell: &Cell,
+    spec: &TrialSpec,
+    seed: u64,
+) -> Result<(SweepOutcome, SweepTiming), String> {
+    let walk = walk_config(cfg, cell, spec, seed).ok_or("a scan hold is not a walk")?;
+    let r = run_walk_trial(&walk).map_err(|e| format!("{e:#}"))?;
+    let tracking_error = match spec.task {
+        TrialTask::Command(c) => Some([0, 1, 2].map(|i| r.mean_velocity_heading[i] - c[i])),
+        _ => None,
+    };
+    let passed = !r.fell
+        && match spec.task {
+            TrialTask::Goal => r.reached,
+            TrialTask::Forward => true,
+            TrialTask::Command(_) => {
+                tracking_error.is_some_and(|e| e.iter().all(|x| x.abs() <= TRACKING_TOLERANCE))
+            }
+            TrialTask::ScanHold(_) => false,
+        };
+    let outcome = SweepOutcome {
+        passed,
+        fell: r.fell,
+        reached: r.reached,
+        time_s: r.time_s,
+        final_base: Some(r.final_base),
+        goal_error_m: matches!(spec.task, TrialTask::Goal).then_some(r.error_m),
+        mean_velocity: r.mean_velocity_heading,
+        tracking_error,
+        steps: r.steps,
+        mpc_failures: r.mpc_failures,
+        saturated_ticks: r.saturation.saturated_ticks,
+        scanner_error_max_m: None,
+        scanner_error_mean_m: None,
+        scanner_orientation_error_max_rad: None,
+    };
+    let timing = SweepTiming {
+        wall_s: r.wall_s,
+        real_time_factor: r.real_time_factor,
+    };
+    Ok((outcome, timing))
 }
 
 /// Runs the trials `keys` of `cells` in parallel (rayon; the longest tasks first, so that the

@@ -30,8 +30,9 @@ pub struct CellSummary {
     /// `passed / trials` (the survival rate; 0 for an empty cell).
     pub survival_rate: f64,
     /// What the error statistics measure: `goal_error_m` (final distance to the goal of the
-    /// goal walks, m) or `tracking_error` (largest per-axis |mean velocity - command|, m/s or
-    /// rad/s).
+    /// goal walks, m), `tracking_error` (largest per-axis |mean velocity - command|, m/s or
+    /// rad/s) or `scanner_error_max_m` (a scan hold's largest scanner position error over the
+    /// dwell, on the true pose, m).
     pub error_metric: &'static str,
     /// Median error over the trials that did not fall (`null` when none).
     pub error_median: Option<f64>,
@@ -94,13 +95,18 @@ pub fn summarise_cell(cell: &Cell, trials: &[&SweepTrial]) -> CellSummary {
         .iter()
         .filter_map(|t| t.outcome.as_ref())
         .filter(|o| !o.fell);
-    let errors: Vec<f64> = if command.is_some() {
-        standing
+    let error_metric = match (cell.family, command) {
+        (Family::Sensing, _) => "scanner_error_max_m",
+        (_, Some(_)) => "tracking_error",
+        (_, None) => "goal_error_m",
+    };
+    let errors: Vec<f64> = match error_metric {
+        "scanner_error_max_m" => standing.filter_map(|o| o.scanner_error_max_m).collect(),
+        "tracking_error" => standing
             .filter_map(|o| o.tracking_error)
             .map(|e| e.iter().fold(0.0, |m: f64, x| m.max(x.abs())))
-            .collect()
-    } else {
-        standing.filter_map(|o| o.goal_error_m).collect()
+            .collect(),
+        _ => standing.filter_map(|o| o.goal_error_m).collect(),
     };
     let (error_median, error_max) = median_and_max(&errors);
     let passed = trials.iter().filter(|t| t.passed()).count();
@@ -120,11 +126,7 @@ pub fn summarise_cell(cell: &Cell, trials: &[&SweepTrial]) -> CellSummary {
         } else {
             passed as f64 / trials.len() as f64
         },
-        error_metric: if command.is_some() {
-            "tracking_error"
-        } else {
-            "goal_error_m"
-        },
+        error_metric,
         error_median,
         error_max,
     }
@@ -259,6 +261,8 @@ fn error_text(c: &CellSummary) -> String {
     let unit = |v: f64| {
         if c.error_metric == "goal_error_m" {
             format!("{:.1}cm", v * 100.0)
+        } else if c.error_metric == "scanner_error_max_m" {
+            format!("{:.2}mm", v * 1e3)
         } else {
             format!("{v:.3}")
         }
@@ -325,13 +329,16 @@ mod tests {
                     fell,
                     reached,
                     time_s: 1.0,
-                    final_base: [0.0; 3],
+                    final_base: Some([0.0; 3]),
                     goal_error_m: Some(err),
                     mean_velocity: [0.0; 3],
                     tracking_error: None,
                     steps: 1,
                     mpc_failures: 0,
                     saturated_ticks: 0,
+                    scanner_error_max_m: None,
+                    scanner_error_mean_m: None,
+                    scanner_orientation_error_max_rad: None,
                 }),
             },
             timing: SweepTiming {

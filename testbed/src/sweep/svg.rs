@@ -2,7 +2,8 @@
 //! ([`crate::study::svg`]): a survival heat map over the command grid (one panel per yaw rate,
 //! vx across, vy up; each square coloured from red, none passed, to green, all passed, with its
 //! rate and median tracking error), then for the other cells a bar chart of the survival rate
-//! and a chart of the final goal error (median bar, whisker to the largest). A function of the
+//! and a chart of the final goal error (median bar, whisker to the largest), and for the scan
+//! holds a chart of the largest scanner error in mm the same way. A function of the
 //! report's cells only, so it has the same bytes wherever they are the same.
 //!
 //! Heat map squares have `class="heat"`, survival bars `class="bar"` and error bars
@@ -188,13 +189,34 @@ fn survival_bars(s: &mut String, cells: &[&CellSummary]) {
     x_labels(s, cells, BAR_Y0 + BAR_H + 14.0);
 }
 
-fn error_bars(s: &mut String, cells: &[&CellSummary]) {
+/// An error chart's title and unit: what it shows and the factor and name of its unit.
+struct ErrorAxis {
+    title: &'static str,
+    per_m: f64,
+    unit: &'static str,
+}
+
+/// The goal walks' final goal error, in cm.
+const GOAL_ERROR: ErrorAxis = ErrorAxis {
+    title: "Final goal error per cell",
+    per_m: 100.0,
+    unit: "cm",
+};
+/// The scan holds' largest scanner position error, in mm.
+const SCANNER_ERROR: ErrorAxis = ErrorAxis {
+    title: "Scan holds: largest scanner position error over the dwell (true pose)",
+    per_m: 1000.0,
+    unit: "mm",
+};
+
+fn error_bars(s: &mut String, cells: &[&CellSummary], y0: f64, axis: &ErrorAxis) {
+    let ErrorAxis { title, per_m, unit } = axis;
     let _ = writeln!(
         s,
-        r#"<text x="{LEFT}" y="{:.1}" font-size="14">Final goal error per cell (median bar, whisker to the largest; trials that did not fall)</text>"#,
-        ERR_Y0 - 15.0
+        r#"<text x="{LEFT}" y="{:.1}" font-size="14">{title} (median bar, whisker to the largest; trials that did not fall)</text>"#,
+        y0 - 15.0
     );
-    let cm = |v: Option<f64>| v.map(|x| x * 100.0);
+    let cm = |v: Option<f64>| v.map(|x| x * per_m);
     let top_raw = cells
         .iter()
         .filter_map(|c| cm(c.error_max))
@@ -206,9 +228,9 @@ fn error_bars(s: &mut String, cells: &[&CellSummary]) {
     let ticks: Vec<f64> = (0..=(top / step).round() as usize)
         .map(|i| i as f64 * step)
         .collect();
-    y_axis(s, ERR_Y0, ERR_H, top, &ticks, "error, cm");
+    y_axis(s, y0, ERR_H, top, &ticks, &format!("error, {unit}"));
     let slot = (WIDTH - 20.0 - LEFT) / cells.len().max(1) as f64;
-    let y_of = |v: f64| ERR_Y0 + ERR_H - v / top * ERR_H;
+    let y_of = |v: f64| y0 + ERR_H - v / top * ERR_H;
     for (k, c) in cells.iter().enumerate() {
         let (Some(med), Some(max)) = (cm(c.error_median), cm(c.error_max)) else {
             continue;
@@ -216,10 +238,10 @@ fn error_bars(s: &mut String, cells: &[&CellSummary]) {
         let x = LEFT + k as f64 * slot + slot * 0.25;
         let _ = writeln!(
             s,
-            r##"<rect class="error" x="{x:.1}" y="{:.1}" width="{:.1}" height="{:.1}" fill="#1f77b4"><title>{}: median {med:.2} cm, max {max:.2} cm</title></rect><line x1="{:.1}" y1="{:.1}" x2="{:.1}" y2="{:.1}" stroke="#333333"/>"##,
+            r##"<rect class="error" x="{x:.1}" y="{:.1}" width="{:.1}" height="{:.1}" fill="#1f77b4"><title>{}: median {med:.2} {unit}, max {max:.2} {unit}</title></rect><line x1="{:.1}" y1="{:.1}" x2="{:.1}" y2="{:.1}" stroke="#333333"/>"##,
             y_of(med),
             slot * 0.5,
-            ERR_H - (y_of(med) - ERR_Y0),
+            ERR_H - (y_of(med) - y0),
             escape(&c.cell),
             x + slot * 0.25,
             y_of(med),
@@ -227,7 +249,7 @@ fn error_bars(s: &mut String, cells: &[&CellSummary]) {
             y_of(max)
         );
     }
-    x_labels(s, cells, ERR_Y0 + ERR_H + 14.0);
+    x_labels(s, cells, y0 + ERR_H + 14.0);
 }
 
 /// The figure of `report`.
@@ -242,7 +264,19 @@ pub fn render(report: &SweepReport) -> String {
         .iter()
         .filter(|c| c.command.is_none())
         .collect();
-    let height = 920.0;
+    let (scans, walks): (Vec<&CellSummary>, Vec<&CellSummary>) = others
+        .iter()
+        .partition(|c| c.error_metric == "scanner_error_max_m");
+    let scan_y0 = if walks.is_empty() {
+        ERR_Y0
+    } else {
+        ERR_Y0 + ERR_H + 150.0
+    };
+    let height = if scans.is_empty() {
+        920.0
+    } else {
+        scan_y0 + ERR_H + 130.0
+    };
     let mut s = String::new();
     let _ = writeln!(
         s,
@@ -264,7 +298,12 @@ pub fn render(report: &SweepReport) -> String {
     }
     if !others.is_empty() {
         survival_bars(&mut s, &others);
-        error_bars(&mut s, &others);
+    }
+    if !walks.is_empty() {
+        error_bars(&mut s, &walks, ERR_Y0, &GOAL_ERROR);
+    }
+    if !scans.is_empty() {
+        error_bars(&mut s, &scans, scan_y0, &SCANNER_ERROR);
     }
     s.push_str("</svg>\n");
     s
