@@ -183,14 +183,9 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
             if r.trial.fell { ", fell" } else { "" }
         )
     };
+    let failed = |r: &AblationRecord| r.trial.fell;
     let records = run_batch(
-        &args.out,
-        &manifest,
-        &batch,
-        &label,
-        run,
-        &|r: &AblationRecord| r.trial.fell,
-        &describe,
+        &args.out, &manifest, &batch, &label, run, &failed, &describe,
     )?;
     if !args.shard.is_all() {
         return Ok(ExitCode::SUCCESS);

@@ -3,7 +3,9 @@
 //! time and trial counts, so that no command line runs without bound.
 
 use anyhow::{Context, bail};
+use clap::builder::TypedValueParser;
 use controller::Pose2;
+use planner::Method;
 use robot::number::compact;
 use scenario::WORLD_EXTENT_M;
 
@@ -11,6 +13,17 @@ use scenario::WORLD_EXTENT_M;
 pub const MAX_SIMULATED_S: f64 = 3600.0;
 /// Most starts of an ablation (each walked twice).
 pub const MAX_ABLATION_TRIALS: usize = 1000;
+
+/// The parser of a plan method on the command line: its one name ([`Method::name`]: `mip`,
+/// `mip-mtz`, `heuristic`, `naive`), the spelling files and reports use too.
+pub fn method_parser() -> impl TypedValueParser<Value = Method> {
+    clap::builder::PossibleValuesParser::new(Method::ALL.map(Method::name)).try_map(|name| {
+        Method::ALL
+            .into_iter()
+            .find(|m| m.name() == name)
+            .ok_or("not a plan method")
+    })
+}
 
 /// Parses `X,Y[,YAW]` (metres, metres, radians) given to `--{flag}`: finite numbers, the
 /// position within the world (every coordinate within `WORLD_EXTENT_M`).
@@ -79,6 +92,40 @@ impl From<ActuatorArg> for robot::actuators::ActuatorProfile {
             ActuatorArg::Wbc => Self::Wbc,
             ActuatorArg::Hardware => Self::Hardware,
         }
+    }
+}
+
+/// The options of an inspection trial that `run` and `compare` share.
+#[derive(clap::Args)]
+pub struct TrialOptions {
+    /// Seed of the start-pose jitter and the arm IK restarts (of each trial).
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
+    /// Longest simulated time of each trial, s.
+    #[arg(long, default_value_t = 600.0)]
+    pub max_time: f64,
+    /// What the controller, the scan gate and the hold's re-solve read: the simulator's true
+    /// state, or the estimate from sensor models (tracker, IMU, encoders, latency) and the
+    /// estimator. The scanner error is measured on the true pose either way.
+    #[arg(long, value_enum, default_value = "perfect")]
+    pub state: StateArg,
+}
+
+impl TrialOptions {
+    /// Checks the options and the trial of `scenario` with `method` they give.
+    ///
+    /// Errors: a simulated time out of range.
+    pub fn trial(
+        &self,
+        scenario: scenario::Scenario,
+        method: Method,
+    ) -> anyhow::Result<testbed::inspection::InspectionTrialConfig> {
+        super::run::check_max_time(self.max_time)?;
+        let mut cfg = testbed::inspection::InspectionTrialConfig::new(scenario, method);
+        cfg.seed = self.seed;
+        cfg.max_time_s = self.max_time;
+        cfg.settings.sensors = self.state.sensors();
+        Ok(cfg)
     }
 }
 

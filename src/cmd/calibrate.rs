@@ -24,8 +24,8 @@ pub struct Args {
     #[arg(required = true)]
     pub scenarios: Vec<PathBuf>,
     /// Plans to run on each scenario.
-    #[arg(long, value_delimiter = ',', default_value = "mip,naive")]
-    pub plans: Vec<super::run::PlanArg>,
+    #[arg(long, value_parser = super::args::method_parser(), value_delimiter = ',', default_value = "mip,naive")]
+    pub plans: Vec<planner::Method>,
     /// Seed of every trial.
     #[arg(long, default_value_t = 0)]
     pub seed: u64,
@@ -60,7 +60,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         prepare_out_dir(dir)?;
     }
     let jobs: Vec<(usize, Method)> = (0..scenarios.len())
-        .flat_map(|k| args.plans.iter().map(move |p| (k, p.method())))
+        .flat_map(|k| args.plans.iter().map(move |&p| (k, p)))
         .collect();
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(2)

@@ -6,35 +6,27 @@
 
 use super::record;
 use super::run::{
-    check_max_time, load_scenario, prepare_out_dir, stderr_progress, unreachable_exit,
-    write_files_atomically, write_report,
+    load_scenario, prepare_out_dir, stderr_progress, unreachable_exit, write_files_atomically,
+    write_report,
 };
 use anyhow::Context;
 use planner::Method;
 use serde::Serialize;
 use std::path::PathBuf;
 use std::process::ExitCode;
-use testbed::inspection::{InspectionReport, InspectionTrialConfig, run_observed_inspection_trial};
+use testbed::inspection::{InspectionReport, run_observed_inspection_trial};
 
 /// Arguments of `inspect compare`.
 #[derive(clap::Args)]
 pub struct Args {
     /// Scenario file (TOML).
     pub scenario: PathBuf,
-    /// Seed of both trials.
-    #[arg(long, default_value_t = 0)]
-    pub seed: u64,
-    /// Longest simulated time of each trial, s.
-    #[arg(long, default_value_t = 600.0)]
-    pub max_time: f64,
     /// Output directory.
     #[arg(long)]
     pub out: PathBuf,
-    /// What the controller, the scan gate and the hold's re-solve read: the simulator's true
-    /// state, or the estimate from sensor models (tracker, IMU, encoders, latency) and the
-    /// estimator. The scanner error is measured on the true pose either way.
-    #[arg(long, value_enum, default_value = "perfect")]
-    pub state: super::args::StateArg,
+    /// Seed, time limit and state source of both trials.
+    #[command(flatten)]
+    pub trial: super::args::TrialOptions,
     /// Write a 3D recording of each trial for the Rerun viewer, one file per plan: `FILE.rrd`
     /// gives `FILE-mip.rrd` and `FILE-naive.rrd`; needs a build with `--features rerun`.
     #[arg(long, value_name = "FILE.rrd")]
@@ -236,20 +228,15 @@ pub fn table(c: &Comparison) -> String {
 
 /// Runs `inspect compare`.
 pub fn run(args: Args) -> anyhow::Result<ExitCode> {
-    check_max_time(args.max_time)?;
     let scenario = load_scenario(&args.scenario)?;
+    let (cfg_mip, cfg_naive) = (
+        args.trial.trial(scenario.clone(), Method::Mip)?,
+        args.trial.trial(scenario, Method::Naive)?,
+    );
     let (dir_mip, dir_naive) = (args.out.join("mip"), args.out.join("naive"));
     prepare_out_dir(&args.out)?;
     prepare_out_dir(&dir_mip)?;
     prepare_out_dir(&dir_naive)?;
-    let config = |method| {
-        let mut c = InspectionTrialConfig::new(scenario.clone(), method);
-        c.seed = args.seed;
-        c.max_time_s = args.max_time;
-        c.settings.sensors = args.state.sensors();
-        c
-    };
-    let (cfg_mip, cfg_naive) = (config(Method::Mip), config(Method::Naive));
     let rec_path = |plan| args.record.as_ref().map(|p| record::per_plan_path(p, plan));
     let (path_mip, path_naive) = (rec_path("mip"), rec_path("naive"));
     let mut rec_mip = record::open(path_mip.as_deref(), "mip")?;
@@ -279,7 +266,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     };
     let c = Comparison {
         vehicle: mip.vehicle.clone(),
-        seed: args.seed,
+        seed: args.trial.seed,
         mip: Column::of(&mip),
         naive: Column::of(&naive),
         task_time_reduction_percent: (mip.completed && naive.completed)

@@ -5,7 +5,6 @@
 //! (exit 2); with `--skip-unreachable` the others are planned, the skipped ones listed on stdout
 //! and in `plan.json` (`skipped`), and the exit code is 1.
 
-use super::run::PlanArg;
 use anyhow::Context;
 use planner::{PlanOptions, TravelDistance};
 use scenario::Scenario;
@@ -18,8 +17,8 @@ pub struct Args {
     /// Scenario file (TOML).
     pub scenario: PathBuf,
     /// Stance selection method.
-    #[arg(long, value_enum, default_value = "mip")]
-    pub method: PlanArg,
+    #[arg(long, value_parser = super::args::method_parser(), default_value = "mip")]
+    pub method: planner::Method,
     /// Measure travel as the straight line (the paper's d_ij) instead of around the car.
     #[arg(long)]
     pub straight_line: bool,
@@ -60,7 +59,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     if args.straight_line {
         problem.settings.travel_distance = TravelDistance::StraightLine;
     }
-    let method = args.method.method();
+    let method = args.method;
     let model = robot::Model::from_urdf_file(&scenario.robot.urdf_path)
         .with_context(|| format!("loading {}", scenario.robot.urdf_path.display()))?;
     let t0 = std::time::Instant::now();

@@ -14,57 +14,25 @@ use std::io::{IsTerminal, Write};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 use testbed::inspection::{
-    InspectionError, InspectionReport, InspectionTrialConfig, TrialPhase, TrialProgress,
-    run_observed_inspection_trial,
+    InspectionError, InspectionReport, TrialPhase, TrialProgress, run_observed_inspection_trial,
 };
-
-/// Plan used by the trial.
-#[derive(Clone, Copy, Debug, clap::ValueEnum)]
-pub enum PlanArg {
-    /// MIP stance selection and ordering (the paper's method).
-    Mip,
-    /// One stance per target, in target order (the paper's baseline).
-    Naive,
-    /// Greedy cover + local search.
-    Heuristic,
-    /// The paper's MIP with MTZ constraints.
-    MipMtz,
-}
-
-impl PlanArg {
-    /// The planner's method.
-    pub fn method(self) -> Method {
-        match self {
-            PlanArg::Mip => Method::Mip,
-            PlanArg::Naive => Method::Naive,
-            PlanArg::Heuristic => Method::Heuristic,
-            PlanArg::MipMtz => Method::MipMtz,
-        }
-    }
-}
 
 /// Arguments of `inspect run`.
 #[derive(clap::Args)]
 pub struct Args {
     /// Scenario file (TOML).
     pub scenario: PathBuf,
-    /// Which plan the robot executes.
-    #[arg(long, value_enum, default_value = "mip")]
-    pub plan: PlanArg,
-    /// Seed of the start-pose jitter and the arm IK restarts.
-    #[arg(long, default_value_t = 0)]
-    pub seed: u64,
-    /// Longest simulated time, s.
-    #[arg(long, default_value_t = 600.0)]
-    pub max_time: f64,
+    /// Which plan the robot executes: `mip` (the paper's method, exact), `mip-mtz` (the paper's
+    /// MTZ formulation), `heuristic` (greedy cover and local search) or `naive` (one stance per
+    /// target in target order, the paper's baseline).
+    #[arg(long, value_parser = super::args::method_parser(), default_value = "mip")]
+    pub plan: Method,
+    /// Seed, time limit and state source.
+    #[command(flatten)]
+    pub trial: super::args::TrialOptions,
     /// Output directory for trial.json, trial.svg and trace.csv.
     #[arg(long)]
     pub out: PathBuf,
-    /// What the controller, the scan gate and the hold's re-solve read: the simulator's true
-    /// state, or the estimate from sensor models (tracker, IMU, encoders, latency) and the
-    /// estimator. The scanner error is measured on the true pose either way.
-    #[arg(long, value_enum, default_value = "perfect")]
-    pub state: super::args::StateArg,
     /// Write a 3D recording of the trial for the Rerun viewer to this file (`rerun FILE.rrd`);
     /// needs a build with `--features rerun`.
     #[arg(long, value_name = "FILE.rrd")]
@@ -305,14 +273,10 @@ pub fn unreachable_exit(
 
 /// Runs `inspect run`.
 pub fn run(args: Args) -> anyhow::Result<ExitCode> {
-    check_max_time(args.max_time)?;
     let scenario = load_scenario(&args.scenario)?;
+    let cfg = args.trial.trial(scenario, args.plan)?;
     prepare_out_dir(&args.out)?;
-    let mut recorder = super::record::open(args.record.as_deref(), args.plan.method().name())?;
-    let mut cfg = InspectionTrialConfig::new(scenario, args.plan.method());
-    cfg.seed = args.seed;
-    cfg.max_time_s = args.max_time;
-    cfg.settings.sensors = args.state.sensors();
+    let mut recorder = super::record::open(args.record.as_deref(), args.plan.name())?;
     let progress = stderr_progress(None, std::io::stderr().is_terminal());
     let observer = super::record::observer(&mut recorder);
     let report = match run_observed_inspection_trial(&cfg, &progress, observer) {

@@ -11,11 +11,11 @@ use std::process::ExitCode;
 #[derive(clap::Args)]
 pub struct Args {
     #[command(subcommand)]
-    command: Command,
+    command: ScenarioCommand,
 }
 
 #[derive(clap::Subcommand)]
-enum Command {
+enum ScenarioCommand {
     /// Check a scenario file: exit 0 with a one-line summary, or 1 with every problem as
     /// FILE:LINE:COL: message.
     Check {
@@ -51,9 +51,9 @@ enum Command {
 /// Runs `inspect scenario`.
 pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     match args.command {
-        Command::Check { file, reach } => check(&file, reach),
-        Command::Preview { file, out } => preview(&file, &out),
-        Command::Random {
+        ScenarioCommand::Check { file, reach } => check(&file, reach),
+        ScenarioCommand::Preview { file, out } => preview(&file, &out),
+        ScenarioCommand::Random {
             targets,
             seed,
             vehicle,

@@ -12,11 +12,11 @@ use std::process::ExitCode;
 #[derive(clap::Args)]
 pub struct Args {
     #[command(subcommand)]
-    command: Command,
+    command: SimCommand,
 }
 
 #[derive(clap::Subcommand)]
-enum Command {
+enum SimCommand {
     /// Hold the nominal standing pose and report drift, slip, tilt and the real-time factor.
     Stand(StandArgs),
 }
@@ -53,7 +53,7 @@ struct StandArgs {
 /// Runs `inspect sim`.
 pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     match args.command {
-        Command::Stand(a) => stand(a),
+        SimCommand::Stand(a) => stand(a),
     }
 }
 

@@ -12,7 +12,7 @@
 
 use super::args::check_simulated_time;
 use super::progress::{RunTrials, run_batch};
-use super::run::{PlanArg, load_scenario, write_files_atomically};
+use super::run::{load_scenario, write_files_atomically};
 use anyhow::Context;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
@@ -38,8 +38,8 @@ pub struct Args {
     #[arg(long)]
     pub vehicle: Option<PathBuf>,
     /// Plans to walk, comma-separated.
-    #[arg(long, value_enum, value_delimiter = ',', default_value = "mip,naive")]
-    pub plans: Vec<PlanArg>,
+    #[arg(long, value_parser = super::args::method_parser(), value_delimiter = ',', default_value = "mip,naive")]
+    pub plans: Vec<planner::Method>,
     /// Simulated time limit of each trial, s (the naive plan of 50 targets takes about 10 min).
     #[arg(long, default_value_t = 1800.0)]
     pub max_time: f64,
@@ -116,7 +116,7 @@ fn config(args: &Args) -> anyhow::Result<StudyConfig> {
         vehicle_fnv1a: fnv1a_hex(&bytes),
         sizes: args.targets.clone(),
         seeds: args.seeds,
-        plans: args.plans.iter().map(|p| p.method()).collect(),
+        plans: args.plans.clone(),
         max_time_s: args.max_time,
     };
     cfg.validate()?;
@@ -140,14 +140,9 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         run_trials(&cfg, todo, keep_going, on_done);
         Ok(())
     };
+    let failed = |r: &TrialRecord| !r.completed();
     let records = run_batch(
-        &args.out,
-        &manifest,
-        &batch,
-        &label,
-        run,
-        &|r: &TrialRecord| !r.completed(),
-        &describe,
+        &args.out, &manifest, &batch, &label, run, &failed, &describe,
     )?;
     if args.shard.is_all() {
         write_outputs(&args.out, &manifest.args, &records)?;

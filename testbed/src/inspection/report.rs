@@ -362,14 +362,8 @@ impl InspectionReport {
             );
         }
         for (k, st) in p.stances.iter().enumerate() {
-            let label = (k + 1).to_string();
-            c.stance(
-                &mut s,
-                st.centre_m,
-                st.tolerance_radius_m,
-                st.yaw_rad,
-                &label,
-            );
+            let (centre_m, radius_m) = (st.centre_m, st.tolerance_radius_m);
+            c.stance(&mut s, centre_m, radius_m, st.yaw_rad, &(k + 1).to_string());
         }
         for (id, t) in &p.targets {
             c.target(&mut s, *t, id);
