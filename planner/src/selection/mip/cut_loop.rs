@@ -214,6 +214,10 @@ impl Search<'_> {
             ("heuristicsOnOff", "off".to_string()),
             ("preprocess", "off".to_string()),
             ("cuts", "off".to_string()),
+            // With the incumbent as the cutoff the tree is there to prove, not to find: diving
+            // keeps each node's LP a small change from its parent's, and on random sets of 50
+            // and 100 targets the proof took about 40 % less time than best-bound order.
+            ("nodeStrategy", "depth".to_string()),
         ];
         let target = self.target();
         if target.is_finite() {
