@@ -21,8 +21,8 @@ use robot::planar::Pose2;
 use serde::Serialize;
 use time_model::{StanceWork, TimeModel};
 use trajectory::{
-    Arrival, PathPose, TrajectorySample, WalkingLimits, duration_s, parametrized_duration_below_s,
-    resample, time_parametrize,
+    Arrival, PathPose, PathTiming, TrajectorySample, WalkingLimits, duration_s, resample,
+    time_parametrize,
 };
 
 /// One walk of the route.
@@ -126,23 +126,30 @@ impl RoutePlanner<'_> {
     }
 
     /// The fastest allowed kind of leg between two prepared ends, its poses and its
-    /// trajectory's duration, s. Ties go to the kind listed first in [`LegKind::ALL`]. The kinds
-    /// are tried most often fastest first, so that the lower bound of the others' durations
-    /// mostly rules them out before their timing.
+    /// trajectory's duration, s. Ties go to the kind listed first in [`LegKind::ALL`]. Every
+    /// allowed kind's pieces are built first and the kinds timed in the order of their lower
+    /// bounds, most often fastest first: once the best duration is below the next bound, no
+    /// kind left can beat it or tie, and none is timed.
     fn fastest_kind(&self, a: &LegEnd, b: &LegEnd) -> (LegKind, Vec<PathPose>, f64) {
         let shapes = LegShapes::new(self.travel, a, b, self.settings, self.diagonal_rad());
         let rank = |k: LegKind| LegKind::ALL.iter().position(|&x| x == k);
+        let mut kinds: Vec<(LegKind, Vec<PathPose>, PathTiming)> = TRY_ORDER
+            .iter()
+            .filter_map(|&kind| {
+                let poses = shapes.poses(kind)?;
+                let timing = PathTiming::new(&poses, self.limits);
+                Some((kind, poses, timing))
+            })
+            .collect();
+        // Stable: equal bounds keep the try order.
+        kinds.sort_by(|x, y| x.2.lower_s().total_cmp(&y.2.lower_s()));
+        let arrival = Some(self.arrival());
         let mut best: Option<(LegKind, Vec<PathPose>, f64)> = None;
-        for kind in TRY_ORDER {
-            let Some(poses) = shapes.poses(kind) else {
-                continue;
-            };
-            let beat_s = best.as_ref().map_or(f64::INFINITY, |b| b.2);
-            let arrival = Some(self.arrival());
-            let Some(d) = parametrized_duration_below_s(&poses, self.limits, arrival, beat_s)
-            else {
-                continue;
-            };
+        for (kind, poses, timing) in kinds {
+            if best.as_ref().is_some_and(|b| timing.is_above(b.2)) {
+                break;
+            }
+            let d = timing.duration_s(&poses, self.limits, arrival);
             let better = best
                 .as_ref()
                 .is_none_or(|(k, _, b)| d < *b || (d == *b && rank(kind) < rank(*k)));

@@ -282,17 +282,50 @@ pub fn parametrized_duration_below_s(
     arrival: Option<Arrival>,
     beat_s: f64,
 ) -> Option<f64> {
-    if poses.is_empty() {
-        return Some(0.0);
+    let timing = PathTiming::new(poses, limits);
+    (!timing.is_above(beat_s)).then(|| timing.duration_s(poses, limits, arrival))
+}
+
+/// A path's pieces before its rate profile: their full-speed times sum to a lower bound of its
+/// duration, so that of several paths only those whose bound can beat the best need the profile.
+pub(crate) struct PathTiming {
+    pieces: Vec<Piece>,
+    lower_s: f64,
+}
+
+impl PathTiming {
+    /// The pieces of `poses` within `limits`.
+    pub(crate) fn new(poses: &[PathPose], limits: &WalkingLimits) -> Self {
+        let pieces = pieces(poses, limits);
+        let lower_s = pieces.iter().map(|p| p.full_speed_s).sum();
+        Self { pieces, lower_s }
     }
-    let ps = pieces(poses, limits);
-    let lower_s: f64 = ps.iter().map(|p| p.full_speed_s).sum();
-    // A margin far above the rounding of the sums.
-    if lower_s > beat_s + 1e-9 * beat_s.abs().max(1.0) {
-        return None;
+
+    /// The lower bound of the duration, s.
+    pub(crate) fn lower_s(&self) -> f64 {
+        self.lower_s
     }
-    let u = rate_profile(poses, &ps, limits, arrival);
-    Some(arrival_times_s(&ps, &u).last().unwrap_or(0.0))
+
+    /// Whether the duration is certainly above `beat_s` (its lower bound is, by a margin far
+    /// above the rounding of the sums).
+    pub(crate) fn is_above(&self, beat_s: f64) -> bool {
+        self.lower_s > beat_s + 1e-9 * beat_s.abs().max(1.0)
+    }
+
+    /// The duration of [`time_parametrize`]'s timing of `poses` (those this was made of), s:
+    /// the same bits.
+    pub(crate) fn duration_s(
+        &self,
+        poses: &[PathPose],
+        limits: &WalkingLimits,
+        arrival: Option<Arrival>,
+    ) -> f64 {
+        if poses.is_empty() {
+            return 0.0;
+        }
+        let u = rate_profile(poses, &self.pieces, limits, arrival);
+        arrival_times_s(&self.pieces, &u).last().unwrap_or(0.0)
+    }
 }
 
 /// Duration of a timed path, s (0 for an empty one).
