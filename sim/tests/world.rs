@@ -5,6 +5,19 @@ use robot::math::{Isometry3, Translation3, UnitQuaternion, Vector3};
 use sim::stand::{HoldGains, Push, run_stand};
 use sim::{NOMINAL_BASE_HEIGHT_M, SimSettings, SimWorld, standing_configuration};
 
+/// Settings without gravity, their world for `m`, and the neutral configuration 3 m up, where
+/// nothing touches the ground.
+fn weightless(m: &robot::Model) -> (SimSettings, SimWorld, robot::math::DVector<f64>) {
+    let settings = SimSettings {
+        gravity_mps2: Vector3::zeros(),
+        ..Default::default()
+    };
+    let w = SimWorld::new(m, &settings).unwrap();
+    let mut q = robot::neutral(m);
+    q[2] = 3.0;
+    (settings, w, q)
+}
+
 fn kuavo() -> robot::Model {
     robot::kuavo_4pro().expect("shipped model loads")
 }
@@ -79,13 +92,7 @@ fn configuration_and_velocity_round_trip_through_rapier() {
 #[test]
 fn issue_root_frame_spinning_robot_in_zero_gravity_keeps_its_momentum() {
     let m = kuavo();
-    let settings = SimSettings {
-        gravity_mps2: Vector3::zeros(),
-        ..Default::default()
-    };
-    let mut w = SimWorld::new(&m, &settings).unwrap();
-    let mut q = robot::neutral(&m);
-    q[2] = 3.0;
+    let (settings, mut w, q) = weightless(&m);
     let mut v = vec![0.0; m.nv];
     v[3] = 0.5;
     v[4] = 1.0;
@@ -113,13 +120,7 @@ fn issue_root_frame_spinning_robot_in_zero_gravity_keeps_its_momentum() {
 #[test]
 fn feed_forward_torque_turns_the_joint_and_is_clamped_to_the_limit() {
     let m = kuavo();
-    let settings = SimSettings {
-        gravity_mps2: Vector3::zeros(),
-        ..Default::default()
-    };
-    let mut w = SimWorld::new(&m, &settings).unwrap();
-    let mut q = robot::neutral(&m);
-    q[2] = 3.0;
+    let (_, mut w, q) = weightless(&m);
     w.set_configuration(q.as_slice(), &vec![0.0; m.nv]).unwrap();
     let elbow = m.joint_id("zarm_r4_joint").unwrap();
     let mut cmds = vec![JointCommand::default(); m.n_joints()];

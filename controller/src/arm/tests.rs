@@ -225,25 +225,11 @@ fn same_seed_same_solution_and_unreachable_names_the_target() {
     let m = model();
     let arm = right_arm(&m);
     let t = reachable_target(&arm, &base(), false);
-    let a = arm
-        .plan(
-            &base(),
-            &t,
-            &[0.3; 7],
-            None,
-            &mut ChaCha8Rng::seed_from_u64(3),
-        )
-        .unwrap();
-    let b = arm
-        .plan(
-            &base(),
-            &t,
-            &[0.3; 7],
-            None,
-            &mut ChaCha8Rng::seed_from_u64(3),
-        )
-        .unwrap();
-    assert_eq!(a, b);
+    let plan = |seed| {
+        let mut rng = ChaCha8Rng::seed_from_u64(seed);
+        arm.plan(&base(), &t, &[0.3; 7], None, &mut rng).unwrap()
+    };
+    assert_eq!(plan(3), plan(3));
     let far = ScanTarget {
         id: "far_away".into(),
         world_from_tool: Isometry3::translation(5.0, 2.0, 0.8),
