@@ -112,8 +112,10 @@ impl ArmModel {
             base_from_flange,
             world_from_base,
             effort,
+            false,
             counts,
         )
+        .flatten()
     }
 
     /// The sweep of one cell: every branch at `last_joint_samples` last-joint angles; the
@@ -122,6 +124,13 @@ impl ArmModel {
     /// [`REFINE_EXCESS_RAD`]) are refined by golden-section search of their excess over the
     /// last angle between the neighbouring samples: near the edge of a region the interval of
     /// last angles within the limits is narrower than the samples' spacing.
+    ///
+    /// With `seed` (a seed cell, solved without a neighbour's angles), every other sample is
+    /// evaluated first, and a cell with no solution within the limits at any of them is left
+    /// undecided (`None`): most seeds lie outside the region, and the flood from a feasible
+    /// neighbour, if any, still decides the cell with the whole sweep. Otherwise (and for a
+    /// seed that goes on) the outcome is the whole sweep's, `Some` of the clear solution found.
+    #[allow(clippy::too_many_arguments)]
     fn sweep_cell(
         &self,
         analytic: &AnalyticArm,
@@ -129,26 +138,44 @@ impl ArmModel {
         pose: &Isometry3<f64>,
         world_from_base: &Isometry3<f64>,
         effort: &SamplingEffort,
+        seed: bool,
         counts: &mut SamplingCounts,
-    ) -> Option<Vec<f64>> {
+    ) -> Option<Option<Vec<f64>>> {
         let lasts = last_joint_samples(analytic, effort.last_joint_samples);
         let tip = analytic.prepare(pose);
+        // Each sample's branches below the refinement's excess, in sample order.
+        let mut at_sample: Vec<Vec<Branch>> = vec![Vec::new(); lasts.len()];
+        let evaluate = |k: usize, out: &mut Vec<Branch>, counts: &mut SamplingCounts| {
+            counts.ik_attempts += 1;
+            analytic.branches_prepared(&tip, lasts[k], REFINE_EXCESS_RAD, &mut |b| {
+                if b.excess_rad < REFINE_EXCESS_RAD {
+                    out.push(*b);
+                }
+            });
+        };
+        let (first_step, rest_from) = if seed { (2, 1) } else { (1, lasts.len()) };
+        for k in (0..lasts.len()).step_by(first_step) {
+            evaluate(k, &mut at_sample[k], counts);
+        }
+        if seed && at_sample.iter().flatten().all(|b| b.excess_rad > 0.0) {
+            return None;
+        }
+        for k in (rest_from..lasts.len()).step_by(2) {
+            evaluate(k, &mut at_sample[k], counts);
+        }
         let mut feasible: Vec<[f64; 7]> = Vec::new();
         // Per branch: the least excess over the samples and its last angle.
         let mut closest: BTreeMap<u8, (f64, f64)> = BTreeMap::new();
-        for &q7 in &lasts {
-            counts.ik_attempts += 1;
-            analytic.branches_prepared(&tip, q7, REFINE_EXCESS_RAD, &mut |b| {
+        for (bs, &q7) in at_sample.iter().zip(&lasts) {
+            for b in bs {
                 if b.excess_rad == 0.0 {
                     feasible.push(b.q_rad);
                 }
-                if b.excess_rad < REFINE_EXCESS_RAD {
-                    let e = closest.entry(b.id).or_insert((f64::INFINITY, q7));
-                    if b.excess_rad < e.0 {
-                        *e = (b.excess_rad, q7);
-                    }
+                let e = closest.entry(b.id).or_insert((f64::INFINITY, q7));
+                if b.excess_rad < e.0 {
+                    *e = (b.excess_rad, q7);
                 }
-            });
+            }
         }
         let mut ranked: Vec<(f64, [f64; 7])> = feasible
             .into_iter()
@@ -158,7 +185,7 @@ impl ArmModel {
         for (_, q) in &ranked {
             counts.collision_checks += 1;
             if self.is_clear_given_body(env, world_from_base, q) {
-                return Some(q.to_vec());
+                return Some(Some(q.to_vec()));
             }
         }
         let mut near: Vec<(u8, (f64, f64))> = closest
@@ -179,11 +206,11 @@ impl ArmModel {
             if let Ok(q) = golden(bracket, effort.refine_steps, excess) {
                 counts.collision_checks += 1;
                 if self.is_clear_given_body(env, world_from_base, &q) {
-                    return Some(q.to_vec());
+                    return Some(Some(q.to_vec()));
                 }
             }
         }
-        None
+        Some(None)
     }
 }
 
@@ -253,8 +280,9 @@ impl ArmModel {
     }
 
     /// [`ArmModel::sample_region`] with the closed-form solver: the seed cells in lattice order,
-    /// each one not yet decided swept, and a flood fill from each feasible seed in which every
-    /// neighbour of a feasible cell is solved once, warm from that cell.
+    /// each one not yet decided swept (a seed with no solution within the limits at every other
+    /// sample left undecided), and a flood fill from each feasible seed in which every neighbour
+    /// of a feasible cell is solved once, warm from that cell.
     pub(super) fn sample_region_analytic(
         &self,
         analytic: &AnalyticArm,
@@ -272,23 +300,29 @@ impl ArmModel {
             return RegionSample::empty(*lattice, counts);
         };
         let mut flood = Flood::new(ReachWindow::new(lattice, centre, radius));
+        // The cell's clear solution, if any; `None` for a seed left undecided
+        // ([`Self::sweep_cell`]).
         let solve = |i: i32, j: i32, warm: Option<&[f64]>, counts: &mut SamplingCounts| {
             counts.cells_solved += 1;
             let xy = lattice.centre(i, j);
             let base = self.world_from_base(xy, yaw_rad);
             let base_from_flange = self.base_from_flange(target, &base);
             if !analytic.may_reach(&base_from_flange) || !self.body_is_clear(env, &base) {
-                return None;
+                return Some(None);
             }
-            self.solve_cell_analytic(
+            let Some(warm) = warm else {
+                let (pose, e) = (&base_from_flange, effort);
+                return self.sweep_cell(analytic, env, pose, &base, e, true, counts);
+            };
+            Some(self.solve_cell_analytic(
                 analytic,
                 env,
                 &base_from_flange,
                 &base,
-                warm,
+                Some(warm),
                 effort,
                 counts,
-            )
+            ))
         };
         counts.cells_in_reach = flood.cells_in_reach().count();
         let stride = ((effort.seed_spacing_m / lattice.cell_m).round() as i32).max(1);
@@ -296,8 +330,9 @@ impl ArmModel {
             if !flood.is_undecided(i, j) {
                 continue;
             }
-            let q = solve(i, j, None, &mut counts);
-            flood.record(i, j, q);
+            if let Some(q) = solve(i, j, None, &mut counts) {
+                flood.record(i, j, q);
+            }
             while let Some((ci, cj)) = flood.pop() {
                 for (di, dj) in [(1, 0), (-1, 0), (0, 1), (0, -1)] {
                     let (ni, nj) = (ci + di, cj + dj);
@@ -305,7 +340,7 @@ impl ArmModel {
                         continue;
                     }
                     let q = solve(ni, nj, flood.solution(ci, cj), &mut counts);
-                    flood.record(ni, nj, q);
+                    flood.record(ni, nj, q.flatten());
                 }
             }
         }
