@@ -3,7 +3,8 @@
 //! its timing, `--require` and `--only` refuse bad input with exit code 2, and a cell below its
 //! required rate exits with 1; the same sweep as 3 shards merged gives the unsharded report but
 //! for its timing and the same figure, and merge refuses missing, doubled, mixed and unfinished
-//! shards.
+//! shards. Scan holds without sensor noise and with the default noise and 10 ms of latency
+//! scan their targets and report the scanner error, larger with the noise.
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
@@ -266,4 +267,53 @@ fn sweep_shards_merge_to_the_unsharded_report() {
         "lack 1 of the run's 12 trials",
     );
     let _ = std::fs::remove_dir_all(&base);
+}
+
+#[test]
+fn scan_holds_without_and_with_sensor_noise_report_the_scanner_error() {
+    let dir = out_dir("scan");
+    let o = Command::new(env!("CARGO_BIN_EXE_inspect"))
+        .args([
+            "sweep",
+            "--suite",
+            "scan",
+            "--only",
+            "noise=x0,latency=0ms",
+            "--only",
+            "noise=x1,latency=10ms",
+            "--out",
+        ])
+        .arg(&dir)
+        .output()
+        .expect("running inspect");
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(code(&o), 0, "{stderr}");
+    let report: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("sweep.json")).unwrap()).unwrap();
+    assert_eq!(report["trials"], 10);
+    let cells = report["cells"].as_array().unwrap();
+    let mut medians_m = Vec::new();
+    for (c, bound_m) in cells.iter().zip([0.001, 0.002]) {
+        assert_eq!(c["family"], "sensing", "{c}");
+        assert_eq!(c["error_metric"], "scanner_error_max_m", "{c}");
+        assert_eq!(c["passed"], 5, "every target scanned without a fall: {c}");
+        let max_m = c["error_max"].as_f64().expect("an error figure");
+        assert!(max_m > 0.0 && max_m < bound_m, "{c}");
+        medians_m.push(c["error_median"].as_f64().unwrap());
+    }
+    assert!(
+        medians_m[1] > medians_m[0],
+        "the sensors' noise shows in the scanner error: {medians_m:?}"
+    );
+    for r in report["records"].as_array().unwrap() {
+        let o = &r["outcome"];
+        assert!(o["final_base"].is_null(), "{r}");
+        let max_m = o["scanner_error_max_m"].as_f64().expect("measured");
+        let mean_m = o["scanner_error_mean_m"].as_f64().expect("measured");
+        assert!(mean_m <= max_m, "{r}");
+    }
+    let svg = std::fs::read_to_string(dir.join("sweep.svg")).unwrap();
+    assert!(svg.contains("Scan holds: largest scanner position error"));
+    assert_eq!(svg.matches(r#"class="error""#).count(), 2);
+    let _ = std::fs::remove_dir_all(&dir);
 }
