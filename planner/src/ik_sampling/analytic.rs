@@ -281,8 +281,8 @@ impl ArmModel {
 
     /// [`ArmModel::sample_region`] with the closed-form solver: the seed cells in lattice order,
     /// each one not yet decided swept (a seed with no solution within the limits at every other
-    /// sample left undecided), and a flood fill from each feasible seed in which every neighbour
-    /// of a feasible cell is solved once, warm from that cell.
+    /// sample left undecided, unless no seed is feasible), and a flood fill from each feasible
+    /// seed in which every neighbour of a feasible cell is solved once, warm from that cell.
     pub(super) fn sample_region_analytic(
         &self,
         analytic: &AnalyticArm,
@@ -301,46 +301,54 @@ impl ArmModel {
         };
         let mut flood = Flood::new(ReachWindow::new(lattice, centre, radius));
         // The cell's clear solution, if any; `None` for a seed left undecided
-        // ([`Self::sweep_cell`]).
-        let solve = |i: i32, j: i32, warm: Option<&[f64]>, counts: &mut SamplingCounts| {
-            counts.cells_solved += 1;
-            let xy = lattice.centre(i, j);
-            let base = self.world_from_base(xy, yaw_rad);
-            let base_from_flange = self.base_from_flange(target, &base);
-            if !analytic.may_reach(&base_from_flange) || !self.body_is_clear(env, &base) {
-                return Some(None);
-            }
-            let Some(warm) = warm else {
-                let (pose, e) = (&base_from_flange, effort);
-                return self.sweep_cell(analytic, env, pose, &base, e, true, counts);
+        // ([`Self::sweep_cell`] with `quick`).
+        let solve =
+            |i: i32, j: i32, warm: Option<&[f64]>, quick: bool, counts: &mut SamplingCounts| {
+                counts.cells_solved += 1;
+                let xy = lattice.centre(i, j);
+                let base = self.world_from_base(xy, yaw_rad);
+                let base_from_flange = self.base_from_flange(target, &base);
+                if !analytic.may_reach(&base_from_flange) || !self.body_is_clear(env, &base) {
+                    return Some(None);
+                }
+                if warm.is_none() && quick {
+                    let (pose, e) = (&base_from_flange, effort);
+                    return self.sweep_cell(analytic, env, pose, &base, e, true, counts);
+                }
+                Some(self.solve_cell_analytic(
+                    analytic,
+                    env,
+                    &base_from_flange,
+                    &base,
+                    warm,
+                    effort,
+                    counts,
+                ))
             };
-            Some(self.solve_cell_analytic(
-                analytic,
-                env,
-                &base_from_flange,
-                &base,
-                Some(warm),
-                effort,
-                counts,
-            ))
-        };
         counts.cells_in_reach = flood.cells_in_reach().count();
         let stride = ((effort.seed_spacing_m / lattice.cell_m).round() as i32).max(1);
-        for (i, j) in flood.seed_cells(stride) {
-            if !flood.is_undecided(i, j) {
-                continue;
+        // The quick pass over the seeds; should it find no feasible cell at all (a sliver of a
+        // region between the quick samples), the seeds left undecided get the whole sweep.
+        for quick in [true, false] {
+            if !quick && flood.has_feasible() {
+                break;
             }
-            if let Some(q) = solve(i, j, None, &mut counts) {
-                flood.record(i, j, q);
-            }
-            while let Some((ci, cj)) = flood.pop() {
-                for (di, dj) in [(1, 0), (-1, 0), (0, 1), (0, -1)] {
-                    let (ni, nj) = (ci + di, cj + dj);
-                    if !flood.window.contains(ni, nj) || !flood.is_undecided(ni, nj) {
-                        continue;
+            for (i, j) in flood.seed_cells(stride) {
+                if !flood.is_undecided(i, j) {
+                    continue;
+                }
+                if let Some(q) = solve(i, j, None, quick, &mut counts) {
+                    flood.record(i, j, q);
+                }
+                while let Some((ci, cj)) = flood.pop() {
+                    for (di, dj) in [(1, 0), (-1, 0), (0, 1), (0, -1)] {
+                        let (ni, nj) = (ci + di, cj + dj);
+                        if !flood.window.contains(ni, nj) || !flood.is_undecided(ni, nj) {
+                            continue;
+                        }
+                        let q = solve(ni, nj, flood.solution(ci, cj), quick, &mut counts);
+                        flood.record(ni, nj, q.flatten());
                     }
-                    let q = solve(ni, nj, flood.solution(ci, cj), &mut counts);
-                    flood.record(ni, nj, q.flatten());
                 }
             }
         }

@@ -88,6 +88,11 @@ impl Flood {
         self.state[self.window.at(i, j)] == 1
     }
 
+    /// Whether any cell is feasible.
+    pub(super) fn has_feasible(&self) -> bool {
+        self.state.contains(&1)
+    }
+
     /// The arm angles of feasible cell `(i, j)`, rad.
     pub(super) fn solution(&self, i: i32, j: i32) -> Option<&[f64]> {
         self.solutions[self.window.at(i, j)].as_deref()
