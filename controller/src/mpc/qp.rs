@@ -65,6 +65,23 @@ pub(crate) fn reference_input(problem: &CentroidalProblem, k: usize) -> [f64; NU
     u
 }
 
+/// The diagonals of the state and input weights: per state `Q`, per input `R`.
+fn weight_diagonals(w: &super::problem::MpcWeights) -> ([f64; NX], [f64; NU]) {
+    let mut qdiag = [0.0; NX];
+    qdiag[layout::THETA..layout::THETA + 3].copy_from_slice(&w.theta);
+    qdiag[layout::POS..layout::POS + 3].copy_from_slice(&w.position);
+    qdiag[layout::H..layout::H + 3].copy_from_slice(&w.angular_momentum);
+    qdiag[layout::VEL..layout::VEL + 3].copy_from_slice(&w.velocity);
+    let mut rdiag = [0.0; NU];
+    for foot in 0..2 {
+        for i in 0..3 {
+            rdiag[layout::force(foot) + i] = w.force;
+            rdiag[layout::torque(foot) + i] = w.torque;
+        }
+    }
+    (qdiag, rdiag)
+}
+
 /// Assembles `P, q, A, b` and the cones of `problem`.
 pub(crate) fn assemble(
     problem: &CentroidalProblem,
@@ -80,18 +97,7 @@ pub(crate) fn assemble(
     }
     let nz = n * NZ_NODE;
     let w = &settings.weights;
-    let mut qdiag = [0.0; NX];
-    qdiag[layout::THETA..layout::THETA + 3].copy_from_slice(&w.theta);
-    qdiag[layout::POS..layout::POS + 3].copy_from_slice(&w.position);
-    qdiag[layout::H..layout::H + 3].copy_from_slice(&w.angular_momentum);
-    qdiag[layout::VEL..layout::VEL + 3].copy_from_slice(&w.velocity);
-    let mut rdiag = [0.0; NU];
-    for foot in 0..2 {
-        for i in 0..3 {
-            rdiag[layout::force(foot) + i] = w.force;
-            rdiag[layout::torque(foot) + i] = w.torque;
-        }
-    }
+    let (qdiag, rdiag) = weight_diagonals(w);
     // Cost.
     let mut pd = Vec::with_capacity(nz);
     let mut q = vec![0.0; nz];
