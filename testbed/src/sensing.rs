@@ -74,17 +74,40 @@ impl Default for SensorSettings {
     }
 }
 
+/// Why the sensor models cannot run.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum SensingError {
+    /// A sensor setting is out of its range.
+    #[error("sensors.{field} {problem}")]
+    Setting {
+        /// The setting's name in the `sensors` settings.
+        field: &'static str,
+        /// What is wrong with it and the range it must be in.
+        problem: String,
+    },
+    /// The estimator refused its settings or a reading.
+    #[error("state estimator: {0}")]
+    Estimator(#[from] controller::Error),
+}
+
 impl SensorSettings {
     /// Checks the ranges: rates and counts positive, sigmas, latency (at most 0.1 s) and the
     /// noise scale (at most 100) non-negative.
-    pub fn validate(&self) -> Result<(), String> {
+    ///
+    /// Errors: [`SensingError::Setting`] naming the first setting out of range, and
+    /// [`SensingError::Estimator`] for the estimator's.
+    pub fn validate(&self) -> Result<(), SensingError> {
         let positive = [
             ("tracker_rate_hz", self.tracker_rate_hz),
             ("encoder_counts_per_turn", self.encoder_counts_per_turn),
         ];
         for (name, v) in positive {
             if !(v.is_finite() && v > 0.0) {
-                return Err(format!("sensors.{name} must be a positive number, got {v}"));
+                return Err(SensingError::Setting {
+                    field: name,
+                    problem: format!("must be a positive number, got {v}"),
+                });
             }
         }
         let non_negative = [
@@ -103,10 +126,13 @@ impl SensorSettings {
         ];
         for (name, v, max) in non_negative {
             if !(v.is_finite() && (0.0..=max).contains(&v)) {
-                return Err(format!("sensors.{name} must be in [0, {max}], got {v}"));
+                return Err(SensingError::Setting {
+                    field: name,
+                    problem: format!("must be in [0, {max}], got {v}"),
+                });
             }
         }
-        self.estimator.validate().map_err(|e| e.to_string())
+        Ok(self.estimator.validate()?)
     }
 }
 
@@ -142,14 +168,13 @@ impl Sensing {
         initial: &StateEstimate,
         dt_s: f64,
         seed: u64,
-    ) -> Result<Self, String> {
+    ) -> Result<Self, SensingError> {
         settings.validate()?;
         let mut rng = ChaCha8Rng::seed_from_u64(seed ^ 0x5e45_0125);
         let k = settings.noise_scale;
         let gyro_bias_radps = noise3(&mut rng, k * settings.gyro_bias_sigma_radps);
         let accel_bias_mps2 = noise3(&mut rng, k * settings.accel_bias_sigma_mps2);
-        let estimator =
-            StateEstimator::new(&settings.estimator, initial, dt_s).map_err(|e| e.to_string())?;
+        let estimator = StateEstimator::new(&settings.estimator, initial, dt_s)?;
         Ok(Self {
             settings: settings.clone(),
             rng,
@@ -180,7 +205,7 @@ impl Sensing {
 
     /// Reads the sensors on the simulator's state after a step, and writes the estimate from
     /// the readings `latency_s` old into `est`.
-    pub fn observe(&mut self, st: &SimState, est: &mut StateEstimate) -> Result<(), String> {
+    pub fn observe(&mut self, st: &SimState, est: &mut StateEstimate) -> Result<(), SensingError> {
         let m = self.read(st);
         self.measurements.push_back(m);
         if self.measurements.len() <= self.delay_ticks {
@@ -189,7 +214,7 @@ impl Sensing {
             return Ok(());
         }
         let m = self.measurements.pop_front().expect("non-empty");
-        let e = self.estimator.update(&m).map_err(|e| e.to_string())?;
+        let e = self.estimator.update(&m)?;
         est.q.copy_from(&e.q);
         est.v.copy_from(&e.v);
         // The controller's clock is the robot's: the readings are `latency_s` old.
@@ -250,7 +275,7 @@ impl StateSource {
         initial: &StateEstimate,
         dt_s: f64,
         seed: u64,
-    ) -> Result<Self, String> {
+    ) -> Result<Self, SensingError> {
         Ok(match sensors {
             None => Self::Perfect,
             Some(s) => Self::Estimated(Box::new(Sensing::new(s, initial, dt_s, seed)?)),
@@ -266,7 +291,7 @@ impl StateSource {
     }
 
     /// Writes the controller's state after a step into `est`.
-    pub fn observe(&mut self, st: &SimState, est: &mut StateEstimate) -> Result<(), String> {
+    pub fn observe(&mut self, st: &SimState, est: &mut StateEstimate) -> Result<(), SensingError> {
         match self {
             Self::Perfect => {
                 est.t_s = st.t_s;

@@ -560,9 +560,7 @@ pub fn run_observed_walk_trial(
     tap.scene(|| Scene::open_ground(&model, &cfg.task));
     let mut speeds = SpeedMeasures::default();
     let mut estimate_errors = EstimateErrors::default();
-    let mut source = StateSource::new(cfg.sensors.as_ref(), &est, dt, cfg.seed)
-        .map_err(|e| anyhow::anyhow!(e))
-        .context("sensors")?;
+    let mut source = StateSource::new(cfg.sensors.as_ref(), &est, dt, cfg.seed)?;
     for tick in 0..max_ticks {
         let cmds = source.delay_commands(ctl.step(&est).context("controller tick")?);
         if !cfg.pushes.is_empty() {
@@ -571,10 +569,7 @@ pub fn run_observed_walk_trial(
         }
         let st = world.step(&cmds).context("physics step")?;
         tap.after_step(tick + 1, st, &ctl, 0);
-        source
-            .observe(st, &mut est)
-            .map_err(|e| anyhow::anyhow!(e))
-            .context("state estimate")?;
+        source.observe(st, &mut est).context("state estimate")?;
         if cfg.sensors.is_some() {
             estimate_errors.add(st, &est);
         }

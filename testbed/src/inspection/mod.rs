@@ -61,6 +61,9 @@ pub enum InspectionError {
         /// What is wrong with it.
         problem: String,
     },
+    /// The sensor models or the state estimator cannot run.
+    #[error("{0}")]
+    Sensing(#[from] crate::sensing::SensingError),
     /// The robot model could not be loaded or evaluated.
     #[error("robot model: {0}")]
     Robot(#[from] robot::Error),
@@ -207,13 +210,7 @@ fn rig<'a>(
     };
     let q_carry = arm.arm_angles(q.as_slice())?;
     let est = StateEstimate { t_s: 0.0, q, v };
-    let source =
-        StateSource::new(s.sensors.as_ref(), &est, s.sim.dt_s, cfg.seed).map_err(|problem| {
-            InspectionError::Settings {
-                field: "sensors",
-                problem,
-            }
-        })?;
+    let source = StateSource::new(s.sensors.as_ref(), &est, s.sim.dt_s, cfg.seed)?;
     let hand_frame_id = model.frame_id(hand)?;
     Ok(Runner {
         cfg,

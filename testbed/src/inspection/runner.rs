@@ -3,7 +3,6 @@
 //! 26 joint commands, and the physics steps with them. The simulator's true state also scores the
 //! tick (contacts, falls, the trace, the base's distance from the route).
 
-use super::InspectionError;
 use super::contacts::{ContactContext, ContactReport};
 use super::report::{FallReport, TraceMode, TraceSample};
 use super::{InspectionResult, InspectionTrialConfig, TrialPhase, TrialProgress};
@@ -153,12 +152,7 @@ impl Runner<'_> {
         let st = self.world.step(&cmds)?;
         self.tick += 1;
         self.tap.after_step(self.tick, st, &self.ctl, self.stance);
-        self.source
-            .observe(st, &mut self.est)
-            .map_err(|problem| InspectionError::Settings {
-                field: "sensors",
-                problem,
-            })?;
+        self.source.observe(st, &mut self.est)?;
         if matches!(self.source, StateSource::Estimated(_)) {
             self.estimate_errors.add(st, &self.est);
         }
