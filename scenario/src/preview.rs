@@ -2,6 +2,7 @@
 //! target with its normal and id, and the start and end poses.
 
 use super::types::Scenario;
+use planner::travel::convex_hull;
 use robot::na::{Point3, Vector3};
 use robot::planar::Pose2;
 use robot::{Geometry, PlacedShape};
@@ -74,36 +75,6 @@ fn capsule_points(radius: f64, half_length: f64, out: &mut Vec<Vector3<f64>>) {
             }
         }
     }
-}
-
-/// Convex hull (Andrew's monotone chain) of 2-D points, counter-clockwise.
-fn hull(mut pts: Vec<[f64; 2]>) -> Vec<[f64; 2]> {
-    pts.sort_by(|a, b| a[0].total_cmp(&b[0]).then(a[1].total_cmp(&b[1])));
-    pts.dedup();
-    if pts.len() < 3 {
-        return pts;
-    }
-    let cross = |o: [f64; 2], a: [f64; 2], b: [f64; 2]| {
-        (a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0])
-    };
-    let mut lower: Vec<[f64; 2]> = Vec::new();
-    for &p in &pts {
-        while lower.len() >= 2 && cross(lower[lower.len() - 2], lower[lower.len() - 1], p) <= 0.0 {
-            lower.pop();
-        }
-        lower.push(p);
-    }
-    let mut upper: Vec<[f64; 2]> = Vec::new();
-    for &p in pts.iter().rev() {
-        while upper.len() >= 2 && cross(upper[upper.len() - 2], upper[upper.len() - 1], p) <= 0.0 {
-            upper.pop();
-        }
-        upper.push(p);
-    }
-    lower.pop();
-    upper.pop();
-    lower.extend(upper);
-    lower
 }
 
 fn escape(s: &str) -> String {
@@ -243,7 +214,7 @@ fn render_view(
                 [x, y]
             })
             .collect();
-        let poly: Vec<String> = hull(pts)
+        let poly: Vec<String> = convex_hull(&pts)
             .iter()
             .map(|p| format!("{:.1},{:.1}", p[0], p[1]))
             .collect();
@@ -324,13 +295,7 @@ mod tests {
 
     #[test]
     fn hull_of_a_square_with_an_inner_point() {
-        let h = hull(vec![
-            [0.0, 0.0],
-            [1.0, 0.0],
-            [1.0, 1.0],
-            [0.0, 1.0],
-            [0.5, 0.5],
-        ]);
+        let h = convex_hull(&[[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0], [0.5, 0.5]]);
         assert_eq!(h.len(), 4);
         assert!(!h.contains(&[0.5, 0.5]));
     }
