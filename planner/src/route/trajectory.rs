@@ -96,6 +96,9 @@ struct Piece {
 }
 
 fn pieces(poses: &[PathPose], limits: &WalkingLimits) -> Vec<Piece> {
+    // The leave, the approach and a straight shift keep one heading over many pieces: its sine
+    // and cosine are reused while the mid-heading's bits repeat (the same values).
+    let mut trig: Option<(u64, (f64, f64))> = None;
     poses
         .windows(2)
         .map(|w| {
@@ -104,7 +107,15 @@ fn pieces(poses: &[PathPose], limits: &WalkingLimits) -> Vec<Piece> {
                 w[1].y_m - w[0].y_m,
                 w[1].yaw_rad - w[0].yaw_rad,
             );
-            let (s, c) = (0.5 * (w[0].yaw_rad + w[1].yaw_rad)).sin_cos();
+            let mid = 0.5 * (w[0].yaw_rad + w[1].yaw_rad);
+            let (s, c) = match trig {
+                Some((bits, sc)) if bits == mid.to_bits() => sc,
+                _ => {
+                    let sc = mid.sin_cos();
+                    trig = Some((mid.to_bits(), sc));
+                    sc
+                }
+            };
             let dxb = c * dx + s * dy;
             let dyb = -s * dx + c * dy;
             let vx = if dxb >= 0.0 {
@@ -295,9 +306,25 @@ pub(crate) struct PathTiming {
 
 impl PathTiming {
     /// The pieces of `poses` within `limits`.
+    ///
+    /// The bound is the time of the whole path as a single piece with the largest of the pieces'
+    /// `sigma_ddot` bounds, from rest to rest: the timing's `sigma` starts and stops at rest,
+    /// never exceeds rate 1 and nowhere accelerates faster, so it takes at least that long.
+    /// Above the sum of the full-speed times by about the start's and the stop's ramps, it
+    /// leaves fewer kinds of leg to time in full.
     pub(crate) fn new(poses: &[PathPose], limits: &WalkingLimits) -> Self {
         let pieces = pieces(poses, limits);
-        let lower_s = pieces.iter().map(|p| p.full_speed_s).sum();
+        let full_speed_s: f64 = pieces.iter().map(|p| p.full_speed_s).sum();
+        let accel_max = pieces
+            .iter()
+            .filter(|p| p.full_speed_s > 0.0)
+            .map(|p| p.accel_bound)
+            .fold(0.0, f64::max);
+        let lower_s = if accel_max > 0.0 {
+            piece_time_s(full_speed_s, 0.0, 0.0, accel_max).max(full_speed_s)
+        } else {
+            full_speed_s
+        };
         Self { pieces, lower_s }
     }
 
