@@ -33,6 +33,7 @@ pub mod single_step;
 pub(crate) mod swing;
 pub mod types;
 pub(crate) mod velocity_planner;
+pub(crate) mod velocity_trim;
 pub mod walking;
 pub(crate) mod wbc;
 

@@ -12,6 +12,7 @@
 use crate::foothold::{FootholdQuery, FootholdSettings, plan_foothold, rot_z};
 use crate::gait::{GaitSchedule, GaitTiming, SwingPhase};
 use crate::leg_ik::{LegIk, SOLE_FRAMES};
+use crate::mpc::constraints::ankle_torque::AnkleTorqueLimits;
 use crate::mpc::dynamics::locked_inertia_about;
 use crate::mpc::problem::layout;
 use crate::mpc::{
@@ -24,6 +25,7 @@ use crate::single_step::{Footstep, SingleStepPlanner, SingleStepSettings, Standi
 use crate::swing::SwingTrajectory;
 use crate::types::{Foot, StateEstimate, VelocityCommand, wrap_angle_rad};
 use crate::velocity_planner::{VelocityPlanner, VelocityPlannerSettings};
+use crate::velocity_trim::{VelocityTrim, VelocityTrimSettings};
 use crate::wbc::{LowLevelGains, LowLevelInput, joint_commands};
 use robot::actuators::{ActuatorProfile, Actuators};
 use robot::math::{Isometry3, Translation3, UnitQuaternion, Vector3, Vector6};
@@ -89,6 +91,12 @@ const EARLY_TOUCHDOWN_HEIGHT_M: f64 = 0.003;
 /// ... if at least this far through its swing.
 const EARLY_TOUCHDOWN_PROGRESS: f64 = 0.75;
 
+/// Share of an ankle pair's torque budget the MPC's wrenches may use. The whole of it: the joint
+/// PD's part on top is clamped by the drives. With 0.8, 4 of the sweep's 16 lateral 100 N pushes
+/// fell on the hardware and the estimate, 0 with 1; a goal walk saturated 30 ticks in 6.5 s
+/// either way, against 1180 without the budget.
+const ANKLE_TORQUE_MARGIN: f64 = 1.0;
+
 /// The walking controller.
 #[derive(Debug)]
 pub struct WalkingController {
@@ -115,6 +123,8 @@ pub struct WalkingController {
     gait: GaitSchedule,
     planner: VelocityPlanner,
     command_limits: CommandLimits,
+    /// Integral trim of a held velocity command.
+    pub(crate) velocity_trim: VelocityTrim,
     mpc: MpcSolver,
     leg_ik: LegIk,
     sole_ids: [usize; 2],
@@ -259,6 +269,7 @@ impl WalkingController {
             },
             planner,
             command_limits,
+            velocity_trim: VelocityTrim::new(VelocityTrimSettings::default()),
             mpc,
             sole_ids,
             goal: None,
@@ -343,8 +354,13 @@ impl WalkingController {
         &self.mode
     }
 
-    /// Follow a fixed velocity command instead of a goal (a zero command stands).
+    /// Follow a fixed velocity command instead of a goal (a zero command stands). The command is
+    /// slewed to at the gait's accelerations from the one the walk follows now, and trimmed so
+    /// the walk's mean velocity meets it (`velocity_trim`).
     pub fn set_velocity_command(&mut self, cmd: VelocityCommand) {
+        if self.manual.is_none() {
+            self.velocity_trim.start_from(self.cmd);
+        }
         self.manual = Some(cmd);
         self.goal = None;
         self.route = None;
@@ -444,8 +460,49 @@ impl WalkingController {
                 got: actuators.len(),
             });
         }
+        let ankle_torque = self.ankle_torque_limits(&actuators)?;
+        if ankle_torque != self.mpc_settings.ankle_torque {
+            self.mpc_settings.ankle_torque = ankle_torque;
+            self.mpc = MpcSolver::new(self.mpc_settings.clone())?;
+        }
         self.limiter = DriveLimiter::new(actuators);
         Ok(self)
+    }
+
+    /// The MPC's ankle budget under `actuators`: none without ankle linkages; otherwise the
+    /// smallest pair's budget and each sole centre's offset from its ankle (the sole frame must
+    /// hang on the body the linkage's roll joint moves).
+    fn ankle_torque_limits(
+        &self,
+        actuators: &Actuators,
+    ) -> crate::Result<Option<AnkleTorqueLimits>> {
+        if actuators.ankles.is_empty() {
+            return Ok(None);
+        }
+        let mut sole_from_ankle_m = [[0.0; 3]; 2];
+        let mut budget_nm = f64::INFINITY;
+        for (side, &id) in self.sole_ids.iter().enumerate() {
+            let frame = &self.model.frames[id];
+            let ankle = actuators
+                .ankles
+                .iter()
+                .find(|a| a.roll_joint + 1 == frame.body)
+                .ok_or_else(|| crate::Error::Settings {
+                    field: "actuators",
+                    problem: format!(
+                        "no ankle linkage drives the body of the sole frame `{}`",
+                        frame.name
+                    ),
+                })?;
+            let r = frame.body_from_frame.translation.vector;
+            sole_from_ankle_m[side] = [r.x, r.y, r.z];
+            budget_nm = budget_nm.min(2.0 * ankle.motor_peak_nm);
+        }
+        Ok(Some(AnkleTorqueLimits {
+            budget_nm,
+            margin: ANKLE_TORQUE_MARGIN,
+            sole_from_ankle_m,
+        }))
     }
 
     /// One control tick before the drives' limits: the 26 joint commands the controller wants.

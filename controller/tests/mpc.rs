@@ -124,3 +124,41 @@ fn forward_command_from_rest_pushes_forward() {
     eprintln!("vx_end {vx_end}");
     assert!(vx_end > 0.1, "predicted final velocity {vx_end}");
 }
+
+#[test]
+fn an_ankle_budget_bounds_the_planned_ankle_torques() {
+    use controller::mpc::constraints::ankle_torque::{AnkleTorqueLimits, ankle_torques_nm};
+    // Kuavo's sole centre from the ankle: 0.0488 m ahead and 0.0595 m below. Carrying the weight
+    // at the sole centre alone takes about 24 N m of ankle pitch; a 20 N m budget must move the
+    // centre of pressure back.
+    let lim = AnkleTorqueLimits {
+        budget_nm: 25.0,
+        margin: 0.8,
+        sole_from_ankle_m: [[0.0488, 0.0, -0.0595]; 2],
+    };
+    let worst = |settings: &MpcSettings| {
+        let mut solver = MpcSolver::new(settings.clone()).unwrap();
+        let mut worst: f64 = 0.0;
+        for tick in 0..50 {
+            let p = fixture(settings, true, 0.3, tick as f64 * 0.02);
+            let sol = solver.solve(&p).unwrap();
+            assert!(sol.status.is_solved(), "tick {tick}: {:?}", sol.status);
+            for k in 0..p.nodes.len() {
+                for foot in 0..2 {
+                    let w = sol.wrench(k, foot);
+                    let (roll, pitch) =
+                        ankle_torques_nm(&w, p.nodes[k].foot_yaw_rad[foot], foot, &lim);
+                    worst = worst.max(roll.abs() + pitch.abs());
+                }
+            }
+        }
+        worst
+    };
+    let free = worst(&MpcSettings::default());
+    let bounded = worst(&MpcSettings {
+        ankle_torque: Some(lim),
+        ..MpcSettings::default()
+    });
+    assert!(free > 22.0, "without the budget: {free}");
+    assert!(bounded <= 20.0 + 1e-3, "with a 20 N m budget: {bounded}");
+}

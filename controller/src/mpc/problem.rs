@@ -64,6 +64,9 @@ pub struct MpcSettings {
     pub cop_margin: f64,
     /// Largest normal force per foot, N. Default 1500.
     pub max_normal_force_n: f64,
+    /// The ankle torque budget of a two-motor ankle linkage, when the drives have one. Default
+    /// none (each ankle joint on its own drive: the URDF's limits).
+    pub ankle_torque: Option<super::constraints::ankle_torque::AnkleTorqueLimits>,
     /// Objective weights.
     pub weights: MpcWeights,
     /// Clarabel gap and feasibility tolerance. Default 1e-6.
@@ -85,6 +88,7 @@ impl Default for MpcSettings {
             sole_half_width_m: 0.05,
             cop_margin: 0.8,
             max_normal_force_n: 1500.0,
+            ankle_torque: None,
             weights: MpcWeights::default(),
             tolerance: 1e-6,
             max_iterations: 50,
@@ -123,6 +127,26 @@ impl MpcSettings {
                 "mpc.cop_margin",
                 format!("must be <= 1, got {}", self.cop_margin),
             );
+        }
+        if let Some(a) = &self.ankle_torque {
+            if !(a.budget_nm.is_finite() && a.budget_nm > 0.0) {
+                return bad(
+                    "mpc.ankle_torque.budget_nm",
+                    format!("must be a positive number, got {}", a.budget_nm),
+                );
+            }
+            if !(a.margin > 0.0 && a.margin <= 1.0) {
+                return bad(
+                    "mpc.ankle_torque.margin",
+                    format!("must be in (0, 1], got {}", a.margin),
+                );
+            }
+            if a.sole_from_ankle_m.iter().flatten().any(|v| !v.is_finite()) {
+                return bad(
+                    "mpc.ankle_torque.sole_from_ankle_m",
+                    "must be finite".to_string(),
+                );
+            }
         }
         let w = &self.weights;
         let all = w

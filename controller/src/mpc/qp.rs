@@ -5,14 +5,15 @@
 //! KKT matrix is banded). Rows, in cone order:
 //! 1. `ZeroCone(NX N)`: dynamics `x_{k+1} - A_k x_k - B_k u_k = d_k` (with `x_0` moved to `b`).
 //! 2. `NonnegativeCone(7 * 2N)`: per node and foot, the normal-force bound ([`zero_wrench`]) and the
-//!    centre-of-pressure and torsion rows ([`cop`]).
+//!    centre-of-pressure and torsion rows ([`cop`]); with an ankle budget, 4 more per node and foot
+//!    ([`ankle_torque`], `11 * 2N` in all).
 //! 3. `2N` x `SecondOrderConeT(3)`: the friction cones ([`friction_cone`]).
 //!
 //! The sparsity pattern depends only on `N`: every foot has all its rows at every node, contact or
 //! not, and explicit zeros are kept. So one Clarabel instance can be updated in place.
 #![allow(non_snake_case)]
 
-use super::constraints::{Triplets, cop, friction_cone, zero_wrench};
+use super::constraints::{Triplets, ankle_torque, cop, friction_cone, zero_wrench};
 use super::dynamics::node_dynamics;
 use super::problem::{CentroidalProblem, MpcSettings, NU, NX, layout};
 use clarabel::algebra::CscMatrix;
@@ -21,8 +22,15 @@ use robot::math::Vector3;
 
 /// Variables per node (one input and the following state).
 pub(crate) const NZ_NODE: usize = NU + NX;
-/// Nonnegative rows per foot and node.
-pub(crate) const NONNEG_ROWS: usize = zero_wrench::ROWS + cop::ROWS;
+/// Nonnegative rows per foot and node under `settings`.
+pub(crate) fn nonneg_rows(settings: &MpcSettings) -> usize {
+    let ankle = if settings.ankle_torque.is_some() {
+        ankle_torque::ROWS
+    } else {
+        0
+    };
+    zero_wrench::ROWS + cop::ROWS + ankle
+}
 
 /// Column of `u_k`.
 pub(crate) fn col_u(k: usize) -> usize {
@@ -119,7 +127,8 @@ pub(crate) fn assemble(
 
     // Constraints.
     let n_eq = NX * n;
-    let n_nonneg = NONNEG_ROWS * 2 * n;
+    let nonneg_per_foot = nonneg_rows(settings);
+    let n_nonneg = nonneg_per_foot * 2 * n;
     let n_soc = friction_cone::ROWS * 2 * n;
     let m = n_eq + n_nonneg + n_soc;
     let mut t = Triplets::default();
@@ -177,10 +186,16 @@ pub(crate) fn assemble(
         }
         for foot in 0..2 {
             let col_f = col_u(k) + layout::force(foot);
-            let r_nn = n_eq + NONNEG_ROWS * (2 * k + foot);
+            let r_nn = n_eq + nonneg_per_foot * (2 * k + foot);
+            let yaw = node.foot_yaw_rad[foot];
             zero_wrench::push_rows(&mut t, r_nn, col_f); // eq. (planning_con10)
             b[r_nn] = zero_wrench::bound_n(node.contact[foot], settings.max_normal_force_n);
-            cop::push_rows(&mut t, r_nn + 1, col_f, node.foot_yaw_rad[foot], &cop_lim);
+            cop::push_rows(&mut t, r_nn + 1, col_f, yaw, &cop_lim);
+            if let Some(lim) = &settings.ankle_torque {
+                let r_a = r_nn + zero_wrench::ROWS + cop::ROWS;
+                ankle_torque::push_rows(&mut t, r_a, col_f, foot, yaw, lim);
+                b[r_a..r_a + ankle_torque::ROWS].fill(ankle_torque::bound_nm(lim));
+            }
             let r_soc = n_eq + n_nonneg + friction_cone::ROWS * (2 * k + foot);
             friction_cone::push_rows(&mut t, r_soc, col_f, settings.mu); // eq. (planning_con12)
         }

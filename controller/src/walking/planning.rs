@@ -254,7 +254,15 @@ impl WalkingController {
             yaw_rad: kin.yaw,
         };
         self.cmd = match (&self.manual, self.goal) {
-            (Some(c), _) => *c,
+            (Some(c), _) => {
+                let (s, c_yaw) = kin.yaw.sin_cos();
+                let v = kin.com_vel;
+                let v_heading = [c_yaw * v.x + s * v.y, -s * v.x + c_yaw * v.y];
+                let cycle_s = 2.0 * self.gait.timing.step_s;
+                let walking = self.gait.is_walking(t);
+                self.velocity_trim
+                    .apply(*c, v_heading, dt_mpc, cycle_s, walking)
+            }
             (None, Some(g)) => self.goal_command(t, &base2, &g, kin, dt_mpc),
             (None, None) => VelocityCommand::default(),
         };

@@ -1,6 +1,7 @@
 //! One file per MPC constraint. Each appends its rows of `A x + s = b` (Clarabel's form) for one
 //! foot at one node to a `Triplets` list and knows how to check a solution against itself.
 
+pub mod ankle_torque;
 pub mod cop;
 pub mod friction_cone;
 pub mod zero_wrench;
