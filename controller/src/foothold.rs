@@ -29,10 +29,10 @@ pub(crate) struct FootholdSettings {
     /// Largest outward lateral offset from the nominal point, m. Default 0.15.
     pub max_lateral_m: f64,
     /// Smallest centre-to-centre lateral distance between the two soles (heading frame), m.
-    /// Default 0.12 (the soles are 0.10 m wide, so 2 cm clearance; the simulator collides the
-    /// lower legs with each other). With 0.14, a lateral push toward the stance foot's side left
-    /// the next foot blocked 2 cm short of where it had to land: 3 of 16 lateral 100 N pushes
-    /// fell on the hardware and the estimate, 0 with 0.12.
+    /// Default 0.14 (the soles are 0.10 m wide, so 4 cm clearance). With 0.12, 16 of 16 lateral
+    /// 100 N pushes stood on the hardware and the estimate (13 with 0.14): a push toward the
+    /// stance side leaves the next foot blocked short of where it must land. But the turning
+    /// goal walk on the estimate then loaded a foot past the MPC's friction cone (0.544 of 0.5).
     pub min_separation_m: f64,
 }
 
@@ -44,7 +44,7 @@ impl Default for FootholdSettings {
             velocity_gain_s: 0.1,
             max_stride_m: 0.28,
             max_lateral_m: 0.15,
-            min_separation_m: 0.12,
+            min_separation_m: 0.14,
         }
     }
 }
