@@ -28,12 +28,18 @@ pub(crate) struct FootholdSettings {
     pub max_stride_m: f64,
     /// Largest outward lateral offset from the nominal point, m. Default 0.15.
     pub max_lateral_m: f64,
-    /// Smallest centre-to-centre lateral distance between the two soles (heading frame), m.
-    /// Default 0.14 (the soles are 0.10 m wide, so 4 cm clearance). With 0.12, 16 of 16 lateral
-    /// 100 N pushes stood on the hardware and the estimate (13 with 0.14): a push toward the
-    /// stance side leaves the next foot blocked short of where it must land. But the turning
-    /// goal walk on the estimate then loaded a foot past the MPC's friction cone (0.544 of 0.5).
+    /// Smallest centre-to-centre lateral distance between two parallel soles (heading frame),
+    /// m. Default 0.12 (the soles are 0.10 m wide, so 2 cm clearance; the simulator collides
+    /// the lower legs). Soles at a relative yaw `d` need `a |sin d| + b (cos d - 1)` more, `a`
+    /// and `b` the sole's half length and width, so a turning step keeps the same clearance at
+    /// the corner. With 0.14 whatever the yaw, a lateral push toward the stance foot's side left
+    /// the next foot blocked 2 cm short of where it had to land: 3 of 16 lateral 100 N pushes
+    /// fell on the hardware and the estimate, 0 with 0.12. With 0.12 whatever the yaw, the
+    /// turning goal walk on the estimate loaded a foot past the MPC's friction cone (0.544 of
+    /// 0.5).
     pub min_separation_m: f64,
+    /// Half length and half width of the sole, m. Default 0.122 and 0.05.
+    pub sole_half_size_m: [f64; 2],
 }
 
 impl Default for FootholdSettings {
@@ -44,7 +50,8 @@ impl Default for FootholdSettings {
             velocity_gain_s: 0.1,
             max_stride_m: 0.28,
             max_lateral_m: 0.15,
-            min_separation_m: 0.14,
+            min_separation_m: 0.12,
+            sole_half_size_m: [0.122, 0.05],
         }
     }
 }
@@ -74,8 +81,18 @@ pub(crate) struct FootholdQuery {
     pub com_height_m: f64,
     /// Position of the other sole at that time, world, m.
     pub other_foot_m: Vector3<f64>,
+    /// Yaw of the other sole at that time, rad.
+    pub other_foot_yaw_rad: f64,
     /// Ground height, m.
     pub ground_z_m: f64,
+}
+
+/// The smallest centre-to-centre distance across the heading of two soles at relative yaw
+/// `relative_yaw_rad` ([`FootholdSettings::min_separation_m`]).
+pub(crate) fn min_separation_m(settings: &FootholdSettings, relative_yaw_rad: f64) -> f64 {
+    let [a, b] = settings.sole_half_size_m;
+    let (s, c) = relative_yaw_rad.sin_cos();
+    settings.min_separation_m + a * s.abs() + b * (c - 1.0)
 }
 
 /// Plans the foothold (sole centre, world) and its yaw for `query`.
@@ -116,8 +133,9 @@ pub(crate) fn plan_foothold(
     let mut p = base + r * (nominal + shift);
     // Keep clear of the other foot, measured across the heading.
     let rel = r.transpose() * (p - query.other_foot_m);
-    if side * rel.y < settings.min_separation_m {
-        let push = settings.min_separation_m - side * rel.y;
+    let separation = min_separation_m(settings, yaw - query.other_foot_yaw_rad);
+    if side * rel.y < separation {
+        let push = separation - side * rel.y;
         p += r * Vector3::new(0.0, side * push, 0.0);
     }
     p.z = query.ground_z_m;
@@ -138,6 +156,7 @@ mod tests {
             step_s: 0.51,
             com_height_m: 0.78,
             other_foot_m: Vector3::new(1.0, -foot.side_sign() * 0.087, 0.0),
+            other_foot_yaw_rad: 0.0,
             ground_z_m: 0.0,
         }
     }
@@ -167,11 +186,19 @@ mod tests {
         let s = FootholdSettings::default();
         let mut q = query(Foot::Left, Vector3::new(5.0, -5.0, 0.0));
         q.yaw_at_touchdown_rad = 0.7;
+        q.other_foot_yaw_rad = 0.7;
         let (p, _) = plan_foothold(&s, &q);
         let rel = rot_z(0.7).transpose() * (p - Vector3::new(1.0, 0.0, 0.0));
         assert!(rel.x <= s.nominal_forward_m + s.max_stride_m + 1e-12);
         let rel_other = rot_z(0.7).transpose() * (p - q.other_foot_m);
         assert!(rel_other.y >= s.min_separation_m - 1e-12, "{rel_other}");
+        // A sole turned against the other needs more room: 0.122 sin(0.7) - 0.05 (1 - cos 0.7).
+        q.other_foot_yaw_rad = 0.0;
+        let (p, _) = plan_foothold(&s, &q);
+        let rel_other = rot_z(0.7).transpose() * (p - q.other_foot_m);
+        let turned = s.min_separation_m + 0.122 * 0.7f64.sin() - 0.05 * (1.0 - 0.7f64.cos());
+        assert!((min_separation_m(&s, 0.7) - turned).abs() < 1e-12);
+        assert!(rel_other.y >= turned - 1e-12, "{rel_other}");
     }
 
     #[test]

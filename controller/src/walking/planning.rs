@@ -72,6 +72,11 @@ impl WalkingController {
                         0.0,
                     )
         };
+        let other_yaw = if immediate {
+            yaw_of(&kin.soles[other.index()].rotation)
+        } else {
+            yaw_td
+        };
         let v_meas = if immediate {
             Vector3::new(kin.com_vel.x, kin.com_vel.y, 0.0)
         } else {
@@ -86,6 +91,7 @@ impl WalkingController {
             step_s: self.gait.timing.step_s,
             com_height_m: kin.com.z,
             other_foot_m: other_m,
+            other_foot_yaw_rad: other_yaw,
             ground_z_m: 0.0,
         };
         plan_foothold(&self.foothold, &q)
