@@ -114,6 +114,11 @@ fn trial(scenario: &Path, seed: u64, max_time_s: f64) -> (InspectionReport, Vec<
     let mut cfg = InspectionTrialConfig::new(sc, Method::Mip);
     cfg.seed = seed;
     cfg.max_time_s = max_time_s;
+    run(cfg)
+}
+
+/// The trial of `cfg`, and the progress it reported.
+fn run(cfg: InspectionTrialConfig) -> (InspectionReport, Vec<TrialProgress>) {
     let seen = Mutex::new(Vec::new());
     let r = run_inspection_trial(&cfg, &|p| seen.lock().unwrap().push(p)).expect("trial runs");
     (r, seen.into_inner().unwrap())
@@ -125,12 +130,18 @@ fn print(r: &InspectionReport) {
     eprintln!("{}", serde_json::to_string_pretty(&r).unwrap());
 }
 
-/// End to end on two targets: the report's structure, and what the trial achieved.
+/// End to end on two targets: the report's structure, and what the trial achieved. On the true
+/// state, so the scanner bound is the arm's own accuracy (the default estimate's is the sedan
+/// trial's 2 mm below).
 #[test]
 fn two_target_trial_runs_end_to_end() {
     let dir = temp_dir("e2e");
     let path = two_target_scenario(&dir);
-    let (r, progress) = trial(&path, 3, 90.0);
+    let mut cfg = InspectionTrialConfig::new(Scenario::load(&path).unwrap(), Method::Mip);
+    cfg.seed = 3;
+    cfg.max_time_s = 90.0;
+    cfg.settings.sensors = None;
+    let (r, progress) = run(cfg);
     print(&r);
     // Structure.
     assert_eq!(r.targets.len(), 2);

@@ -72,10 +72,10 @@ pub fn hardware_limits(joint: &str) -> Option<&'static ActuatorLimits> {
 pub enum ActuatorProfile {
     /// The URDF's `<limit>`s (Leju's whole-body-controller torque limits, the URDF's
     /// velocities), every joint on its own.
-    #[default]
     Wbc,
-    /// The hardware: [`KUAVO_4PRO_HARDWARE`]'s peak torques and velocity limits, and each ankle's
-    /// pitch and roll driven together by two motors ([`AnkleLinkage`]).
+    /// The hardware (the default): [`KUAVO_4PRO_HARDWARE`]'s peak torques and velocity limits,
+    /// and each ankle's pitch and roll driven together by two motors ([`AnkleLinkage`]).
+    #[default]
     Hardware,
 }
 

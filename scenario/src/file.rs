@@ -219,12 +219,12 @@ pub(crate) struct RobotFile {
     pub scanner_mass_kg: f64,
     #[serde(default = "default_tool_file")]
     pub tool_offset: PoseFile,
-    #[serde(default, skip_serializing_if = "is_wbc")]
+    #[serde(default, skip_serializing_if = "is_default_profile")]
     pub actuators: ActuatorProfile,
 }
 
-fn is_wbc(p: &ActuatorProfile) -> bool {
-    *p == ActuatorProfile::Wbc
+fn is_default_profile(p: &ActuatorProfile) -> bool {
+    *p == ActuatorProfile::default()
 }
 
 /// `[robot]` with every key optional, decoded key by key so that each bad key is reported.

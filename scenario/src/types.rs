@@ -241,7 +241,7 @@ pub struct RobotSetup {
     pub scanner_mass_kg: f64,
     /// Scanner tool frame in the hand frame ([`RobotSetup::hand_frame`]).
     pub tool_offset: Pose3,
-    /// Actuator limits the drives enforce (`actuators = "wbc"`, the default, or `"hardware"`).
+    /// Actuator limits the drives enforce (`actuators = "hardware"`, the default, or `"wbc"`).
     pub actuators: robot::actuators::ActuatorProfile,
 }
 

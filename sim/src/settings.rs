@@ -29,7 +29,8 @@ pub struct SimSettings {
     pub contact_threshold_n: f64,
     /// Frame reported as the end effector (the scanner's mount). Default `zarm_r7_end_effector`.
     pub end_effector_frame: String,
-    /// The drives' torque and velocity limits. Default the URDF's (`wbc`).
+    /// The drives' torque and velocity limits. Default the URDF's (`wbc`); the testbed's trials
+    /// and scenarios default to the hardware's.
     pub actuators: ActuatorProfile,
 }
 

@@ -107,8 +107,11 @@ pub struct TrialOptions {
     /// What the controller, the scan gate and the hold's re-solve read: the simulator's true
     /// state, or the estimate from sensor models (tracker, IMU, encoders, latency) and the
     /// estimator. The scanner error is measured on the true pose either way.
-    #[arg(long, value_enum, default_value = "perfect")]
+    #[arg(long, value_enum, default_value = "estimate")]
     pub state: StateArg,
+    /// The simulator's true state for the controller (the same as `--state perfect`).
+    #[arg(long, conflicts_with = "state")]
+    pub perfect_state: bool,
 }
 
 impl TrialOptions {
@@ -124,7 +127,7 @@ impl TrialOptions {
         let mut cfg = testbed::inspection::InspectionTrialConfig::new(scenario, method);
         cfg.seed = self.seed;
         cfg.max_time_s = self.max_time;
-        cfg.settings.sensors = self.state.sensors();
+        cfg.settings.sensors = self.state.or_perfect(self.perfect_state).sensors();
         Ok(cfg)
     }
 }
@@ -139,6 +142,11 @@ pub enum StateArg {
 }
 
 impl StateArg {
+    /// `Perfect` when `--perfect-state` was given, this choice otherwise.
+    pub fn or_perfect(self, perfect_state: bool) -> Self {
+        if perfect_state { Self::Perfect } else { self }
+    }
+
     /// The sensors this choice puts between the simulator and the controller.
     pub fn sensors(self) -> Option<testbed::sensing::SensorSettings> {
         match self {

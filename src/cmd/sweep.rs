@@ -1,5 +1,5 @@
-//! `inspect sweep [--suite walking|all|scan] [--seed S] [--actuators wbc|hardware]
-//! [--state perfect|estimate] [--only CELL]... [--require CELL=RATE]... [--max-time S]
+//! `inspect sweep [--suite walking|all|scan] [--seed S] [--actuators hardware|wbc]
+//! [--state estimate|perfect | --perfect-state] [--only CELL]... [--require CELL=RATE]... [--max-time S]
 //! [--shard I/N] --out DIR`: robustness sweeps of walking trials and scan holds, see
 //! [`testbed::sweep`]. Runs the cells' trials in parallel and appends each finished one to
 //! `DIR/results.jsonl` (a rerun with the same arguments resumes), then writes
@@ -51,11 +51,14 @@ pub struct Args {
     #[arg(long, default_value_t = 0)]
     pub seed: u64,
     /// Actuator limits the drives enforce.
-    #[arg(long, value_enum, default_value = "wbc")]
+    #[arg(long, value_enum, default_value = "hardware")]
     pub actuators: ActuatorArg,
     /// What the controller reads: the true state, or the estimate of the default sensors.
-    #[arg(long, value_enum, default_value = "perfect")]
+    #[arg(long, value_enum, default_value = "estimate")]
     pub state: StateArg,
+    /// The simulator's true state for the controller (the same as `--state perfect`).
+    #[arg(long, conflicts_with = "state")]
+    pub perfect_state: bool,
     /// Run only this cell (repeatable; a trailing `*` matches a prefix: `--only 'friction=*'`).
     #[arg(long, value_name = "CELL")]
     pub only: Vec<String>,
@@ -133,7 +136,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         },
         seed: args.seed,
         actuators: args.actuators.into(),
-        estimate: args.state == StateArg::Estimate,
+        estimate: args.state.or_perfect(args.perfect_state) == StateArg::Estimate,
         max_time_s: args.max_time,
         only: args.only.clone(),
         ..SweepConfig::new(Suite::Walking)

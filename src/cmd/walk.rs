@@ -1,5 +1,5 @@
 //! `inspect walk --to X,Y[,YAW] [--seed S] [--json] [--single-step | --no-single-step]
-//! [--actuators wbc|hardware] [--state perfect|estimate] [--record FILE.rrd]`: a headless walking trial from the standing
+//! [--actuators hardware|wbc] [--state estimate|perfect | --perfect-state] [--record FILE.rrd]`: a headless walking trial from the standing
 //! start to a goal, in velocity mode with (by default) the single-step planner near the goal.
 
 use super::args::{ActuatorArg, StateArg, check_simulated_time, parse_pose};
@@ -33,12 +33,15 @@ pub struct Args {
     pub no_single_step: bool,
     /// Actuator limits the drives enforce: the URDF's whole-body-controller limits, or the
     /// hardware's peak torques, velocity limits and ankle linkages.
-    #[arg(long, value_enum, default_value = "wbc")]
+    #[arg(long, value_enum, default_value = "hardware")]
     pub actuators: ActuatorArg,
     /// What the controller reads: the simulator's true state, or the estimate from sensor models
     /// (tracker, IMU, encoders, latency) and the estimator.
-    #[arg(long, value_enum, default_value = "perfect")]
+    #[arg(long, value_enum, default_value = "estimate")]
     pub state: StateArg,
+    /// The simulator's true state for the controller (the same as `--state perfect`).
+    #[arg(long, conflicts_with = "state")]
+    pub perfect_state: bool,
     /// Write a 3D recording of the trial for the Rerun viewer to this file (`rerun FILE.rrd`);
     /// needs a build with `--features rerun`.
     #[arg(long, value_name = "FILE.rrd")]
@@ -55,7 +58,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     cfg.trace_every = args.trace_every;
     cfg.controller.single_step_enabled = !args.no_single_step;
     cfg.sim.actuators = args.actuators.into();
-    cfg.sensors = args.state.sensors();
+    cfg.sensors = args.state.or_perfect(args.perfect_state).sensors();
     let mut recorder = super::record::open(args.record.as_deref(), "walk")?;
     let r = run_observed_walk_trial(&cfg, super::record::observer(&mut recorder))?;
     let recorded = super::record::finish(recorder, args.record.as_deref())?;

@@ -65,8 +65,8 @@ pub struct WalkTrialConfig {
     /// [`WalkTrialReport::mean_velocity_heading`] averages from this simulated time on, s.
     /// Default 2.
     pub velocity_window_start_s: f64,
-    /// Sensor models and the estimator between the simulator and the controller; `None` (the
-    /// default) gives the controller the simulator's true state.
+    /// Sensor models and the estimator between the simulator and the controller (default: the
+    /// default sensors); `None` gives the controller the simulator's true state.
     pub sensors: Option<SensorSettings>,
 }
 
@@ -117,7 +117,8 @@ impl Push {
 }
 
 impl WalkTrialConfig {
-    /// Defaults for `task`: 60 s limit, Kuavo settings.
+    /// Defaults for `task`: 60 s limit, Kuavo settings, the hardware's drives
+    /// ([`SimSettings::default`]) and the default sensors.
     pub fn new(task: WalkTask) -> Self {
         Self {
             task,
@@ -128,13 +129,16 @@ impl WalkTrialConfig {
             max_time_s: 60.0,
             settle_s: 0.5,
             controller: ControllerSettings::default(),
-            sim: SimSettings::default(),
+            sim: SimSettings {
+                actuators: ActuatorProfile::default(),
+                ..SimSettings::default()
+            },
             trace_every: 0,
             pushes: Vec::new(),
             mass_scale: 1.0,
             payload_kg: 0.0,
             velocity_window_start_s: 2.0,
-            sensors: None,
+            sensors: Some(SensorSettings::default()),
         }
     }
 

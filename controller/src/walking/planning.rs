@@ -311,11 +311,16 @@ impl WalkingController {
         // ahead of the body, it ran ahead with them and the robot crept on for seconds.
         let settling_walk =
             matches!(self.mode, GoalMode::Settling { .. }) && self.gait.is_walking(t);
-        let stepping_ref = self.goal.is_some()
+        // Standing on a zero command holds the CoM over the feet too. The velocity reference alone
+        // let an estimate's velocity bias walk the base away: 3.9 cm in 3 s on the estimate's cold
+        // start, 0.1 cm on the true state.
+        let standing_still = self.manual.is_some_and(|c| c.is_zero()) && !self.gait.is_walking(t);
+        let stepping_ref = (self.goal.is_some()
             && self.manual.is_none()
             && self.settings.single_step_enabled
             && !settling_walk
-            && !matches!(self.mode, GoalMode::Velocity | GoalMode::Following);
+            && !matches!(self.mode, GoalMode::Velocity | GoalMode::Following))
+            || standing_still;
         // The CoM's offset from the base: the standing one captured at the start while steps are
         // planned or taken (a swinging leg moves the CoM), the measured one once the robot stands
         // still, so the base itself (not the CoM) settles on the pose the feet imply. With the

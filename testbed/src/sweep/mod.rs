@@ -240,13 +240,14 @@ pub struct SweepConfig {
 }
 
 impl SweepConfig {
-    /// A sweep of `suite` with seed 0, the default actuators and controller, no cap, every cell.
+    /// A sweep of `suite` with seed 0, the default actuators (the hardware's), the estimate, the
+    /// default controller, no cap, every cell.
     pub fn new(suite: Suite) -> Self {
         Self {
             suite,
             seed: 0,
             actuators: ActuatorProfile::default(),
-            estimate: false,
+            estimate: true,
             max_time_s: None,
             only: Vec::new(),
             controller: ControllerSettings::default(),
