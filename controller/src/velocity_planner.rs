@@ -10,6 +10,10 @@ use crate::types::{VelocityCommand, wrap_angle_rad};
 use robot::math::Vector3;
 use robot::planar::Pose2;
 
+/// The largest change of a velocity command per second, `[m/s^2, m/s^2, rad/s^2]`: what the gait
+/// follows (the goal mode's slew and a held command's).
+pub(crate) const MAX_COMMAND_ACCEL: [f64; 3] = [0.25, 0.25, 0.8];
+
 /// Velocity planner settings.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub(crate) struct VelocityPlannerSettings {
@@ -53,7 +57,7 @@ impl Default for VelocityPlannerSettings {
             kd: 0.0,
             v_max: [0.4, 0.2, 0.4],
             error_horizon_s: 1.0,
-            max_accel: [0.25, 0.25, 0.8],
+            max_accel: MAX_COMMAND_ACCEL,
             goal_tolerance_m: 0.03,
             goal_tolerance_rad: 0.03,
             deadband: 0.02,

@@ -45,7 +45,7 @@ impl Default for VelocityTrimSettings {
             gain_per_s: 0.4,
             max_mps: 0.1,
             restart_change: 0.02,
-            max_accel: [0.25, 0.25, 0.8],
+            max_accel: crate::velocity_planner::MAX_COMMAND_ACCEL,
         }
     }
 }
