@@ -19,7 +19,10 @@
 //!
 //! The mean over one whole cycle (two steps) is used instead of a low-pass filter because the
 //! lateral sway is at the cycle's frequency and would otherwise ride into the integral. The trim
-//! starts from zero whenever the command changes or the gait stops.
+//! starts from zero whenever the command changes or the gait stops, and integrates only once the
+//! slewed command has held still for a whole window: during the slew the window's mean lags the
+//! ramp by half a cycle (0.125 m/s at 0.25 m/s^2), and integrating that lag wound the trim up to
+//! its bound, so the walk overshot vx 0.4 to 0.55-0.6 m/s and fell at the end of the ramp.
 
 use crate::types::VelocityCommand;
 use std::collections::VecDeque;
@@ -59,6 +62,8 @@ pub(crate) struct VelocityTrim {
     trim_mps: [f64; 2],
     last_command: Option<VelocityCommand>,
     slewed: [f64; 3],
+    /// MPC periods since the slewed command last moved.
+    settled_periods: usize,
 }
 
 impl VelocityTrim {
@@ -76,6 +81,7 @@ impl VelocityTrim {
         self.sum = [0.0; 2];
         self.trim_mps = [0.0; 2];
         self.last_command = None;
+        self.settled_periods = 0;
     }
 
     /// Forgets the trim; the next command is slewed from `current`, the command the walk
@@ -116,8 +122,13 @@ impl VelocityTrim {
             .zip(self.settings.max_accel)
         {
             let step = accel * dt_s;
+            let before = *sent;
             *sent += (goal - *sent).clamp(-step, step);
+            if *sent != before {
+                self.settled_periods = 0;
+            }
         }
+        self.settled_periods += 1;
         let len = ((cycle_s / dt_s).round() as usize).max(1);
         self.window.push_back(v_heading_mps);
         for (sum, v) in self.sum.iter_mut().zip(v_heading_mps) {
@@ -130,7 +141,7 @@ impl VelocityTrim {
                 }
             }
         }
-        if self.window.len() == len {
+        if self.window.len() == len && self.settled_periods >= len {
             let (gain, max) = (self.settings.gain_per_s, self.settings.max_mps);
             for ((trim, sum), sent) in self.trim_mps.iter_mut().zip(self.sum).zip(self.slewed) {
                 let mean = sum / len as f64;
@@ -189,6 +200,24 @@ mod tests {
                 && s.vy_mps == 0.0
                 && (s.yaw_rate_radps - 0.8 * dt).abs() < 1e-12
         );
+    }
+
+    /// A plant that walks exactly what it is sent, 0.2 s late: the slew's lag is not a
+    /// shortfall, so the walk is never sent more than the command.
+    #[test]
+    fn the_slew_does_not_wind_the_trim_up() {
+        let mut trim = VelocityTrim::new(VelocityTrimSettings::default());
+        let (dt, cycle, delay) = (0.02, 1.0, 10);
+        let mut sent = vec![VelocityCommand::default(); delay];
+        let mut most = 0.0f64;
+        for _ in 0..1000 {
+            let late = sent[sent.len() - delay];
+            let s = trim.apply(cmd(0.4, 0.0), [late.vx_mps, late.vy_mps], dt, cycle, true);
+            most = most.max(s.vx_mps);
+            sent.push(s);
+        }
+        assert!(most <= 0.4 + 0.005, "sent up to {most}");
+        assert!((sent[sent.len() - 1].vx_mps - 0.4).abs() < 1e-3);
     }
 
     #[test]
