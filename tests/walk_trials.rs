@@ -5,7 +5,7 @@
 
 use controller::{Pose2, VelocityCommand};
 use robot::actuators::ActuatorProfile;
-use testbed::trial::{WalkTask, WalkTrialConfig, WalkTrialReport, run_walk_trial};
+use testbed::trial::{Push, PushFrame, WalkTask, WalkTrialConfig, WalkTrialReport, run_walk_trial};
 
 fn check_common(r: &WalkTrialReport) {
     assert!(!r.fell, "fell: {r:#?}");
@@ -154,18 +154,27 @@ fn same_seed_same_trial() {
     assert_eq!(a.steps, b.steps);
 }
 
-/// A walk that asks for more than the hardware gives, on purpose: 0.4 m/s from standing (the
-/// speed-up loads the stance ankle past its linkage's two motors). Saturation is counted before
-/// the clamp, the drives hold the applied torques to the limits, and the robot walks on.
+/// A walk that asks for more than the hardware gives, on purpose: a 150 N forward push for
+/// 0.1 s while walking at 0.3 m/s (the catch step asks the hip pitch for about three times its
+/// motor's peak). Saturation is counted before the clamp, the drives hold the applied torques to
+/// the limits, and the robot walks on.
 #[test]
 fn hardware_limits_saturate_and_are_counted() {
     let mut cfg = WalkTrialConfig::new(WalkTask::Velocity(VelocityCommand {
-        vx_mps: 0.4,
+        vx_mps: 0.3,
         vy_mps: 0.0,
         yaw_rate_radps: 0.0,
     }));
     cfg.seed = 1;
-    cfg.max_time_s = 6.0;
+    cfg.max_time_s = 8.0;
+    cfg.sensors = None;
+    let gait_cycle_s = 2.0 * cfg.controller.step_duration_s;
+    cfg.pushes = vec![Push {
+        start_s: 2.0 + 0.25 * gait_cycle_s,
+        duration_s: 0.1,
+        force_n: [150.0, 0.0, 0.0],
+        frame: PushFrame::Heading,
+    }];
     cfg.sim.actuators = robot::actuators::ActuatorProfile::Hardware;
     let hw = run_walk_trial(&cfg).expect("trial runs");
     cfg.sim.actuators = robot::actuators::ActuatorProfile::Wbc;

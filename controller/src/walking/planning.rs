@@ -86,6 +86,7 @@ impl WalkingController {
             foot: s.foot,
             base_at_touchdown_m: base_td,
             yaw_at_touchdown_rad: yaw_td,
+            sole_lead_rad: 0.5 * self.cmd.yaw_rate_radps * self.gait.timing.step_s,
             velocity_ref_mps: v_ref,
             velocity_mps: v_meas,
             step_s: self.gait.timing.step_s,
