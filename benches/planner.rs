@@ -8,10 +8,12 @@
 //! each 10..50 set: the area IoU of the working region against a reference sampled on a lattice
 //! five times finer with a far more thorough search, by the planner's own sampler and by the
 //! independent numeric sampler, and the ceiling any mask on the working lattice reaches against
-//! the first (the reference itself decided at the coarse cell centres).
+//! the first (the reference itself decided at the coarse cell centres); and the IoU of the
+//! search alone: the working region against every cell of the same lattice decided by the same
+//! per-cell test (what the flood fill, its seeds and its early rejection lose).
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use planner::fidelity::{Reference, region_iou_against};
+use planner::fidelity::{Reference, region_iou_against, region_iou_exhaustive};
 use planner::region::{CellMask, Lattice};
 use planner::{Method, PlannerStats, PlanningProblem, plan_with_model};
 use scenario::planning::planning_problem;
@@ -50,10 +52,10 @@ struct Row {
     stances: usize,
 }
 
-/// Region IoU of targets `k n / IOU_TARGETS` against both references, and the lattice's
-/// ceiling.
-fn fidelity(problem: &PlanningProblem, model: &robot::Model) -> [Vec<f64>; 3] {
-    let mut out = [Vec::new(), Vec::new(), Vec::new()];
+/// Region IoU of targets `k n / IOU_TARGETS` against both references, the lattice's ceiling,
+/// and against the exhaustive evaluation of the same lattice.
+fn fidelity(problem: &PlanningProblem, model: &robot::Model) -> [Vec<f64>; 4] {
+    let mut out = [Vec::new(), Vec::new(), Vec::new(), Vec::new()];
     let n = problem.targets.len();
     for t in (0..IOU_TARGETS).map(|k| k * n / IOU_TARGETS) {
         let (iou, coarse, fine) =
@@ -63,6 +65,9 @@ fn fidelity(problem: &PlanningProblem, model: &robot::Model) -> [Vec<f64>; 3] {
         out[0].push(iou);
         out[1].push(iou_numeric);
         out[2].push(at_centres_of(&fine, coarse.lattice).iou_against(&fine));
+        let (same_lattice, _, _) =
+            region_iou_exhaustive(problem, model, t).expect("region fidelity");
+        out[3].push(same_lattice);
     }
     out
 }
@@ -149,19 +154,22 @@ fn bench(c: &mut Criterion) {
         );
     }
     println!(
-        "\nregion IoU of {IOU_TARGETS} targets per set against the 5x finer reference (mean / min)"
+        "\nregion IoU of {IOU_TARGETS} targets per set against the 5x finer reference, and against the exhaustive same lattice (mean / min)"
     );
-    println!("targets  seed  planner reference  numeric reference  lattice ceiling");
+    println!(
+        "targets  seed  planner reference  numeric reference  lattice ceiling  same lattice, exhaustive"
+    );
     let stat = |v: &[f64]| {
         let mean = v.iter().sum::<f64>() / v.len() as f64;
         format!("{mean:.3} / {:.3}", v.iter().copied().fold(1.0, f64::min))
     };
-    for (n, seed, [own, numeric, ceiling]) in &ious {
+    for (n, seed, [own, numeric, ceiling, same]) in &ious {
         println!(
-            "{n:>7}  {seed:>4}  {:>17}  {:>17}  {:>15}",
+            "{n:>7}  {seed:>4}  {:>17}  {:>17}  {:>15}  {:>24}",
             stat(own),
             stat(numeric),
-            stat(ceiling)
+            stat(ceiling),
+            stat(same)
         );
     }
 }

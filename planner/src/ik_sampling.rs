@@ -28,6 +28,7 @@ use robot::{
 use std::collections::BTreeMap;
 
 mod analytic;
+mod exhaustive;
 mod numeric;
 mod window;
 

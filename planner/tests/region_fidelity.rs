@@ -1,9 +1,11 @@
 //! Region fidelity: the working region's area IoU against a reference sampled on a lattice five
 //! times finer with a much more thorough search, for a few targets of the box car; with their
 //! roll free (numeric sampler) and with the whole scanner pose given (closed-form sampler, which
-//! is also checked against the numeric one).
+//! is also checked against the numeric one); and the flood fill's region against every cell of
+//! its own lattice decided by the same per-cell test.
 
 use planner::collision::ParryVehicle;
+use planner::fidelity::region_iou_exhaustive;
 use planner::ik_sampling::{ArmModel, SamplingEffort};
 use planner::region::Lattice;
 use planner::synthetic::box_car_problem;
@@ -90,6 +92,27 @@ fn closed_form_and_numeric_samplers_find_the_same_regions() {
             let (pe, oe) = robot::IkChain::pose_error(&arm.chain().forward(q), &ik);
             assert!(pe < 1e-9 && oe < 1e-9, "cell {i},{j}: {pe} m, {oe} rad");
             assert!(arm.is_clear(&env, &base, q));
+        }
+    }
+}
+
+#[test]
+fn the_flood_fill_finds_the_cells_an_exhaustive_search_of_its_lattice_finds() {
+    let m = robot::kuavo_4pro().unwrap();
+    // The closed-form test decides a cell the same way from any start; the numeric one by its
+    // random restarts, which the exhaustive search gets at every cell.
+    for (problem, floor) in [
+        (full_pose_problem(), 0.99),
+        (box_car_problem(10, 7, PlannerSettings::default()), 0.9),
+    ] {
+        for t in [0, 3, 6] {
+            let (iou, working, all) = region_iou_exhaustive(&problem, &m, t).unwrap();
+            eprintln!(
+                "target {t}: IoU {iou:.4}, working {} cells, exhaustive {} cells",
+                working.len(),
+                all.len()
+            );
+            assert!(!all.is_empty() && iou >= floor, "target {t}: IoU {iou}");
         }
     }
 }

@@ -131,7 +131,7 @@ impl ArmModel {
     /// neighbour, if any, still decides the cell with the whole sweep. Otherwise (and for a
     /// seed that goes on) the outcome is the whole sweep's, `Some` of the clear solution found.
     #[allow(clippy::too_many_arguments)]
-    fn sweep_cell(
+    pub(super) fn sweep_cell(
         &self,
         analytic: &AnalyticArm,
         env: &dyn CollisionCheck,
@@ -263,7 +263,7 @@ impl ArmModel {
     /// [`AnalyticArm::last_origin_reach_m`] of the last joint's origin for the target's flange
     /// pose (the reach test's outer sphere, cut at the shoulder's height); `None` when the
     /// height alone is out of reach.
-    fn last_joint_reach_disk(
+    pub(super) fn last_joint_reach_disk(
         &self,
         analytic: &AnalyticArm,
         target: &PlanTarget,
