@@ -161,8 +161,15 @@ fn arc_lengths(pts: &[[f64; 2]]) -> Vec<f64> {
 const TANGENT_CHORD_M: f64 = 0.4;
 
 /// The point at arc length `at` of the polyline `pts` with arc lengths `s`.
+#[cfg(test)]
 fn point_at(pts: &[[f64; 2]], s: &[f64], at: f64) -> [f64; 2] {
     let k = s.partition_point(|&x| x <= at).clamp(1, pts.len() - 1);
+    point_in_piece(pts, s, at, k)
+}
+
+/// The point at arc length `at` on piece `k` of the polyline (`s[k - 1] <= at < s[k]`, or the
+/// first or the last piece for an `at` before or beyond the ends).
+fn point_in_piece(pts: &[[f64; 2]], s: &[f64], at: f64, k: usize) -> [f64; 2] {
     let span = s[k] - s[k - 1];
     let f = if span > 0.0 {
         ((at - s[k - 1]) / span).clamp(0.0, 1.0)
@@ -204,10 +211,23 @@ fn chord_headings(pts: &[[f64; 2]], s: &[f64]) -> Vec<f64> {
         return Vec::new();
     }
     let total = s[n - 1];
+    // The chord's ends only move forward along the path: each one's piece is found by walking
+    // on from the previous point's, not by a search (the same piece, so the same point).
+    let (mut ka, mut kb) = (0, 0);
+    let piece = |k: &mut usize, at: f64| {
+        while *k < n && s[*k] <= at {
+            *k += 1;
+        }
+        (*k).clamp(1, n - 1)
+    };
     (0..n)
         .map(|k| {
-            let a = point_at(pts, s, (s[k] - 0.5 * TANGENT_CHORD_M).max(0.0));
-            let b = point_at(pts, s, (s[k] + 0.5 * TANGENT_CHORD_M).min(total));
+            let (at_a, at_b) = (
+                (s[k] - 0.5 * TANGENT_CHORD_M).max(0.0),
+                (s[k] + 0.5 * TANGENT_CHORD_M).min(total),
+            );
+            let a = point_in_piece(pts, s, at_a, piece(&mut ka, at_a));
+            let b = point_in_piece(pts, s, at_b, piece(&mut kb, at_b));
             (b[1] - a[1]).atan2(b[0] - a[0])
         })
         .collect()
@@ -546,6 +566,29 @@ pub(super) mod tests {
                 assert!(angle_diff(mid.yaw_rad, heading).abs() < 0.3);
             }
         }
+    }
+
+    #[test]
+    fn chord_headings_are_those_of_a_search_for_each_chord_end() {
+        // A walk round the box car, densified as a leg's, with a duplicate point.
+        let m = box_car();
+        let mut pts = densify(&m.path([0.5, -1.6], [-0.5, 1.6]), 0.05);
+        pts.insert(3, pts[3]);
+        let s = arc_lengths(&pts);
+        let total = s[s.len() - 1];
+        let searched: Vec<f64> = (0..pts.len())
+            .map(|k| {
+                let a = point_at(&pts, &s, (s[k] - 0.5 * TANGENT_CHORD_M).max(0.0));
+                let b = point_at(&pts, &s, (s[k] + 0.5 * TANGENT_CHORD_M).min(total));
+                (b[1] - a[1]).atan2(b[0] - a[0])
+            })
+            .collect();
+        let walked = chord_headings(&pts, &s);
+        assert!(pts.len() > 50);
+        assert_eq!(
+            walked.iter().map(|h| h.to_bits()).collect::<Vec<_>>(),
+            searched.iter().map(|h| h.to_bits()).collect::<Vec<_>>()
+        );
     }
 
     #[test]

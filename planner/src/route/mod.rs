@@ -21,7 +21,7 @@ use robot::planar::Pose2;
 use serde::Serialize;
 use time_model::{StanceWork, TimeModel};
 use trajectory::{
-    Arrival, PathPose, PathTiming, TrajectorySample, WalkingLimits, duration_s, resample,
+    Arrival, Lengths, PathPose, PathTiming, TrajectorySample, WalkingLimits, duration_s, resample,
     time_parametrize,
 };
 
@@ -133,11 +133,12 @@ impl RoutePlanner<'_> {
     fn fastest_kind(&self, a: &LegEnd, b: &LegEnd) -> (LegKind, Vec<PathPose>, f64) {
         let shapes = LegShapes::new(self.travel, a, b, self.settings, self.diagonal_rad());
         let rank = |k: LegKind| LegKind::ALL.iter().position(|&x| x == k);
+        let mut lengths = Lengths::default();
         let mut kinds: Vec<(LegKind, Vec<PathPose>, PathTiming)> = TRY_ORDER
             .iter()
             .filter_map(|&kind| {
                 let poses = shapes.poses(kind)?;
-                let timing = PathTiming::new(&poses, self.limits);
+                let timing = PathTiming::sharing(&poses, self.limits, &mut lengths);
                 Some((kind, poses, timing))
             })
             .collect();

@@ -96,12 +96,41 @@ struct Piece {
 }
 
 fn pieces(poses: &[PathPose], limits: &WalkingLimits) -> Vec<Piece> {
+    pieces_sharing(poses, limits, &mut Lengths::default())
+}
+
+/// The lengths of a path's pieces by position, with the displacements they are of: the kinds of
+/// one leg walk the same points with other headings, so a length is looked up where the
+/// displacement's bits are those of the path before (the same value, without its `hypot`).
+#[derive(Default)]
+pub(crate) struct Lengths(Vec<(u64, u64, f64)>);
+
+impl Lengths {
+    fn of(&mut self, k: usize, dx: f64, dy: f64) -> f64 {
+        let key = (dx.to_bits(), dy.to_bits());
+        match self.0.get(k) {
+            Some(&(x, y, len)) if (x, y) == key => len,
+            _ => {
+                let len = dx.hypot(dy);
+                if k < self.0.len() {
+                    self.0[k] = (key.0, key.1, len);
+                } else if k == self.0.len() {
+                    self.0.push((key.0, key.1, len));
+                }
+                len
+            }
+        }
+    }
+}
+
+fn pieces_sharing(poses: &[PathPose], limits: &WalkingLimits, lengths: &mut Lengths) -> Vec<Piece> {
     // The leave, the approach and a straight shift keep one heading over many pieces: its sine
     // and cosine are reused while the mid-heading's bits repeat (the same values).
     let mut trig: Option<(u64, (f64, f64))> = None;
     poses
         .windows(2)
-        .map(|w| {
+        .enumerate()
+        .map(|(k, w)| {
             let (dx, dy, dyaw) = (
                 w[1].x_m - w[0].x_m,
                 w[1].y_m - w[0].y_m,
@@ -133,7 +162,7 @@ fn pieces(poses: &[PathPose], limits: &WalkingLimits) -> Vec<Piece> {
                     rate: [0.0; 3],
                 };
             }
-            let lin = dx.hypot(dy) / l;
+            let lin = lengths.of(k, dx, dy) / l;
             let ang = dyaw.abs() / l;
             let mut accel_bound = f64::INFINITY;
             if lin > 0.0 {
@@ -154,11 +183,18 @@ fn pieces(poses: &[PathPose], limits: &WalkingLimits) -> Vec<Piece> {
 /// The bound on `sigma_dot` at the pose between pieces `a` and `b`: the command's jump there
 /// stays within what the accelerations give in `corner_time_s`.
 fn corner_bound(a: &Piece, b: &Piece, limits: &WalkingLimits) -> f64 {
-    let jump_lin = (a.rate[0] - b.rate[0]).hypot(a.rate[1] - b.rate[1]);
+    let (jx, jy) = (a.rate[0] - b.rate[0], a.rate[1] - b.rate[1]);
     let jump_ang = (a.rate[2] - b.rate[2]).abs();
     let mut u: f64 = 1.0;
-    if jump_lin > 0.0 {
-        u = u.min(limits.accel_mps2 * limits.corner_time_s / jump_lin);
+    let allowed = limits.accel_mps2 * limits.corner_time_s;
+    // Along a smooth path the jump is far below what is allowed, and the bound is 1 whatever its
+    // exact length: the length (a `hypot`, at every pose) only where it may bind. The square's
+    // margin covers its rounding, so the result has the same bits.
+    if jx * jx + jy * jy >= SQUARE_MARGIN * allowed * allowed {
+        let jump_lin = jx.hypot(jy);
+        if jump_lin > 0.0 {
+            u = u.min(allowed / jump_lin);
+        }
     }
     if jump_ang > 0.0 {
         u = u.min(limits.yaw_accel_radps2 * limits.corner_time_s / jump_ang);
@@ -229,14 +265,33 @@ fn rate_profile(
         }
     }
     for k in 0..n - 1 {
-        let reach = (u[k] * u[k] + 2.0 * ps[k].accel_bound * ps[k].full_speed_s).sqrt();
-        u[k + 1] = u[k + 1].min(reach);
+        u[k + 1] = capped(
+            u[k + 1],
+            u[k] * u[k] + 2.0 * ps[k].accel_bound * ps[k].full_speed_s,
+        );
     }
     for k in (0..n - 1).rev() {
-        let reach = (u[k + 1] * u[k + 1] + 2.0 * ps[k].accel_bound * ps[k].full_speed_s).sqrt();
-        u[k] = u[k].min(reach);
+        u[k] = capped(
+            u[k],
+            u[k + 1] * u[k + 1] + 2.0 * ps[k].accel_bound * ps[k].full_speed_s,
+        );
     }
     u
+}
+
+/// Below 1 by far more than the rounding of a square: `x * x < SQUARE_MARGIN * y` (all
+/// non-negative) proves `x < sqrt(y)` for the exact values.
+const SQUARE_MARGIN: f64 = 1.0 - 1e-12;
+
+/// `u.min(reach_sq.sqrt())`, the same bits, without the square root (a long latency on the
+/// passes' chain of dependencies) where `u` is certainly the smaller: while the rate cruises at
+/// its cap, or brakes for a bound ahead.
+fn capped(u: f64, reach_sq: f64) -> f64 {
+    if u * u < SQUARE_MARGIN * reach_sq {
+        u
+    } else {
+        u.min(reach_sq.sqrt())
+    }
 }
 
 /// The time of arrival at each pose after the first, summed piece by piece in path order.
@@ -313,7 +368,16 @@ impl PathTiming {
     /// Above the sum of the full-speed times by about the start's and the stop's ramps, it
     /// leaves fewer kinds of leg to time in full.
     pub(crate) fn new(poses: &[PathPose], limits: &WalkingLimits) -> Self {
-        let pieces = pieces(poses, limits);
+        Self::sharing(poses, limits, &mut Lengths::default())
+    }
+
+    /// [`PathTiming::new`], the pieces' lengths shared with the paths `lengths` has seen.
+    pub(crate) fn sharing(
+        poses: &[PathPose],
+        limits: &WalkingLimits,
+        lengths: &mut Lengths,
+    ) -> Self {
+        let pieces = pieces_sharing(poses, limits, lengths);
         let full_speed_s: f64 = pieces.iter().map(|p| p.full_speed_s).sum();
         let accel_max = pieces
             .iter()
