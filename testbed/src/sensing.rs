@@ -19,7 +19,7 @@
 //! delayed). Every draw comes from one seeded generator, so a trial is deterministic per seed.
 
 use controller::StateEstimate;
-use controller::estimation::{EstimatorSettings, Measurements, StateEstimator};
+use controller::estimation::{Measurements, StateEstimator};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use robot::JointCommand;
@@ -28,51 +28,8 @@ use robot::number::standard_normal;
 use sim::SimState;
 use std::collections::VecDeque;
 
-/// The sensors' noise, rates, resolution and latency.
-#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
-#[serde(default, deny_unknown_fields)]
-pub struct SensorSettings {
-    /// Tracker sample rate, Hz. Default 100.
-    pub tracker_rate_hz: f64,
-    /// Tracker position noise per axis, m. Default 0.001.
-    pub tracker_position_sigma_m: f64,
-    /// Tracker orientation noise per axis, rad. Default 0.1 deg.
-    pub tracker_angle_sigma_rad: f64,
-    /// Gyro white noise per sample, rad/s. Default 0.003.
-    pub gyro_noise_radps: f64,
-    /// Sigma of the gyro's constant bias per axis, rad/s. Default 0.01.
-    pub gyro_bias_sigma_radps: f64,
-    /// Accelerometer white noise per sample, m/s^2. Default 0.05.
-    pub accel_noise_mps2: f64,
-    /// Sigma of the accelerometer's constant bias per axis, m/s^2. Default 0.05.
-    pub accel_bias_sigma_mps2: f64,
-    /// Encoder counts per joint turn. Default 16384 (14 bits).
-    pub encoder_counts_per_turn: f64,
-    /// Latency on measurements and on commands, s. Default 0.002.
-    pub latency_s: f64,
-    /// Factor on every noise and bias sigma. Default 1.
-    pub noise_scale: f64,
-    /// The estimator's tuning.
-    pub estimator: EstimatorSettings,
-}
-
-impl Default for SensorSettings {
-    fn default() -> Self {
-        Self {
-            tracker_rate_hz: 100.0,
-            tracker_position_sigma_m: 0.001,
-            tracker_angle_sigma_rad: 0.1f64.to_radians(),
-            gyro_noise_radps: 0.003,
-            gyro_bias_sigma_radps: 0.01,
-            accel_noise_mps2: 0.05,
-            accel_bias_sigma_mps2: 0.05,
-            encoder_counts_per_turn: 16384.0,
-            latency_s: 0.002,
-            noise_scale: 1.0,
-            estimator: EstimatorSettings::default(),
-        }
-    }
-}
+// The settings are plain data in the controller crate, so that a scenario file can carry them.
+pub use controller::estimation::SensorSettings;
 
 /// Why the sensor models cannot run.
 #[derive(Debug, thiserror::Error)]
@@ -91,48 +48,13 @@ pub enum SensingError {
     Estimator(#[from] controller::Error),
 }
 
-impl SensorSettings {
-    /// Checks the ranges: rates and counts positive, sigmas, latency (at most 0.1 s) and the
-    /// noise scale (at most 100) non-negative.
-    ///
-    /// Errors: [`SensingError::Setting`] naming the first setting out of range, and
-    /// [`SensingError::Estimator`] for the estimator's.
-    pub fn validate(&self) -> Result<(), SensingError> {
-        let positive = [
-            ("tracker_rate_hz", self.tracker_rate_hz),
-            ("encoder_counts_per_turn", self.encoder_counts_per_turn),
-        ];
-        for (name, v) in positive {
-            if !(v.is_finite() && v > 0.0) {
-                return Err(SensingError::Setting {
-                    field: name,
-                    problem: format!("must be a positive number, got {v}"),
-                });
-            }
-        }
-        let non_negative = [
-            (
-                "tracker_position_sigma_m",
-                self.tracker_position_sigma_m,
-                1.0,
-            ),
-            ("tracker_angle_sigma_rad", self.tracker_angle_sigma_rad, 1.0),
-            ("gyro_noise_radps", self.gyro_noise_radps, 10.0),
-            ("gyro_bias_sigma_radps", self.gyro_bias_sigma_radps, 10.0),
-            ("accel_noise_mps2", self.accel_noise_mps2, 100.0),
-            ("accel_bias_sigma_mps2", self.accel_bias_sigma_mps2, 100.0),
-            ("latency_s", self.latency_s, 0.1),
-            ("noise_scale", self.noise_scale, 100.0),
-        ];
-        for (name, v, max) in non_negative {
-            if !(v.is_finite() && (0.0..=max).contains(&v)) {
-                return Err(SensingError::Setting {
-                    field: name,
-                    problem: format!("must be in [0, {max}], got {v}"),
-                });
-            }
-        }
-        Ok(self.estimator.validate()?)
+/// Checks `settings`' ranges ([`SensorSettings::validate`]).
+///
+/// Errors: [`SensingError::Setting`] naming the first setting out of range.
+pub(crate) fn check_settings(settings: &SensorSettings) -> Result<(), SensingError> {
+    match settings.validate().into_iter().next() {
+        Some((field, problem)) => Err(SensingError::Setting { field, problem }),
+        None => Ok(()),
     }
 }
 
@@ -169,7 +91,7 @@ impl Sensing {
         dt_s: f64,
         seed: u64,
     ) -> Result<Self, SensingError> {
-        settings.validate()?;
+        check_settings(settings)?;
         let mut rng = ChaCha8Rng::seed_from_u64(seed ^ 0x5e45_0125);
         let k = settings.noise_scale;
         let gyro_bias_radps = noise3(&mut rng, k * settings.gyro_bias_sigma_radps);

@@ -13,11 +13,47 @@
 //!   tracker's position.
 //!
 //! The tracker arrives at its own rate (100 Hz by default): a tick without a tracker sample only
-//! predicts.
+//! predicts. [`SensorSettings`] says what the sensors deliver (noise, rates, resolution, latency)
+//! and carries the estimator's tuning.
+
+/// `(KEY, problem)` for each of an [`EstimatorSettings`]' values that is not a positive, finite
+/// number, KEY being `$prefix` and the field's name: the one list of the estimator's checks, for
+/// [`EstimatorSettings::validate`] and for the `[sensors]` table's ([`SensorSettings::validate`]).
+macro_rules! estimator_problems {
+    ($settings:expr, $prefix:literal) => {{
+        let s: &$crate::estimation::EstimatorSettings = &$settings;
+        [
+            (
+                concat!($prefix, "joint_rate_cutoff_hz"),
+                s.joint_rate_cutoff_hz,
+            ),
+            (concat!($prefix, "attitude_kp_per_s"), s.attitude_kp_per_s),
+            (concat!($prefix, "attitude_ki_per_s2"), s.attitude_ki_per_s2),
+            (concat!($prefix, "accel_noise_mps2"), s.accel_noise_mps2),
+            (
+                concat!($prefix, "accel_bias_walk_mps2"),
+                s.accel_bias_walk_mps2,
+            ),
+            (
+                concat!($prefix, "tracker_position_noise_m"),
+                s.tracker_position_noise_m,
+            ),
+        ]
+        .into_iter()
+        .filter(|(_, v)| !(v.is_finite() && *v > 0.0))
+        .map(|(field, v): (&'static str, f64)| {
+            let got = ::robot::number::compact(v);
+            (field, format!("must be a positive number, got {got}"))
+        })
+    }};
+}
 
 pub(crate) mod attitude;
 pub mod joints;
 pub mod position;
+mod sensors;
+
+pub use sensors::{MIN_ENCODER_COUNTS_PER_TURN, SensorSettings};
 
 use crate::types::StateEstimate;
 use robot::math::{DVector, Isometry3, UnitQuaternion, Vector3};
@@ -72,26 +108,13 @@ impl Default for EstimatorSettings {
 
 impl EstimatorSettings {
     /// Checks that every value is a positive, finite number.
+    ///
+    /// Errors: [`crate::Error::Settings`] naming the first value that is not.
     pub fn validate(&self) -> crate::Result<()> {
-        for (field, v) in [
-            ("estimation.joint_rate_cutoff_hz", self.joint_rate_cutoff_hz),
-            ("estimation.attitude_kp_per_s", self.attitude_kp_per_s),
-            ("estimation.attitude_ki_per_s2", self.attitude_ki_per_s2),
-            ("estimation.accel_noise_mps2", self.accel_noise_mps2),
-            ("estimation.accel_bias_walk_mps2", self.accel_bias_walk_mps2),
-            (
-                "estimation.tracker_position_noise_m",
-                self.tracker_position_noise_m,
-            ),
-        ] {
-            if !(v.is_finite() && v > 0.0) {
-                return Err(crate::Error::Settings {
-                    field,
-                    problem: format!("must be a positive number, got {v}"),
-                });
-            }
+        match estimator_problems!(self, "estimation.").next() {
+            Some((field, problem)) => Err(crate::Error::Settings { field, problem }),
+            None => Ok(()),
         }
-        Ok(())
     }
 }
 
