@@ -58,6 +58,9 @@ fn check_accepted(s: &Scenario, dir: &std::path::Path) -> Result<(), String> {
     if let Some(p) = s.controller.validate().first() {
         return Err(format!("accepted with controller.{} {}", p.0, p.1));
     }
+    if let Some(p) = s.sensors.validate().first() {
+        return Err(format!("accepted with sensors.{} {}", p.0, p.1));
+    }
     let problem = scenario::planning::planning_problem(s);
     problem
         .validate()

@@ -159,6 +159,27 @@ fn every_malformed_input_gives_its_message_on_its_line() {
             "unknown field `max_speed_mps`",
         ),
         (
+            "sensors unknown key",
+            edit(17, "[sensors]\ngyro_noise = 0.01"),
+            18,
+            "unknown field `gyro_noise`, expected one of",
+        ),
+        (
+            "sensors negative sigma",
+            edit(17, "[sensors]\ntracker_position_sigma_m = -0.001"),
+            18,
+            "sensors.tracker_position_sigma_m must be in [0, 1] m, got -0.001",
+        ),
+        (
+            "sensors estimator gain",
+            edit(
+                17,
+                "[sensors]\nlatency_s = 0.005\n[sensors.estimator]\nattitude_kp_per_s = 0.0",
+            ),
+            20,
+            "sensors.estimator.attitude_kp_per_s must be a positive number",
+        ),
+        (
             "box without size",
             edit(5, "radius_m = 1.0"),
             5,
@@ -275,6 +296,72 @@ fn every_bad_settings_key_is_reported() {
     assert!(at(20, "unknown field `max_vy`"), "{errors}");
     assert!(at(22, "planner.stop_cost_s"), "{errors}");
     assert!(at(23, "planner.walking_speed_mps"), "{errors}");
+    assert_eq!(errors.diagnostics.len(), 4, "{errors}");
+}
+
+/// A `[sensors]` table sets the sensor models of the trials that read the estimate; the keys it
+/// leaves out (and every key, without the table) keep their defaults.
+#[test]
+fn the_sensors_table_is_read_over_the_defaults() {
+    let defaults = controller::estimation::SensorSettings::default();
+    let s = Scenario::parse_str(BASE, "case.toml", &vehicles_dir()).unwrap();
+    assert_eq!(s.sensors, defaults);
+    let input = edit(
+        17,
+        "[sensors]\nnoise_scale = 2.0\nlatency_s = 0.005\n[sensors.estimator]\nattitude_kp_per_s = 3.0",
+    );
+    let s =
+        Scenario::parse_str(&input, "case.toml", &vehicles_dir()).unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(s.sensors.noise_scale, 2.0);
+    assert_eq!(s.sensors.latency_s, 0.005);
+    assert_eq!(s.sensors.estimator.attitude_kp_per_s, 3.0);
+    assert_eq!(s.sensors.tracker_rate_hz, defaults.tracker_rate_hz);
+    assert_eq!(
+        s.sensors.estimator.attitude_ki_per_s2,
+        defaults.estimator.attitude_ki_per_s2
+    );
+}
+
+/// Every bad key and value of `[sensors]` is reported at once, each at its own line.
+#[test]
+fn every_bad_sensors_key_is_reported() {
+    let input = edit(
+        17,
+        "[sensors]\ngyro_noise = 0.01\nlatency_s = \"short\"\nnoise_scale = 1.5",
+    );
+    let errors = Scenario::parse_str(&input, "case.toml", &vehicles_dir()).unwrap_err();
+    let lines: Vec<usize> = errors.diagnostics.iter().map(|d| d.line).collect();
+    assert_eq!(lines, vec![18, 19], "{errors}");
+    let input = edit(
+        17,
+        "[sensors]\nencoder_counts_per_turn = 1\nlatency_s = 0.5\ngyro_bias_sigma_radps = -1e-3\ntracker_rate_hz = 0.0",
+    );
+    let errors = Scenario::parse_str(&input, "case.toml", &vehicles_dir()).unwrap_err();
+    let at = |line: usize, text: &str| {
+        errors
+            .diagnostics
+            .iter()
+            .any(|d| d.line == line && d.message.contains(text))
+    };
+    assert!(
+        at(
+            18,
+            "sensors.encoder_counts_per_turn must be a finite number of at least 2"
+        ),
+        "{errors}"
+    );
+    assert!(
+        at(19, "sensors.latency_s must be in [0, 0.1] s, got 0.5"),
+        "{errors}"
+    );
+    assert!(
+        at(20, "sensors.gyro_bias_sigma_radps must be in [0, 10] rad/s"),
+        "{errors}"
+    );
+    assert!(
+        at(21, "sensors.tracker_rate_hz must be a positive"),
+        "{errors}"
+    );
     assert_eq!(errors.diagnostics.len(), 4, "{errors}");
 }
 

@@ -23,9 +23,26 @@ fn sedan_round_trips_through_toml() {
 fn written_settings_are_the_overrides_only() {
     let path = sedan_dts14_path();
     let mut a = Scenario::load(&path).unwrap();
+    // The sedan leaves the sensors at their defaults: no `[sensors]` written.
+    assert!(
+        !a.to_toml_string().contains("[sensors"),
+        "{}",
+        a.to_toml_string()
+    );
     a.controller.max_vx_mps = 0.3;
     a.planner.time_model.leg_overhead_s = 1.25;
+    a.sensors.noise_scale = 2.0;
+    a.sensors.latency_s = 0.005;
+    a.sensors.estimator.attitude_kp_per_s = 3.0;
     let text = a.to_toml_string();
+    assert!(
+        text.contains("[sensors]\nlatency_s = 0.005\nnoise_scale = 2.0\n"),
+        "{text}"
+    );
+    assert!(
+        text.contains("[sensors.estimator]\nattitude_kp_per_s = 3.0\n"),
+        "{text}"
+    );
     assert!(text.contains("[controller]\nmax_vx_mps = 0.3\n"), "{text}");
     assert!(
         text.contains("[planner.time_model]\nleg_overhead_s = 1.25\n"),
@@ -36,6 +53,8 @@ fn written_settings_are_the_overrides_only() {
         "grid_cell_m",
         "leg_motion_scale",
         "mpc_rate_hz",
+        "tracker_rate_hz",
+        "attitude_ki_per_s2",
     ] {
         assert!(
             !text.contains(default_key),

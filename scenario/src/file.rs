@@ -5,6 +5,7 @@ use super::types::{
     Pose3, Primitive, PrimitiveShape, RobotSetup, Scenario, Target, TargetKind, Vehicle,
 };
 use controller::ControllerSettings;
+use controller::estimation::SensorSettings;
 use planner::PlannerSettings;
 use robot::actuators::ActuatorProfile;
 use robot::arm_poses::ArmSide;
@@ -64,6 +65,8 @@ pub(crate) struct ScenarioFile {
     pub planner: toml::Table,
     #[serde(skip_serializing_if = "toml::Table::is_empty")]
     pub controller: toml::Table,
+    #[serde(skip_serializing_if = "toml::Table::is_empty")]
+    pub sensors: toml::Table,
     pub targets: Vec<TargetFile>,
 }
 
@@ -340,15 +343,17 @@ impl RobotSetup {
 
 impl Scenario {
     /// The scenario as a TOML document; parsing it again gives an equal [`Scenario`] (paths stay
-    /// as written, so write it next to the original file). The `[planner]` and `[controller]`
-    /// sections hold only the settings that differ from the defaults, so a file made from a
-    /// template keeps following the defaults where the template did.
+    /// as written, so write it next to the original file). The `[planner]`, `[controller]` and
+    /// `[sensors]` sections hold only the settings that differ from the defaults (a section
+    /// with none is left out), so a file made from a template keeps following the defaults where
+    /// the template did.
     pub fn to_toml_string(&self) -> String {
         let file = ScenarioFile {
             vehicle: self.vehicle.to_file(),
             robot: self.robot.to_file(),
             planner: differences(&self.planner, &PlannerSettings::default()),
             controller: differences(&self.controller, &ControllerSettings::default()),
+            sensors: differences(&self.sensors, &SensorSettings::default()),
             targets: self.targets.iter().map(Target::to_file).collect(),
         };
         // Serialising plain structs of numbers, strings and arrays cannot fail.

@@ -1,6 +1,6 @@
-//! Scenario files: the vehicle body, the inspection targets on it, the robot's task and every
-//! planner and controller setting, read from TOML and checked (see `scenarios/README.md` for the
-//! format, field by field).
+//! Scenario files: the vehicle body, the inspection targets on it, the robot's task, every
+//! planner and controller setting and the simulated sensors' settings, read from TOML and checked
+//! (see `scenarios/README.md` for the format, field by field).
 //!
 //! - [`Scenario::load`] reads and checks a file; every problem comes back in [`ScenarioErrors`]
 //!   as `FILE:LINE:COL: message`.

@@ -13,6 +13,7 @@ use super::file::{
 use super::files::{MAX_SCENARIO_FILE_BYTES, MAX_URDF_FILE_BYTES, check_regular, read_bounded};
 use super::types::{Pose3, RobotSetup, Scenario, Target, Vehicle};
 use controller::ControllerSettings;
+use controller::estimation::SensorSettings;
 use planner::PlannerSettings;
 use planner::budget::{MAX_TARGETS, NOMINAL_REACH_M};
 use robot::PlacedShape;
@@ -25,7 +26,14 @@ use std::path::Path;
 use toml::de::{DeTable, DeValue, ValueDeserializer};
 
 /// Sections a scenario file may have.
-const SECTIONS: [&str; 5] = ["vehicle", "targets", "robot", "planner", "controller"];
+const SECTIONS: [&str; 6] = [
+    "vehicle",
+    "targets",
+    "robot",
+    "planner",
+    "controller",
+    "sensors",
+];
 /// Most syntax errors reported (after the first, recovery errors are often consequences).
 const MAX_SYNTAX_ERRORS: usize = 8;
 
@@ -265,6 +273,7 @@ impl Loader<'_, '_, '_> {
                 robot: placeholder_robot(),
                 planner: PlannerSettings::default(),
                 controller: ControllerSettings::default(),
+                sensors: SensorSettings::default(),
             };
             s.vehicle_body()
         });
@@ -274,6 +283,8 @@ impl Loader<'_, '_, '_> {
             self.settings("planner", |s: &PlannerSettings| s.validate());
         let controller: Option<ControllerSettings> =
             self.settings("controller", |s: &ControllerSettings| s.validate());
+        let sensors: Option<SensorSettings> =
+            self.settings("sensors", |s: &SensorSettings| s.validate());
         let planner = planner.filter(|p| self.sampling_fits(p, declared_targets));
         Some(Scenario {
             vehicle: vehicle?,
@@ -281,6 +292,7 @@ impl Loader<'_, '_, '_> {
             robot: robot?,
             planner: planner?,
             controller: controller?,
+            sensors: sensors?,
         })
     }
 
@@ -329,6 +341,8 @@ impl Loader<'_, '_, '_> {
         }
     }
 
+    /// The settings table `[key]` decoded key by key (the defaults when it is absent), then
+    /// checked by `validate`, each problem reported at its key; `None` when a key is bad.
     fn settings<T: DeserializeOwned + Default>(
         &mut self,
         key: &'static str,
@@ -349,10 +363,12 @@ impl Loader<'_, '_, '_> {
             return None;
         }
         for (field, message) in validate(&settings) {
-            self.at(
-                &[Seg::Key(key), Seg::Key(field)],
-                format!("{key}.{field} {message}"),
-            );
+            // A nested table's field comes as `table.key`: point at that key.
+            let path: Vec<Seg<'_>> = std::iter::once(key)
+                .chain(field.split('.'))
+                .map(Seg::Key)
+                .collect();
+            self.at(&path, format!("{key}.{field} {message}"));
         }
         Some(settings)
     }

@@ -1,6 +1,7 @@
 //! The parsed scenario: vehicle body, targets with their scanner poses, robot setup and settings.
 
 use controller::ControllerSettings;
+use controller::estimation::SensorSettings;
 use planner::PlannerSettings;
 use robot::arm_poses::ArmSide;
 use robot::na::{Isometry3, Matrix3, Rotation3, Translation3, UnitQuaternion, Vector3};
@@ -22,6 +23,9 @@ pub struct Scenario {
     pub planner: PlannerSettings,
     /// `[controller]` section (defaults for every key not given).
     pub controller: ControllerSettings,
+    /// `[sensors]` section: what the simulated sensors deliver when a trial's controller reads
+    /// the estimate (defaults for every key not given, all of them when the table is absent).
+    pub sensors: SensorSettings,
 }
 
 /// The vehicle: a name and a body made of primitives and optionally a triangle mesh.
