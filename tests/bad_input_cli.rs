@@ -202,6 +202,63 @@ fn a_speed_beyond_the_robot_and_a_huge_dwell_name_the_range() {
 }
 
 #[test]
+fn a_bad_sensors_key_or_a_negative_sigma_is_located_with_its_fix() {
+    let (path, text) = sedan_with("sensors_key.toml", |t| {
+        t.replace(
+            "[controller]\n",
+            "[sensors]\nlatency_ms = 5\n\n[controller]\n",
+        )
+    });
+    let run = check(&path);
+    assert_eq!(run.code, Some(1), "{}", run.stderr);
+    assert_one_located(
+        &run,
+        &path,
+        line_of(&text, "latency_ms"),
+        &[
+            "unknown field `latency_ms`",
+            "expected one of",
+            "`latency_s`",
+        ],
+    );
+    let (path, text) = sedan_with("sensors_sigma.toml", |t| {
+        t.replace(
+            "[controller]\n",
+            "[sensors]\ngyro_noise_radps = -0.003\n\n[controller]\n",
+        )
+    });
+    let run = check(&path);
+    assert_eq!(run.code, Some(1), "{}", run.stderr);
+    assert_one_located(
+        &run,
+        &path,
+        line_of(&text, "gyro_noise_radps"),
+        &[
+            "sensors.gyro_noise_radps must be in [0, 10] rad/s",
+            "got -0.003",
+        ],
+    );
+    // A trial refuses the file the same way, before it simulates anything.
+    let out = dir().join("out_sensors");
+    let trial = inspect(&[
+        "run",
+        path.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(trial.code, Some(2), "{}", trial.stderr);
+    assert!(
+        trial.stderr.contains(&format!(
+            "{}:{}:",
+            path.display(),
+            line_of(&text, "gyro_noise_radps")
+        )),
+        "{}",
+        trial.stderr
+    );
+}
+
+#[test]
 fn one_unreachable_target_is_diagnosed_once_and_the_rest_planned_when_asked() {
     let (path, text) = sedan_with("high.toml", |t| {
         t.replacen(

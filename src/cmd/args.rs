@@ -75,6 +75,30 @@ mod tests {
         assert!(check_simulated_time("max-time", 1e308).is_err());
         assert!(check_simulated_time("max-time", 60.0).is_ok());
     }
+
+    #[test]
+    fn a_trial_on_the_estimate_uses_the_scenarios_sensors() {
+        let mut sc = scenario::Scenario::load(scenario::sedan_dts14_path()).unwrap();
+        sc.sensors.noise_scale = 2.0;
+        sc.sensors.latency_s = 0.005;
+        let mut options = TrialOptions {
+            seed: 0,
+            max_time: 60.0,
+            state: StateArg::Estimate,
+            perfect_state: false,
+        };
+        let cfg = options.trial(sc.clone(), Method::Naive).unwrap();
+        assert_eq!(cfg.settings.sensors.as_ref(), Some(&sc.sensors));
+        options.perfect_state = true;
+        let cfg = options.trial(sc.clone(), Method::Naive).unwrap();
+        assert_eq!(cfg.settings.sensors, None);
+        options.perfect_state = false;
+        options.state = StateArg::Perfect;
+        assert_eq!(
+            options.trial(sc, Method::Naive).unwrap().settings.sensors,
+            None
+        );
+    }
 }
 
 /// `--actuators`: which limits the drives enforce.
@@ -105,8 +129,9 @@ pub struct TrialOptions {
     #[arg(long, default_value_t = 600.0)]
     pub max_time: f64,
     /// What the controller, the scan gate and the hold's re-solve read: the simulator's true
-    /// state, or the estimate from sensor models (tracker, IMU, encoders, latency) and the
-    /// estimator. The scanner error is measured on the true pose either way.
+    /// state, or the estimate from sensor models (tracker, IMU, encoders, latency; the
+    /// scenario's `[sensors]` table) and the estimator. The scanner error is measured on the true
+    /// pose either way.
     #[arg(long, value_enum, default_value = "estimate")]
     pub state: StateArg,
     /// The simulator's true state for the controller (the same as `--state perfect`).
@@ -127,7 +152,10 @@ impl TrialOptions {
         let mut cfg = testbed::inspection::InspectionTrialConfig::new(scenario, method);
         cfg.seed = self.seed;
         cfg.max_time_s = self.max_time;
-        cfg.settings.sensors = self.state.or_perfect(self.perfect_state).sensors();
+        cfg.settings.sensors = self
+            .state
+            .or_perfect(self.perfect_state)
+            .sensors(&cfg.scenario.sensors);
         Ok(cfg)
     }
 }
@@ -137,7 +165,8 @@ impl TrialOptions {
 pub enum StateArg {
     /// The simulator's true state.
     Perfect,
-    /// Sensor models (tracker, IMU, 14-bit encoders, 2 ms latency) and the estimator.
+    /// Sensor models (tracker, IMU, encoders, latency: by default 14-bit encoders and 2 ms) and
+    /// the estimator.
     Estimate,
 }
 
@@ -147,11 +176,16 @@ impl StateArg {
         if perfect_state { Self::Perfect } else { self }
     }
 
-    /// The sensors this choice puts between the simulator and the controller.
-    pub fn sensors(self) -> Option<testbed::sensing::SensorSettings> {
+    /// The sensors this choice puts between the simulator and the controller: none for the
+    /// true state, `estimate_sensors` (a scenario's, or the defaults where there is no scenario)
+    /// for the estimate.
+    pub fn sensors(
+        self,
+        estimate_sensors: &testbed::sensing::SensorSettings,
+    ) -> Option<testbed::sensing::SensorSettings> {
         match self {
             Self::Perfect => None,
-            Self::Estimate => Some(testbed::sensing::SensorSettings::default()),
+            Self::Estimate => Some(estimate_sensors.clone()),
         }
     }
 }

@@ -58,7 +58,11 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     cfg.trace_every = args.trace_every;
     cfg.controller.single_step_enabled = !args.no_single_step;
     cfg.sim.actuators = args.actuators.into();
-    cfg.sensors = args.state.or_perfect(args.perfect_state).sensors();
+    // A walking trial has no scenario: the estimate comes from the default sensors.
+    cfg.sensors = args
+        .state
+        .or_perfect(args.perfect_state)
+        .sensors(&testbed::sensing::SensorSettings::default());
     let mut recorder = super::record::open(args.record.as_deref(), "walk")?;
     let r = run_observed_walk_trial(&cfg, super::record::observer(&mut recorder))?;
     let recorded = super::record::finish(recorder, args.record.as_deref())?;

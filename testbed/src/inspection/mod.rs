@@ -98,14 +98,20 @@ pub struct InspectionTrialConfig {
 }
 
 impl InspectionTrialConfig {
-    /// Defaults for a scenario and method: seed 0, 600 s limit.
+    /// Defaults for a scenario and method: seed 0, 600 s limit, the default runner settings
+    /// with the scenario's sensors (its `[sensors]` table) between the simulator and the
+    /// controller.
     pub fn new(scenario: Scenario, method: Method) -> Self {
+        let settings = InspectionSettings {
+            sensors: Some(scenario.sensors.clone()),
+            ..InspectionSettings::default()
+        };
         Self {
             scenario,
             method,
             seed: 0,
             max_time_s: 600.0,
-            settings: InspectionSettings::default(),
+            settings,
         }
     }
 }

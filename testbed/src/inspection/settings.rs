@@ -62,8 +62,10 @@ pub struct InspectionSettings {
     /// Fall: |roll| or |pitch| above this, rad. Default 0.6 ([`FallDetector::DEFAULT`]).
     pub fall_tilt_rad: f64,
     /// Sensor models and the estimator between the simulator and the controller (the scan gate
-    /// and the hold's re-solve read the estimate too); default: the default sensors. `None` gives
-    /// them the simulator's true state. The scanner error is measured on the true pose either way.
+    /// and the hold's re-solve read the estimate too); default: the default sensors
+    /// ([`InspectionTrialConfig::new`](super::InspectionTrialConfig::new) puts the scenario's
+    /// here). `None` gives them the simulator's true state. The scanner error is measured on the
+    /// true pose either way.
     pub sensors: Option<crate::sensing::SensorSettings>,
 }
 
