@@ -43,11 +43,10 @@ fn base_is_valid() {
     assert_eq!(s.targets.len(), 1);
 }
 
+/// Malformed TOML and targets: each case's message on its line.
 #[test]
-fn every_malformed_input_gives_its_message_on_its_line() {
-    let deleted_targets: String = BASE.lines().take(10).collect::<Vec<_>>().join("\n");
-    // (what, input, expected line, expected part of the message)
-    let cases: Vec<(&str, String, usize, &str)> = vec![
+fn malformed_toml_and_targets_give_their_messages_on_their_lines() {
+    assert_each_reported(&[
         // The array goes on to the next line, where the parser notices.
         (
             "unclosed array",
@@ -146,6 +145,13 @@ fn every_malformed_input_gives_its_message_on_its_line() {
             17,
             "dwell_s must be in [0, 600]",
         ),
+    ]);
+}
+
+/// Bad `[planner]`, `[controller]` and `[sensors]` keys and values: each on its line.
+#[test]
+fn malformed_settings_give_their_messages_on_their_lines() {
+    assert_each_reported(&[
         (
             "planner range",
             edit(17, "[planner]\nstop_cost_s = -1.0"),
@@ -179,6 +185,14 @@ fn every_malformed_input_gives_its_message_on_its_line() {
             20,
             "sensors.estimator.attitude_kp_per_s must be a positive number",
         ),
+    ]);
+}
+
+/// A malformed vehicle or robot, or a missing section: each case's message on its line.
+#[test]
+fn malformed_vehicle_and_robot_give_their_messages_on_their_lines() {
+    let deleted_targets: String = BASE.lines().take(10).collect::<Vec<_>>().join("\n");
+    assert_each_reported(&[
         (
             "box without size",
             edit(5, "radius_m = 1.0"),
@@ -253,10 +267,14 @@ fn every_malformed_input_gives_its_message_on_its_line() {
             9,
             "start pose",
         ),
-    ];
-    assert!(cases.len() >= 15);
+    ]);
+}
+
+/// Parses each `(what, input, expected line, expected part of the message)` case and checks that
+/// it is refused with that message on that line, every line of the report naming the file.
+fn assert_each_reported(cases: &[(&str, String, usize, &str)]) {
     let mut failures = Vec::new();
-    for (what, input, line, message) in &cases {
+    for (what, input, line, message) in cases {
         match Scenario::parse_str(input, "case.toml", &vehicles_dir()) {
             Ok(_) => failures.push(format!("{what}: accepted")),
             Err(errors) => {
