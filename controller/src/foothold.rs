@@ -9,6 +9,7 @@
 
 use crate::types::{Foot, wrap_angle_rad};
 use robot::math::{Matrix3, Vector3};
+use robot::planar::segment_distance;
 
 /// Foothold planner settings.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -165,7 +166,7 @@ fn polygon_distance_m(p: &[[f64; 2]; 4], q: &[[f64; 2]; 4]) -> f64 {
         for k in 0..4 {
             let (e0, e1) = (poly[k], poly[(k + 1) % 4]);
             for v in other {
-                best = best.min(point_segment_distance_m(*v, e0, e1));
+                best = best.min(segment_distance(*v, &[e0, e1]));
             }
         }
     }
@@ -192,17 +193,6 @@ fn overlap(p: &[[f64; 2]; 4], q: &[[f64; 2]; 4]) -> bool {
         }
     }
     true
-}
-
-fn point_segment_distance_m(v: [f64; 2], e0: [f64; 2], e1: [f64; 2]) -> f64 {
-    let (dx, dy) = (e1[0] - e0[0], e1[1] - e0[1]);
-    let len2 = dx * dx + dy * dy;
-    let t = if len2 > 0.0 {
-        (((v[0] - e0[0]) * dx + (v[1] - e0[1]) * dy) / len2).clamp(0.0, 1.0)
-    } else {
-        0.0
-    };
-    (v[0] - e0[0] - t * dx).hypot(v[1] - e0[1] - t * dy)
 }
 
 /// Plans the foothold (sole centre, world) and its yaw for `query`: the position from the

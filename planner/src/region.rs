@@ -4,6 +4,8 @@
 use serde::Serialize;
 use std::collections::{BTreeMap, BTreeSet};
 
+pub use robot::planar::{Segment, segment_distance, segment_distance_squared, segment_parameter};
+
 /// A square lattice of base cells: cell `(i, j)` is centred at `(i * cell_m, j * cell_m)`.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize)]
 pub struct Lattice {
@@ -38,9 +40,6 @@ pub struct CellMask {
     pub lattice: Lattice,
     cells: BTreeSet<(i32, i32)>,
 }
-
-/// A directed segment `[from, to]`, m.
-pub type Segment = [[f64; 2]; 2];
 
 impl CellMask {
     /// An empty mask.
@@ -261,37 +260,6 @@ impl EdgePolygon {
         }
         Some((lo, hi))
     }
-}
-
-/// Where on segment `s` (from 0 at its start to 1 at its end) the point nearest to `p` lies
-/// (0 for a segment of zero length).
-pub fn segment_parameter(p: [f64; 2], s: &Segment) -> f64 {
-    let [a, b] = *s;
-    let (dx, dy) = (b[0] - a[0], b[1] - a[1]);
-    let l2 = dx * dx + dy * dy;
-    if l2 > 0.0 {
-        (((p[0] - a[0]) * dx + (p[1] - a[1]) * dy) / l2).clamp(0.0, 1.0)
-    } else {
-        0.0
-    }
-}
-
-/// Squared distance from point `p` to segment `s`, m^2.
-pub fn segment_distance_squared(p: [f64; 2], s: &Segment) -> f64 {
-    let [a, b] = *s;
-    let t = segment_parameter(p, s);
-    let (dx, dy) = (
-        p[0] - a[0] - t * (b[0] - a[0]),
-        p[1] - a[1] - t * (b[1] - a[1]),
-    );
-    dx * dx + dy * dy
-}
-
-/// Distance from point `p` to segment `s`, m.
-pub fn segment_distance(p: [f64; 2], s: &Segment) -> f64 {
-    let [a, b] = *s;
-    let t = segment_parameter(p, s);
-    (p[0] - a[0] - t * (b[0] - a[0])).hypot(p[1] - a[1] - t * (b[1] - a[1]))
 }
 
 /// Signed area of a ring (counter-clockwise positive), m^2.

@@ -1,6 +1,7 @@
 //! Planar motion of the floating base on the ground, shared by the scenario format (start and end
 //! poses), the planner (which plans stances and timed paths) and the controller (which walks to
-//! goals and follows paths): [`Pose2`], [`TimedPose`] and its interpolation.
+//! goals and follows paths): [`Pose2`], [`TimedPose`] and its interpolation, and the distance
+//! from a point to a segment on the ground.
 
 use serde::{Deserialize, Serialize};
 
@@ -102,6 +103,40 @@ pub fn sample_at(path: &[TimedPose], t_s: f64) -> Option<TimedPose> {
         vy_mps: lerp(a.vy_mps, b.vy_mps),
         yaw_rate_radps: lerp(a.yaw_rate_radps, b.yaw_rate_radps),
     })
+}
+
+/// A directed segment `[from, to]` on the ground, m.
+pub type Segment = [[f64; 2]; 2];
+
+/// Where on segment `s` (from 0 at its start to 1 at its end) the point nearest to `p` lies
+/// (0 for a segment of zero length).
+pub fn segment_parameter(p: [f64; 2], s: &Segment) -> f64 {
+    let [a, b] = *s;
+    let (dx, dy) = (b[0] - a[0], b[1] - a[1]);
+    let l2 = dx * dx + dy * dy;
+    if l2 > 0.0 {
+        (((p[0] - a[0]) * dx + (p[1] - a[1]) * dy) / l2).clamp(0.0, 1.0)
+    } else {
+        0.0
+    }
+}
+
+/// Squared distance from point `p` to segment `s`, m^2.
+pub fn segment_distance_squared(p: [f64; 2], s: &Segment) -> f64 {
+    let [a, b] = *s;
+    let t = segment_parameter(p, s);
+    let (dx, dy) = (
+        p[0] - a[0] - t * (b[0] - a[0]),
+        p[1] - a[1] - t * (b[1] - a[1]),
+    );
+    dx * dx + dy * dy
+}
+
+/// Distance from point `p` to segment `s`, m.
+pub fn segment_distance(p: [f64; 2], s: &Segment) -> f64 {
+    let [a, b] = *s;
+    let t = segment_parameter(p, s);
+    (p[0] - a[0] - t * (b[0] - a[0])).hypot(p[1] - a[1] - t * (b[1] - a[1]))
 }
 
 #[cfg(test)]
